@@ -1,0 +1,58 @@
+"""`lerojd <stage> ...`: one subcommand per pipeline stage; the workflow's rules call these.
+
+Each stage lives in `lerojd.commands.<module>` and exposes `add_args(parser)` and `main(args)`;
+modules are imported only when their subcommand runs, so `lerojd --help` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from lerojd.errors import LerojdError
+
+# subcommand -> (module under lerojd.commands, one-line help)
+STAGES: dict[str, tuple[str, str]] = {
+    "synth": ("synth", "generate the embedded mini-VoD in the real VoD layout"),
+    "link-vod": ("link_vod", "check a real VoD root and link it into the results tree"),
+    "split": ("split", "re-split the official training frames into train/val by sequence"),
+    "dedup": ("dedup", "remove VoD's duplicated lidar points (writes kept indices)"),
+    "thin": ("thin", "materialise one thinned-lidar dataset (strategy, fraction)"),
+    "fig-thinout": ("fig_thinout", "render the thin-out examples figure (paper Fig. 2)"),
+    "fig-frame": ("fig_frame", "render one frame in BEV: lidar, radar and boxes"),
+    "train": ("train", "train one model (one stage of an MSTM chain, an SSTM, a teacher)"),
+    "predict": ("predict", "write KITTI prediction files of a trained model for a split"),
+    "evaluate": ("evaluate", "KITTI/VoD 3D and BEV AP per region (entire, corridor, sr, mr)"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="lerojd", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="stage", metavar="<stage>", required=True)
+    for name, (module, help_text) in STAGES.items():
+        stage_parser = sub.add_parser(name, help=help_text, description=help_text)
+        stage_parser.set_defaults(_module=module)
+        # Arguments are added lazily (see main) so that one broken stage cannot break the others' --help.
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser()
+    # First pass: find the stage; second pass: parse that stage's own arguments.
+    known, _ = parser.parse_known_args(argv[:1] if argv and not argv[0].startswith("-") else argv)
+    module = importlib.import_module(f"lerojd.commands.{known._module}")
+    stage_parser = argparse.ArgumentParser(prog=f"lerojd {known.stage}", description=STAGES[known.stage][1])
+    module.add_args(stage_parser)
+    args = stage_parser.parse_args(argv[1:])
+    try:
+        module.main(args)
+    except LerojdError as err:
+        print(f"lerojd {known.stage}: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per `lerojd <stage>` subcommand: `add_args(parser)` + `main(args)`, logic lives elsewhere."""
