@@ -15,7 +15,9 @@ import numpy as np
 from lerojd.data.calib import transform_points
 
 
-def camera_to_sensor(loc: np.ndarray, dims_hwl: np.ndarray, ry: np.ndarray, T_sensor_cam: np.ndarray) -> np.ndarray:
+def camera_to_sensor(
+    loc: np.ndarray, dims_hwl: np.ndarray, ry: np.ndarray, T_sensor_cam: np.ndarray
+) -> np.ndarray:
     """Camera-frame label boxes -> sensor-frame boxes (N, 7) float32 (centre, l w h, yaw)."""
     loc = np.asarray(loc, dtype=np.float64).reshape(-1, 3)
     h, w, l = (np.asarray(dims_hwl, dtype=np.float64).reshape(-1, 3).T)
@@ -28,7 +30,9 @@ def camera_to_sensor(loc: np.ndarray, dims_hwl: np.ndarray, ry: np.ndarray, T_se
     return np.column_stack([centre, l, w, h, yaw]).astype(np.float32)
 
 
-def sensor_to_camera(boxes: np.ndarray, T_cam_sensor: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def sensor_to_camera(
+    boxes: np.ndarray, T_cam_sensor: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sensor-frame boxes (N, 7) -> camera-frame (loc bottom centre (N, 3), dims_hwl (N, 3), ry (N,))."""
     boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 7)
     centre_cam = transform_points(T_cam_sensor, boxes[:, :3])

@@ -1,0 +1,46 @@
+"""`lerojd fig-thinout`: paper Fig. 2, one frame thinned by each strategy at several fractions (BEV)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from lerojd.data.calib import transform_points
+from lerojd.data.indexsets import IndexSet
+from lerojd.data.vod import VodLayout, read_lidar, read_radar
+from lerojd.errors import ConfigError
+from lerojd.report.fig_thinout import render_thinout_examples
+
+
+def parse_thin_arg(text: str) -> tuple[str, int, Path]:
+    """'voxel:16:path/indices.npz' -> ('voxel', 16, Path)."""
+    parts = text.split(":", 2)
+    if len(parts) != 3 or not parts[1].isdigit():
+        raise ConfigError(f"--thin expects STRATEGY:DENOMINATOR:PATH, got {text!r}")
+    return parts[0], int(parts[1]), Path(parts[2])
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
+    parser.add_argument("--base", type=Path, required=True, help="base index set")
+    parser.add_argument("--thin", action="append", default=[], metavar="STRATEGY:D:PATH",
+                        help="a thinned index set to show (repeat); D = 1 needs no file")
+    parser.add_argument("--strategies", nargs="+", default=["random", "knn", "voxel"])
+    parser.add_argument("--frame", help="frame id to show (default: the first frame of the base set)")
+    parser.add_argument("--out-png", type=Path, required=True)
+    parser.add_argument("--out-pdf", type=Path, required=True)
+
+
+def main(args: argparse.Namespace) -> None:
+    base = IndexSet.load(args.base)
+    frame = args.frame or base.frames[0]
+    layout = VodLayout(args.data_root)
+    lidar = read_lidar(layout.lidar_bin(frame))[base[frame], :3]
+    radar = transform_points(layout.calib(frame).T_lidar_radar, read_radar(layout.radar_bin(frame))[:, :3])
+    kept = {(s, 1): np.arange(len(lidar)) for s in args.strategies}
+    for strategy, denominator, path in map(parse_thin_arg, args.thin):
+        kept[(strategy, denominator)] = IndexSet.load(path)[frame]
+    render_thinout_examples(lidar, radar, kept, args.out_png, args.out_pdf,
+                            title=f"frame {frame}: lidar thinned per strategy (radar on top)")

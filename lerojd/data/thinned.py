@@ -1,0 +1,88 @@
+"""Materialised datasets: the base (de-duplicated) lidar index set and one thinned index set per
+(strategy, fraction), each built from its parent fraction by one halving step (the paper thins
+iteratively by a factor of 2, Sec. 3.3), plus a manifest that describes it.
+
+Per-frame randomness: each frame gets its own seed derived from (global seed, frame id), so a frame's
+thinned set does not depend on which other frames are processed or in which order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from lerojd import thinout
+from lerojd.data.calib import transform_points
+from lerojd.data.dedup import base_indices
+from lerojd.data.indexsets import IndexSet
+from lerojd.data.vod import VodLayout, read_lidar, read_radar
+from lerojd.parallel import map_frames
+
+
+def frame_seed(seed: int, frame: str) -> int:
+    """A 32-bit seed for one frame, fixed by the global seed and the frame id alone."""
+    return int(np.random.SeedSequence([seed, int(frame)]).generate_state(1)[0])
+
+
+def _base_frame(frame: str, root: Path, crop) -> tuple[np.ndarray, dict[str, int]]:
+    return base_indices(read_lidar(VodLayout(root).lidar_bin(frame)), crop)
+
+
+def build_base(root: Path, frames: list[str], crop, workers: int = 1) -> tuple[IndexSet, dict]:
+    """Base index set over `frames` and its manifest body (counts per frame and in total)."""
+    results = map_frames(partial(_base_frame, root=Path(root), crop=crop), frames, workers, desc="dedup")
+    per_frame = {f: counts for f, (_, counts) in zip(frames, results, strict=True)}
+    totals = {k: int(sum(c[k] for c in per_frame.values())) for k in ("raw", "cropped_out", "duplicates", "kept")}
+    manifest = {"crop_lidar_frame": None if crop is None else list(crop), "totals": totals, "frames": per_frame}
+    return IndexSet(frames, [idx for idx, _ in results]), manifest
+
+
+@dataclass(frozen=True)
+class ThinParams:
+    """Everything that fixes one halving step (recorded in the manifest)."""
+
+    strategy: str
+    step: int  # 1 for 1 -> 1/2, k for 2^-(k-1) -> 2^-k
+    seed: int
+    voxel_size: float
+    knn_radar_scans: int
+    knn_empty_radar: str
+
+
+def _thin_frame(frame: str, root: Path, base_rows: np.ndarray, parent_rows: np.ndarray, p: ThinParams):
+    layout = VodLayout(root, radar_scans=p.knn_radar_scans)
+    lidar_xyz = read_lidar(layout.lidar_bin(frame))[base_rows[parent_rows], :3]
+    radar_xyz = None
+    if p.strategy == "knn":
+        # radar through the calibrated transform into the lidar frame (the release used a fixed shift)
+        radar = read_radar(layout.radar_bin(frame))[:, :3]
+        radar_xyz = transform_points(layout.calib(frame).T_lidar_radar, radar).astype(np.float32)
+    kept = thinout.halve(p.strategy, lidar_xyz, radar_xyz=radar_xyz, seed=frame_seed(p.seed, frame),
+                         step=p.step, voxel_size=p.voxel_size, empty_radar=p.knn_empty_radar)
+    return parent_rows[kept]
+
+
+def build_thinned(root: Path, base: IndexSet, parent: IndexSet | None, p: ThinParams,
+                  workers: int = 1) -> tuple[IndexSet, dict]:
+    """Halve every frame of `parent` (None = the full base cloud); indices point into the base rows."""
+    frames = base.frames
+    jobs = [(f, base[f], parent[f] if parent is not None else np.arange(len(base[f]))) for f in frames]
+    fn = partial(_thin_job, root=Path(root), p=p)
+    kept = map_frames(fn, jobs, workers, desc=f"thin {p.strategy} 1/{2 ** p.step}")
+    manifest = {
+        "strategy": p.strategy, "denominator": 2 ** p.step, "fraction": math.ldexp(1.0, -p.step),
+        "seed": p.seed, "voxel_size": p.voxel_size, "knn_radar_scans": p.knn_radar_scans,
+        "knn_empty_radar": p.knn_empty_radar,
+        "totals": {"before": int(sum(len(j[2]) for j in jobs)), "after": int(sum(len(k) for k in kept))},
+        "frames": {f: [len(j[2]), len(k)] for f, j, k in zip(frames, jobs, kept, strict=True)},
+    }
+    return IndexSet(frames, kept), manifest
+
+
+def _thin_job(job, root: Path, p: ThinParams):
+    frame, base_rows, parent_rows = job
+    return _thin_frame(frame, root, base_rows, parent_rows, p)

@@ -1,0 +1,122 @@
+# Obtain the data (generate the mini-VoD, or link a real VoD root), split it, de-duplicate the lidar,
+# then one thinned dataset per (strategy, fraction): fraction 1/D is built from 2/D, so the DAG is a chain.
+
+if config["data"]["source"] == "synth":
+
+    rule synth:
+        output:
+            root=directory(f"{DATA}/vod"),
+            summary=f"{DATA}/vod.json",
+        params:
+            frames=config["data"]["synth"]["frames"],
+            seed=config["data"]["synth"]["seed"],
+        log:
+            f"{LOGS}/synth.log",
+        benchmark:
+            f"{BENCH}/synth.tsv"
+        shell:
+            "lerojd synth --out {output.root} --frames {params.frames} --seed {params.seed}"
+            " --summary {output.summary} > {log} 2>&1"
+
+else:
+
+    rule link_vod:
+        output:
+            root=directory(f"{DATA}/vod"),
+        params:
+            vod_root=config["data"]["vod_root"],
+        log:
+            f"{LOGS}/link_vod.log",
+        shell:
+            "lerojd link-vod --vod-root {params.vod_root:q} --out {output.root} > {log} 2>&1"
+
+
+rule split:
+    input:
+        root=f"{DATA}/vod",
+    output:
+        **split_files(),
+        record=f"{DATA}/split/split.json",
+    params:
+        args=lambda wc: (
+            f"--method ranges --train-ranges {','.join(f'{a}-{b}' for a, b in config['split']['ranges']['train'])}"
+            f" --val-ranges {','.join(f'{a}-{b}' for a, b in config['split']['ranges']['val'])}"
+            if config["split"]["method"] == "ranges"
+            else f"--method sequences --val-fraction {config['split']['val_fraction']}"
+            f" --seed {config['split']['seed']} --max-step {config['split']['max_step']}"
+        ),
+    log:
+        f"{LOGS}/split.log",
+    shell:
+        "lerojd split --data-root {input.root} {params.args} --out-dir $(dirname {output.record}) > {log} 2>&1"
+
+
+rule dedup:
+    input:
+        unpack(lambda wc: split_files()),
+        root=f"{DATA}/vod",
+        code="lerojd/data/dedup.py",
+    output:
+        base=f"{DATA}/base/indices.npz",
+        manifest=f"{DATA}/base/manifest.json",
+    params:
+        crop=lambda wc: (
+            "--no-crop" if config["dedup"]["crop"] is None else "--crop " + " ".join(map(str, config["dedup"]["crop"]))
+        ),
+    threads: 2
+    log:
+        f"{LOGS}/dedup.log",
+    benchmark:
+        f"{BENCH}/dedup.tsv"
+    shell:
+        "lerojd dedup --data-root {input.root} --split-dir $(dirname {input.train}) {params.crop}"
+        " --workers {threads} --out {output.base} --manifest {output.manifest} > {log} 2>&1"
+
+
+rule thin:
+    input:
+        unpack(thin_parent),
+        root=f"{DATA}/vod",
+        base=f"{DATA}/base/indices.npz",
+        code=["lerojd/thinout.py", "lerojd/data/thinned.py"],
+    output:
+        indices=thin_path("{strategy}", "{den}"),
+        manifest=thin_path("{strategy}", "{den}", "manifest.json"),
+    params:
+        strategy_args=thin_params,
+        parent=thin_parent_arg,
+    threads: 2
+    log:
+        f"{LOGS}/thin/{{strategy}}_f{{den}}.log",
+    benchmark:
+        f"{BENCH}/thin/{{strategy}}_f{{den}}.tsv"
+    shell:
+        "lerojd thin --data-root {input.root} --base {input.base} {params.parent}"
+        " --strategy {wildcards.strategy} --denominator {wildcards.den} {params.strategy_args}"
+        " --workers {threads} --out {output.indices} --manifest {output.manifest} > {log} 2>&1"
+
+
+def fig2_inputs(wildcards):
+    f = config["figures"]
+    return [thin_path(s, d) for s in config["thinout"]["strategies"] for d in f["thinout_denominators"] if d > 1]
+
+
+rule fig_thinout:
+    input:
+        thin=fig2_inputs,
+        root=f"{DATA}/vod",
+        base=f"{DATA}/base/indices.npz",
+    output:
+        png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst"),
+        pdf=f"{PAPER}/fig2_thinout_examples.pdf",
+    params:
+        thin=lambda wc, input: " ".join(
+            f"--thin {Path(p).parts[-3]}:{Path(p).parts[-2][1:]}:{p}" for p in input.thin
+        ),
+        frame=lambda wc: f"--frame {config['figures']['thinout_frame']}" if config["figures"]["thinout_frame"] else "",
+        strategies=" ".join(config["thinout"]["strategies"]),
+    log:
+        f"{LOGS}/fig_thinout.log",
+    shell:
+        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} {params.frame}"
+        " --strategies {params.strategies} --out-png {output.png} --out-pdf {output.pdf} > {log} 2>&1"

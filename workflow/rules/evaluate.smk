@@ -1,0 +1,49 @@
+# Predictions of a trained model on the test split, and their KITTI/VoD evaluation per region.
+
+
+rule evaluation_regions:
+    output:
+        f"{DATA}/evaluation_regions.json",
+    params:
+        regions=json.dumps(config["evaluation"]["regions"]),
+    log:
+        f"{LOGS}/evaluation_regions.log",
+    shell:
+        "printf '%s\\n' {params.regions:q} > {output} 2> {log}"
+
+
+rule predict_sstm:
+    input:
+        unpack(dataset_thin),
+        unpack(lambda wc: split_files()),
+        root=f"{DATA}/vod",
+        base=f"{DATA}/base/indices.npz",
+        weights=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/weights.pt",
+    output:
+        predictions=directory(f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predictions/test"),
+    params:
+        dataset=dataset_args,
+        radar_scans=config["data"]["radar_scans"],
+    threads: 2
+    log:
+        f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predict.log",
+    shell:
+        "lerojd predict --weights {input.weights} --data-root {input.root} --split-dir $(dirname {input.train})"
+        " --split test --base {input.base} {params.dataset} --radar-scans {params.radar_scans}"
+        " --threads {threads} --out-dir {output.predictions} > {log} 2>&1"
+
+
+rule evaluate_sstm:
+    input:
+        predictions=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predictions/test",
+        root=f"{DATA}/vod",
+        regions=f"{DATA}/evaluation_regions.json",
+    output:
+        metrics=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/test_metrics.json",
+    params:
+        recall_points=config["evaluation"]["recall_points"],
+    log:
+        f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/evaluate.log",
+    shell:
+        "lerojd evaluate --gt-dir {input.root}/lidar/training/label_2 --pred-dir {input.predictions}"
+        " --regions-file {input.regions} --recall-points {params.recall_points} --out {output.metrics} > {log} 2>&1"

@@ -1,0 +1,44 @@
+# Trainings. Only the final weights and metrics are declared outputs: epoch checkpoints live in a
+# sibling folder passed through params, so a killed job resumes instead of starting over (Snakemake
+# deletes declared outputs before a rerun).
+
+# The package's training code: a change to it re-runs the trainings (Snakemake does not see imports).
+TRAIN_CODE = sorted(str(p) for p in Path("lerojd/models").glob("*.py")) + [
+    "lerojd/train.py",
+    "lerojd/datasets.py",
+    "lerojd/augment.py",
+    "lerojd/schedule.py",
+]
+
+
+rule train_sstm:
+    input:
+        unpack(dataset_thin),
+        unpack(lambda wc: split_files()),
+        root=f"{DATA}/vod",
+        base=f"{DATA}/base/indices.npz",
+        model_config=config["model"]["config"],
+        train_config=config["training"]["config"],
+        code=TRAIN_CODE,
+    output:
+        weights=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/weights.pt",
+        metrics=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/metrics.json",
+    params:
+        dataset=dataset_args,
+        scale=config["model"]["scale"],
+        radar_scans=config["data"]["radar_scans"],
+        checkpoints=lambda wc: f"{RUNS}/sstm/{wc.dataset}/seed{wc.seed}/checkpoints",
+    threads: 2
+    resources:
+        gpu=1,
+    log:
+        f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/train.log",
+    benchmark:
+        f"{BENCH}/train/sstm_{{dataset}}_seed{{seed}}.tsv"
+    shell:
+        "lerojd train --data-root {input.root} --split-dir $(dirname {input.train}) --base {input.base}"
+        " {params.dataset} --radar-scans {params.radar_scans}"
+        " --model-config {input.model_config} --scale {params.scale} --train-config {input.train_config}"
+        " --stage first --seed {wildcards.seed} --threads {threads}"
+        " --weights-out {output.weights} --metrics-out {output.metrics} --log {log}"
+        " --checkpoint-dir {params.checkpoints} 2> {log}.stderr"
