@@ -3,6 +3,21 @@ import json
 import re
 from pathlib import Path
 
+# Paths of the repository itself (code and shipped configs), so that --directory elsewhere works.
+REPO = Path(workflow.basedir)
+
+
+def repo_path(path):
+    """A config path relative to the working directory if it exists there, else to the repository."""
+    path = Path(path)
+    return str(path if path.is_absolute() or path.exists() else REPO / path)
+
+
+def code(*paths):
+    """Package files as rule inputs: Snakemake does not see changes in imported code by itself."""
+    return [str(REPO / p) for p in paths]
+
+
 DATA = "results/data"
 RUNS = "results/runs"
 PAPER = "results/paper"

@@ -55,7 +55,7 @@ rule dedup:
     input:
         unpack(lambda wc: split_files()),
         root=f"{DATA}/vod",
-        code="lerojd/data/dedup.py",
+        code=code("lerojd/data/dedup.py"),
     output:
         base=f"{DATA}/base/indices.npz",
         manifest=f"{DATA}/base/manifest.json",
@@ -78,7 +78,7 @@ rule thin:
         unpack(thin_parent),
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
-        code=["lerojd/thinout.py", "lerojd/data/thinned.py"],
+        code=code("lerojd/thinout.py", "lerojd/data/thinned.py"),
     output:
         indices=thin_path("{strategy}", "{den}"),
         manifest=thin_path("{strategy}", "{den}", "manifest.json"),

@@ -3,12 +3,12 @@
 # deletes declared outputs before a rerun).
 
 # The package's training code: a change to it re-runs the trainings (Snakemake does not see imports).
-TRAIN_CODE = sorted(str(p) for p in Path("lerojd/models").glob("*.py")) + [
+TRAIN_CODE = sorted(str(p) for p in (REPO / "lerojd/models").glob("*.py")) + code(
     "lerojd/train.py",
     "lerojd/datasets.py",
     "lerojd/augment.py",
     "lerojd/schedule.py",
-]
+)
 
 
 rule train_sstm:
@@ -17,8 +17,8 @@ rule train_sstm:
         unpack(lambda wc: split_files()),
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
-        model_config=config["model"]["config"],
-        train_config=config["training"]["config"],
+        model_config=repo_path(config["model"]["config"]),
+        train_config=repo_path(config["training"]["config"]),
         code=TRAIN_CODE,
     output:
         weights=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/weights.pt",
