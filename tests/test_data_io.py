@@ -6,11 +6,19 @@ import numpy as np
 import pytest
 
 from lerojd.boxes import camera_to_sensor, points_in_boxes, sensor_to_camera
-from lerojd.data.calib import fov_mask, format_calib, read_calib, transform_points
+from lerojd.data.calib import format_calib, fov_mask, read_calib, transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import (
-    Labels, parse_labels, read_frame_ids, read_labels, read_lidar, read_pose, read_radar, write_labels,
-    write_points, write_pose,
+    Labels,
+    parse_labels,
+    read_frame_ids,
+    read_labels,
+    read_lidar,
+    read_pose,
+    read_radar,
+    write_labels,
+    write_points,
+    write_pose,
 )
 from lerojd.errors import DataError
 

@@ -27,7 +27,8 @@ def snakemake(directory: Path, *args: str, check: bool = True) -> subprocess.Com
            "--configfile", str(directory / "config.yaml"), "--cores", "2", *args]
     result = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=directory)
     if check and result.returncode != 0:
-        raise AssertionError(f"snakemake failed ({result.returncode}):\n{result.stdout[-4000:]}\n{result.stderr[-4000:]}")
+        tail = f"{result.stdout[-4000:]}\n{result.stderr[-4000:]}"
+        raise AssertionError(f"snakemake failed ({result.returncode}):\n{tail}")
     return result
 
 
