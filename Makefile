@@ -24,9 +24,9 @@ $(STAMP): pyproject.toml
 reproduce: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES)
 
+# `snakemake --lint` runs inside the suite (tests/test_workflow_lint.py), which says which advice is declined.
 lint: $(STAMP)
 	$(BIN)/ruff check lerojd tests benchmarks
-	$(BIN)/snakemake --lint --cores 1
 
 test: $(STAMP) lint
 	$(BIN)/pytest

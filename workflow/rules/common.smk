@@ -14,7 +14,7 @@ def repo_path(path):
 
 
 def code(*paths):
-    """Package files as rule inputs: Snakemake does not see changes in imported code by itself."""
+    """Package files to declare as inputs (Snakemake does not see changes in imported code by itself)."""
     return [str(REPO / p) for p in paths]
 
 
@@ -89,6 +89,11 @@ def dataset_args(wildcards, input):
     modality, _, _ = parse_dataset(wildcards.dataset)
     thin = f"--thin {input.thin}" if "thin" in input.keys() else ""
     return f"--modality {modality} {thin}".strip()
+
+
+def fig2_inputs(wildcards):
+    f = config["figures"]
+    return [thin_path(s, d) for s in config["thinout"]["strategies"] for d in f["thinout_denominators"] if d > 1]
 
 
 def split_files():

@@ -96,11 +96,6 @@ rule thin:
         " --workers {threads} --out {output.indices} --manifest {output.manifest} > {log} 2>&1"
 
 
-def fig2_inputs(wildcards):
-    f = config["figures"]
-    return [thin_path(s, d) for s in config["thinout"]["strategies"] for d in f["thinout_denominators"] if d > 1]
-
-
 rule fig_thinout:
     input:
         thin=fig2_inputs,
