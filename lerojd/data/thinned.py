@@ -2,8 +2,8 @@
 (strategy, fraction), each built from its parent fraction by one halving step (the paper thins
 iteratively by a factor of 2, Sec. 3.3), plus a manifest that describes it.
 
-Per-frame randomness: each frame gets its own seed derived from (global seed, frame id), so a frame's
-thinned set does not depend on which other frames are processed or in which order.
+Per-frame randomness: each frame's draws come from the seed sequence (global seed, frame id, step), so a
+frame's thinned set does not depend on which other frames are processed or in which order.
 """
 
 from __future__ import annotations
@@ -20,12 +20,8 @@ from lerojd.data.calib import transform_points
 from lerojd.data.dedup import base_indices
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar
+from lerojd.errors import LerojdError
 from lerojd.parallel import map_frames
-
-
-def frame_seed(seed: int, frame: str) -> int:
-    """A 32-bit seed for one frame, fixed by the global seed and the frame id alone."""
-    return int(np.random.SeedSequence([seed, int(frame)]).generate_state(1)[0])
 
 
 def _base_frame(frame: str, root: Path, crop) -> tuple[np.ndarray, dict[str, int]]:
@@ -61,9 +57,12 @@ def _thin_frame(frame: str, root: Path, base_rows: np.ndarray, parent_rows: np.n
         # radar through the calibrated transform into the lidar frame (the release used a fixed shift)
         radar = read_radar(layout.radar_bin(frame))[:, :3]
         radar_xyz = transform_points(layout.calib(frame).T_lidar_radar, radar).astype(np.float32)
-    kept = thinout.halve(p.strategy, lidar_xyz, radar_xyz=radar_xyz, seed=frame_seed(p.seed, frame),
-                         step=p.step, voxel_size=p.voxel_size, empty_radar=p.knn_empty_radar)
-    return parent_rows[kept]
+    try:
+        kept = thinout.halve(p.strategy, lidar_xyz, radar_xyz=radar_xyz, seed=(p.seed, int(frame)),
+                             step=p.step, voxel_size=p.voxel_size, empty_radar=p.knn_empty_radar)
+    except LerojdError as err:
+        raise type(err)(f"frame {frame}: {err}") from None
+    return parent_rows[kept], radar_xyz is not None and len(radar_xyz) == 0
 
 
 def build_thinned(root: Path, base: IndexSet, parent: IndexSet | None, p: ThinParams,
@@ -72,12 +71,15 @@ def build_thinned(root: Path, base: IndexSet, parent: IndexSet | None, p: ThinPa
     frames = base.frames
     jobs = [(f, base[f], parent[f] if parent is not None else np.arange(len(base[f]))) for f in frames]
     fn = partial(_thin_job, root=Path(root), p=p)
-    kept = map_frames(fn, jobs, workers, desc=f"thin {p.strategy} 1/{2 ** p.step}")
+    results = map_frames(fn, jobs, workers, desc=f"thin {p.strategy} 1/{2 ** p.step}")
+    kept = [k for k, _ in results]
     manifest = {
         "strategy": p.strategy, "denominator": 2 ** p.step, "fraction": math.ldexp(1.0, -p.step),
         "seed": p.seed, "voxel_size": p.voxel_size, "knn_radar_scans": p.knn_radar_scans,
         "knn_empty_radar": p.knn_empty_radar,
         "totals": {"before": int(sum(len(j[2]) for j in jobs)), "after": int(sum(len(k) for k in kept))},
+        # knn frames without radar points, thinned by the knn_empty_radar policy instead
+        "frames_without_radar": [f for f, (_, empty) in zip(frames, results, strict=True) if empty],
         "frames": {f: [len(j[2]), len(k)] for f, j, k in zip(frames, jobs, kept, strict=True)},
     }
     return IndexSet(frames, kept), manifest

@@ -1,0 +1,1 @@
+"""Paper artifacts: tables and figures rendered from the runs, and the paper's published numbers."""

@@ -1,0 +1,120 @@
+"""Paper Figure 2 style thin-out examples: one frame, rows = strategies, columns = fractions, in BEV.
+
+As in the paper's figure: small points are lidar, large points radar, and colour is the distance from the
+ego vehicle (planar range sqrt(x^2 + y^2)). Rendered with matplotlib's `Figure` (Agg canvas; pyplot's
+global state is not touched), written atomically as PNG and PDF.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+
+from lerojd.errors import ConfigError, DataError
+from lerojd.io import atomic_path
+from lerojd.thinout import STRATEGIES, fraction_denominator
+
+STRATEGY_LABELS = {"random": "random", "knn": "k-nearest neighbour", "voxel": "voxel-based"}
+CMAP = "turbo"
+RADAR_SIZE = 8.0  # marker area [pt^2] of radar points; lidar markers grow as the cloud thins (see below)
+
+
+def render_thinout_examples(
+    lidar_xyz,
+    radar_xyz,
+    kept: dict[tuple[str, int], np.ndarray],
+    out_png: str | os.PathLike,
+    out_pdf: str | os.PathLike,
+    title: str | None = None,
+) -> None:
+    """Grid of BEV scatters of the kept lidar points per (strategy, fraction), radar drawn on top.
+
+    Args:
+        lidar_xyz: (N, 3) lidar x, y, z [m] in one sensor frame (x forward, y left; radar or lidar frame).
+        radar_xyz: (M, 3) radar x, y, z [m] in the same frame; M may be 0.
+        kept: {(strategy, denominator): indices into lidar_xyz}, e.g. {("voxel", 16): thin("voxel", ...)}.
+            Rows follow `lerojd.thinout.STRATEGIES` order, columns ascending denominators; a missing
+            (strategy, denominator) cell is left blank. The denominator may be any spelling
+            `fraction_denominator` accepts ("f16", 16, 1/16).
+        out_png, out_pdf: output paths; both are written, each atomically, or neither.
+        title: optional figure title.
+    """
+    lidar = _xyz(lidar_xyz, "lidar_xyz")
+    radar = _xyz(radar_xyz, "radar_xyz")
+    cells = _cells(kept, len(lidar))
+    strategies = [s for s in STRATEGIES if any(s == key[0] for key in cells)]
+    denominators = sorted({d for _, d in cells})
+
+    # One colour scale and one view for all panels, from the full cloud, so panels compare directly.
+    lidar_range = np.hypot(lidar[:, 0], lidar[:, 1])
+    radar_range = np.hypot(radar[:, 0], radar[:, 1])
+    all_xy = np.concatenate([lidar[:, :2], radar[:, :2]]) if len(lidar) + len(radar) else np.zeros((1, 2))
+    norm = Normalize(vmin=0.0, vmax=max(float(np.concatenate([lidar_range, radar_range, [1.0]]).max()), 1.0))
+    (x_lo, y_lo), (x_hi, y_hi) = all_xy.min(axis=0) - 1.0, all_xy.max(axis=0) + 1.0
+
+    n_rows, n_cols = len(strategies), len(denominators)
+    fig = Figure(figsize=(2.3 * n_cols + 1.0, 2.6 * n_rows + (0.4 if title else 0.0)), layout="constrained")
+    axes = fig.subplots(n_rows, n_cols, squeeze=False, sharex=True, sharey=True)
+    mappable = None
+    for r, strategy in enumerate(strategies):
+        for c, denominator in enumerate(denominators):
+            ax = axes[r, c]
+            ax.set_xlim(y_hi, y_lo)  # y points left: larger y is drawn further left, as seen from above
+            ax.set_ylim(x_lo, x_hi)
+            ax.set_aspect("equal")
+            ax.tick_params(labelsize=6)
+            if r == 0:
+                ax.set_title(f"1/{denominator}" if denominator > 1 else "full cloud", fontsize=9)
+            if c == 0:
+                ax.set_ylabel(f"{STRATEGY_LABELS[strategy]}\nx [m]", fontsize=8)
+            if r == n_rows - 1:
+                ax.set_xlabel("y [m]", fontsize=8)
+            index = cells.get((strategy, denominator))
+            if index is None:
+                ax.text(0.5, 0.5, "not thinned", ha="center", va="center", transform=ax.transAxes, fontsize=7)
+                continue
+            # Marker area grows with the denominator so a 1/256 cloud stays visible (capped at radar's).
+            size = min(0.15 * np.sqrt(denominator), RADAR_SIZE / 3)
+            mappable = ax.scatter(lidar[index, 1], lidar[index, 0], c=lidar_range[index], s=size, cmap=CMAP,
+                                  norm=norm, linewidths=0, rasterized=True)
+            ax.scatter(radar[:, 1], radar[:, 0], c=radar_range, s=RADAR_SIZE, cmap=CMAP, norm=norm,
+                       edgecolors="black", linewidths=0.3, zorder=3, rasterized=True)
+            ax.text(0.02, 0.98, f"{len(index)} pts", ha="left", va="top", transform=ax.transAxes, fontsize=6,
+                    zorder=4, bbox={"facecolor": "white", "alpha": 0.8, "linewidth": 0, "pad": 1.0})
+    if mappable is not None:
+        fig.colorbar(mappable, ax=axes, shrink=0.6, label="distance from ego vehicle [m]")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    with atomic_path(out_png) as tmp_png, atomic_path(out_pdf) as tmp_pdf:
+        fig.savefig(tmp_png, format="png", dpi=150)
+        fig.savefig(tmp_pdf, format="pdf", dpi=150)
+
+
+def _cells(kept, n: int) -> dict[tuple[str, int], np.ndarray]:
+    """Validated {(strategy, denominator): (K,) int64 indices}; ConfigError / DataError otherwise."""
+    if not kept:
+        raise ConfigError("render_thinout_examples needs at least one (strategy, fraction) to draw")
+    cells = {}
+    for key, index in kept.items():
+        if not (isinstance(key, tuple) and len(key) == 2):
+            raise ConfigError(f"kept keys must be (strategy, denominator) pairs, got {key!r}")
+        strategy, denominator = key
+        if strategy not in STRATEGIES:
+            raise ConfigError(f"unknown thin-out strategy {strategy!r} (known: {', '.join(STRATEGIES)})")
+        index = np.asarray(index)
+        if index.ndim != 1 or (index.size and not np.issubdtype(index.dtype, np.integer)):
+            raise DataError(f"kept[{key!r}] must be a 1-D integer index array, got shape {index.shape}")
+        if index.size and (index.min() < 0 or index.max() >= n):
+            raise DataError(f"kept[{key!r}] has indices outside 0..{n - 1}")
+        cells[(strategy, fraction_denominator(denominator))] = index.astype(np.int64)
+    return cells
+
+
+def _xyz(xyz, name: str) -> np.ndarray:
+    array = np.asarray(xyz, dtype=np.float64)
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise DataError(f"{name} must be an (n, 3) array of x, y, z, got shape {array.shape}")
+    return array
