@@ -21,3 +21,22 @@ rule all:
     input:
         all_targets(),
     default_target: True
+
+
+# Stage targets: `snakemake <name>` (or `--until <name>`) builds one stage with everything it needs.
+# (`--until thin` would stop after the first halving: thin depends on itself along the fraction chain.)
+rule thinned_datasets:
+    input:
+        f"{DATA}/base/indices.npz",
+        thinned_targets(),
+
+
+rule paper_figures:
+    input:
+        f"{PAPER}/fig2_thinout_examples.png",
+        f"{PAPER}/fig2_thinout_examples.pdf",
+
+
+rule sstm_trainings:
+    input:
+        sstm_targets(),

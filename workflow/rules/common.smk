@@ -1,7 +1,12 @@
 # Experiment grid, names in paths, wildcard constraints and input functions (all helpers live here).
 import json
 import re
+import sys
 from pathlib import Path
+
+# Rules call `lerojd`: the one installed beside the Python that runs Snakemake (.venv/bin), even when
+# the environment is not activated.
+shell.prefix(f'export PATH="{Path(sys.executable).parent}:$PATH"; ')
 
 # Paths of the repository itself (code and shipped configs), so that --directory elsewhere works.
 REPO = Path(workflow.basedir)
