@@ -1,0 +1,35 @@
+"""`lerojd fig-frame`: one frame of a VoD root in BEV (lidar, radar, label boxes), in the radar frame."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from lerojd.boxes import camera_to_sensor
+from lerojd.data.calib import transform_points
+from lerojd.data.vod import VodLayout, read_labels, read_lidar, read_radar
+from lerojd.errors import LerojdError
+from lerojd.report.fig_frame import render_frame
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--root", type=Path, required=True, help="VoD root (lidar/, radar*/ inside)")
+    parser.add_argument("--frame", required=True, help="5-digit frame id, e.g. 00042")
+    parser.add_argument("--out", type=Path, required=True, help="output PNG")
+    parser.add_argument("--pdf", type=Path, default=None, help="also write this PDF")
+    parser.add_argument("--radar-scans", type=int, choices=(1, 5), default=5, help="radar/ (1) or radar_5frames/ (5)")
+
+
+def main(args: argparse.Namespace) -> None:
+    frame = args.frame
+    if not (frame.isdigit() and len(frame) == 5):
+        raise LerojdError(f"--frame: expected a 5-digit frame id, got {frame!r}")
+    layout = VodLayout(args.root, radar_scans=args.radar_scans)
+    calib = layout.calib(frame)
+    lidar = transform_points(calib.T_radar_lidar, read_lidar(layout.lidar_bin(frame))[:, :3])
+    radar = read_radar(layout.radar_bin(frame))
+    labels = read_labels(layout.label(frame))
+    boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, calib.T_radar_cam)
+    render_frame(lidar, radar[:, :3], boxes, labels.name, args.out, args.pdf, radar_velocity=radar[:, 5],
+                 fov_deg=60.0, title=f"{args.root.name} frame {frame} (radar frame; {len(labels)} labels, "
+                 f"{len(radar)} radar points over {args.radar_scans} scan(s))")
