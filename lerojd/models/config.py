@@ -1,0 +1,252 @@
+"""Typed PointPillars configuration and its loader (`config/models/pointpillars.yaml`, two scales).
+
+The YAML holds a `base` block (the paper scale: the VoD / OpenPCDet PointPillars configuration,
+reference/pointpillars_eval_kd.md section 1.6, and the LEROjD paper's Table "Parameters used for
+PointPillars") and a `scales` block whose entries override base keys (`paper: {}`, `small: {...}`).
+Unknown keys, unknown scales and inconsistent values stop with a `ConfigError` naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from lerojd.data.features import FEATURES
+from lerojd.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class AnchorClass:
+    """One detection class of the anchor head (sizes in m, radar frame)."""
+
+    name: str  # class name as in the labels: "Car", "Pedestrian", "Cyclist"
+    size: tuple[float, float, float]  # anchor (l, w, h) in m, e.g. Car (3.9, 1.6, 1.56)
+    bottom_height: float  # anchor bottom z in m, radar frame: the ground, about -0.8 m in the mini-VoD
+    matched_threshold: float  # nearest-BEV IoU at or above which an anchor is positive (Car 0.6)
+    unmatched_threshold: float  # IoU below which an anchor is background (Car 0.45); between: ignored
+
+
+# VoD / OpenPCDet anchor sizes and IoU thresholds, with radar-frame bottom heights (the YAML says why)
+DEFAULT_ANCHORS = (
+    AnchorClass("Car", (3.9, 1.6, 1.56), -0.8, 0.6, 0.45),
+    AnchorClass("Pedestrian", (0.8, 0.6, 1.73), -0.7, 0.5, 0.35),
+    AnchorClass("Cyclist", (1.76, 0.6, 1.73), -0.8, 0.5, 0.35),
+)
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Every hyper-parameter of the PointPillars detector; defaults are the `paper` scale."""
+
+    # --- pillarisation (reference section 1.1 / 1.6) ---
+    point_cloud_range: tuple[float, ...] = (0.0, -25.6, -3.0, 51.2, 25.6, 2.0)  # xmin ymin zmin xmax ymax zmax (m)
+    pillar_size: tuple[float, float, float] = (0.16, 0.16, 5.0)  # pillar (dx, dy, dz) in m; dz spans the z range
+    max_points_per_pillar: int = 32  # points kept per pillar (paper table: 32; the release's radar student: 10)
+    max_pillars_train: int = 16000  # non-empty pillars kept per frame in training (first come, first kept)
+    max_pillars_eval: int = 40000  # the same in evaluation
+    radar_priority: bool = True  # radar points fill a pillar before lidar points (paper Sec. 3.2, Nobis et al.)
+    # --- pillar feature net ---
+    vfe_features: tuple[str, ...] = ("x", "y", "z", "rcs", "v_r_comp", "time", "intensity")  # raw columns fed
+    vfe_channels: int = 64  # width of the one PFN layer = channels of the BEV canvas
+    # --- BEV backbone (BaseBEVBackbone) ---
+    layer_nums: tuple[int, ...] = (3, 5, 5)  # extra 3x3 convs per block after its strided conv
+    layer_strides: tuple[int, ...] = (2, 2, 2)  # stride of each block's first conv
+    num_filters: tuple[int, ...] = (64, 128, 256)  # channels of each block
+    upsample_strides: tuple[int, ...] = (1, 2, 4)  # transposed-conv stride bringing each block to one map
+    num_upsample_filters: tuple[int, ...] = (128, 128, 128)  # channels of each upsampled map (sum: 384)
+    bn_eps: float = 1e-3  # BatchNorm eps everywhere (OpenPCDet)
+    bn_momentum: float = 0.01  # BatchNorm momentum everywhere (OpenPCDet)
+    # --- anchor head ---
+    anchors: tuple[AnchorClass, ...] = DEFAULT_ANCHORS  # one per class, in label order (class id 0, 1, 2)
+    anchor_rotations: tuple[float, ...] = (0.0, 1.57)  # anchor yaws in rad (OpenPCDet: 0 and 1.57)
+    dir_offset: float = 0.78539  # direction-bin offset in rad
+    dir_limit_offset: float = 0.0  # limit_period offset used when decoding the direction
+    num_dir_bins: int = 2  # direction classifier bins
+    cls_prior: float = 0.01  # initial foreground probability of the classification bias
+    # --- losses ---
+    focal_alpha: float = 0.25  # sigmoid focal loss alpha
+    focal_gamma: float = 2.0  # sigmoid focal loss gamma
+    smooth_l1_beta: float = 1.0 / 9.0  # smooth-L1 transition point (second.pytorch sigma 3)
+    code_weights: tuple[float, ...] = (1.0,) * 7  # per-component weights of the box regression loss
+    cls_weight: float = 1.0  # weight of the classification loss
+    loc_weight: float = 2.0  # weight of the box regression loss
+    dir_weight: float = 0.2  # weight of the direction loss
+    # --- post-processing (reference section 1.5) ---
+    score_thresh: float = 0.1  # keep anchors whose max class probability is at least this
+    nms_pre_max: int = 4096  # top-k candidates before NMS
+    nms_thresh: float = 0.01  # class-agnostic rotated BEV IoU above which a box is suppressed
+    nms_post_max: int = 500  # detections kept per frame after NMS
+    feature_columns: tuple[str, ...] = field(default=FEATURES, repr=False)  # the input point layout (fixed)
+
+    # --- derived values ---
+    @property
+    def grid_size(self) -> tuple[int, int, int]:
+        """Pillars along (x, y, z): round((max - min) / size) as OpenPCDet."""
+        r, s = self.point_cloud_range, self.pillar_size
+        return tuple(int(round((r[i + 3] - r[i]) / s[i])) for i in range(3))  # type: ignore[return-value]
+
+    @property
+    def feature_stride(self) -> int:
+        """Stride of the head's feature map relative to the pillar grid."""
+        return self.layer_strides[0] // self.upsample_strides[0]
+
+    @property
+    def feature_map_size(self) -> tuple[int, int]:
+        """(H, W) of the BEV feature map the head runs on: rows along y, columns along x."""
+        nx, ny, _ = self.grid_size
+        return ny // self.feature_stride, nx // self.feature_stride
+
+    @property
+    def class_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.anchors)
+
+    @property
+    def num_classes(self) -> int:
+        return len(self.anchors)
+
+    @property
+    def anchors_per_location(self) -> int:
+        return len(self.anchors) * len(self.anchor_rotations)
+
+    @property
+    def vfe_columns(self) -> tuple[int, ...]:
+        """Indices of `vfe_features` in the common point layout."""
+        return tuple(self.feature_columns.index(f) for f in self.vfe_features)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict (lists, floats) for checkpoints and metrics JSON; `from_dict` inverts it."""
+        d = dataclasses.asdict(self)
+        d.pop("feature_columns")
+        return _plain(d)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> ModelConfig:
+        return _build(dict(d), where="model config")
+
+
+def _plain(value: Any) -> Any:
+    """Tuples -> lists, recursively, so that a dict survives a JSON round trip unchanged."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _tuple(value: Any, key: str, kind: type, length: int | None = None) -> tuple:
+    if not isinstance(value, list | tuple):
+        raise ConfigError(f"model config key {key!r}: expected a list, got {value!r}")
+    if length is not None and len(value) != length:
+        raise ConfigError(f"model config key {key!r}: expected {length} values, got {len(value)}")
+    try:
+        return tuple(_scalar(v, kind, key) for v in value)
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"model config key {key!r}: {err}") from None
+
+
+def _scalar(value: Any, kind: type, key: str) -> Any:
+    """`kind(value)`, refusing to truncate a non-integer to an int."""
+    if kind is int and (isinstance(value, bool) or float(value) != int(float(value))):
+        raise ConfigError(f"model config key {key!r}: expected an integer, got {value!r}")
+    return kind(value)
+
+
+_ANCHOR_KEYS = {f.name for f in dataclasses.fields(AnchorClass)}
+
+
+def _anchor(d: Any, i: int) -> AnchorClass:
+    if not isinstance(d, dict) or set(d) != _ANCHOR_KEYS:
+        raise ConfigError(f"model config key 'anchors[{i}]': expected exactly the keys {sorted(_ANCHOR_KEYS)}")
+    a = AnchorClass(
+        name=str(d["name"]), size=_tuple(d["size"], f"anchors[{i}].size", float, 3),
+        bottom_height=float(d["bottom_height"]), matched_threshold=float(d["matched_threshold"]),
+        unmatched_threshold=float(d["unmatched_threshold"]),
+    )
+    if not 0.0 < a.unmatched_threshold <= a.matched_threshold <= 1.0:
+        raise ConfigError(f"model config key 'anchors[{i}]': need 0 < unmatched <= matched <= 1")
+    return a
+
+
+def _build(d: dict[str, Any], where: str) -> ModelConfig:
+    """Dict of YAML values -> validated ModelConfig (unknown keys are errors)."""
+    fields = {f.name: f for f in dataclasses.fields(ModelConfig) if f.name != "feature_columns"}
+    unknown = sorted(set(d) - set(fields))
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {unknown}; known: {sorted(fields)}")
+    kw: dict[str, Any] = {}
+    for name, value in d.items():
+        default = fields[name].default
+        if name == "anchors":
+            if not isinstance(value, list | tuple) or not value:
+                raise ConfigError(f"{where}: 'anchors' must be a non-empty list")
+            kw[name] = tuple(_anchor(a, i) for i, a in enumerate(value))
+        elif isinstance(default, tuple):
+            kind = str if name == "vfe_features" else type(default[0]) if default else float
+            length = len(default) if name in ("point_cloud_range", "pillar_size", "code_weights") else None
+            kw[name] = _tuple(value, name, kind, length)
+        elif isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise ConfigError(f"{where}: key {name!r} must be true or false, got {value!r}")
+            kw[name] = value
+        else:
+            try:
+                kw[name] = _scalar(value, type(default), name)
+            except (TypeError, ValueError):
+                raise ConfigError(f"{where}: key {name!r} must be a {type(default).__name__}, got {value!r}") from None
+    cfg = ModelConfig(**kw)
+    _validate(cfg, where)
+    return cfg
+
+
+def _validate(cfg: ModelConfig, where: str) -> None:
+    if not cfg.anchors:
+        raise ConfigError(f"{where}: 'anchors' is required")
+    bad = [f for f in cfg.vfe_features if f not in FEATURES]
+    if bad:
+        raise ConfigError(f"{where}: 'vfe_features' has unknown column(s) {bad}; known: {list(FEATURES)}")
+    r, s = cfg.point_cloud_range, cfg.pillar_size
+    for i, axis in enumerate("xyz"):
+        if r[i + 3] <= r[i] or s[i] <= 0:
+            raise ConfigError(f"{where}: empty range or non-positive pillar size along {axis}")
+        n = (r[i + 3] - r[i]) / s[i]
+        if abs(n - round(n)) > 1e-4:
+            raise ConfigError(f"{where}: pillar_size {s[i]} does not divide the {axis} range {r[i]}..{r[i + 3]}")
+    if cfg.grid_size[2] != 1:
+        raise ConfigError(f"{where}: a pillar spans the whole z range: pillar_size[2] must equal zmax - zmin")
+    n_blocks = len(cfg.layer_nums)
+    if not (len(cfg.layer_strides) == len(cfg.num_filters) == len(cfg.upsample_strides)
+            == len(cfg.num_upsample_filters) == n_blocks) or n_blocks == 0:
+        raise ConfigError(f"{where}: layer_nums, layer_strides, num_filters, upsample_strides and "
+                          "num_upsample_filters must have the same non-zero length")
+    strides = [math.prod(cfg.layer_strides[: i + 1]) for i in range(n_blocks)]
+    out = {st / up for st, up in zip(strides, cfg.upsample_strides, strict=True)}
+    if len(out) != 1 or cfg.layer_strides[0] % cfg.upsample_strides[0]:
+        raise ConfigError(f"{where}: every upsampled block must reach the same stride (got {sorted(out)})")
+    nx, ny, _ = cfg.grid_size
+    if nx % strides[-1] or ny % strides[-1]:
+        raise ConfigError(f"{where}: the grid {nx}x{ny} must be divisible by the total stride {strides[-1]}")
+    if min(cfg.max_points_per_pillar, cfg.max_pillars_train, cfg.max_pillars_eval, cfg.num_dir_bins) < 1:
+        raise ConfigError(f"{where}: max points/pillars and num_dir_bins must be positive")
+    if cfg.vfe_channels < 1 or not cfg.anchor_rotations:
+        raise ConfigError(f"{where}: vfe_channels must be positive and anchor_rotations non-empty")
+
+
+def load_model_config(path: str | Path, scale: str) -> ModelConfig:
+    """Read `path` (base block + per-scale overrides) and return the config of `scale` ("paper", "small")."""
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError(f"{path}: cannot read the model config: {err}") from None
+    if not isinstance(doc, dict) or set(doc) != {"base", "scales"}:
+        raise ConfigError(f"{path}: expected exactly the top-level keys 'base' and 'scales'")
+    scales = doc["scales"] or {}
+    if scale not in scales:
+        raise ConfigError(f"{path}: unknown scale {scale!r}; known: {sorted(scales)}")
+    merged = {**(doc["base"] or {}), **(scales[scale] or {})}
+    return _build(merged, where=f"{path} (scale {scale!r})")

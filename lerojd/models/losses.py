@@ -1,0 +1,96 @@
+"""Anchor-head losses (OpenPCDet AnchorHeadTemplate; reference/pointpillars_eval_kd.md 1.4), pure functions.
+
+Per sample, every term is normalised by that sample's number of positive anchors (clamped to >= 1),
+then summed over the batch and divided by the batch size. Classification: sigmoid focal loss over
+positive and negative anchors (ignored anchors weigh 0), one-hot targets without a background column.
+Regression: smooth-L1 on positives, with the angle slot replaced by the sin-difference. Direction:
+2-bin softmax cross-entropy on positives.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor
+
+from lerojd.models.targets import limit_period
+
+
+def sigmoid_focal_loss(logits: Tensor, targets: Tensor, alpha: float, gamma: float) -> Tensor:
+    """Elementwise sigmoid focal loss, logits and hard targets (...) in {0, 1} -> loss (...).
+
+    OpenPCDet's alpha_t * pt^gamma * BCE(logits, t) with pt = 1 - p for positives, p for negatives.
+    With z = logits for negatives and -logits for positives, pt = sigmoid(z) and BCE = softplus(z),
+    which needs fewer elementwise passes (the anchor classification map is the largest loss input).
+    """
+    z = logits * (1 - 2 * targets)
+    alpha_t = (1 - alpha) + targets * (2 * alpha - 1)
+    pt = torch.sigmoid(z)
+    weight = pt * pt if gamma == 2.0 else pt.pow(gamma)
+    return alpha_t * weight * F.softplus(z)
+
+
+def smooth_l1(diff: Tensor, beta: float) -> Tensor:
+    """0.5 x^2 / beta where |x| < beta, else |x| - 0.5 beta (elementwise)."""
+    a = diff.abs()
+    return torch.where(a < beta, 0.5 * a * a / beta, a - 0.5 * beta)
+
+
+def add_sin_difference(pred: Tensor, target: Tensor) -> tuple[Tensor, Tensor]:
+    """(..., 7) encodings -> copies whose angle slots are sin(p)cos(t) and cos(p)sin(t), so that the
+    difference of the slots is sin(p - t): 0 for headings that differ by pi (the direction head decides)."""
+    p, t = pred[..., 6:7], target[..., 6:7]
+    pred = torch.cat([pred[..., :6], torch.sin(p) * torch.cos(t)], dim=-1)
+    target = torch.cat([target[..., :6], torch.cos(p) * torch.sin(t)], dim=-1)
+    return pred, target
+
+
+def direction_targets(anchors: Tensor, box_targets: Tensor, dir_offset: float, num_bins: int) -> Tensor:
+    """Direction bin of each GT heading: floor(limit_period(yaw_gt - offset, 0, 2 pi) / (2 pi / bins)).
+
+    anchors (..., 7), box_targets (..., 7) encoded against them -> (...) int64 in 0..bins-1.
+    """
+    yaw = box_targets[..., 6] + anchors[..., 6]
+    offset_rot = limit_period(yaw - dir_offset, 0.0, 2 * math.pi)
+    return torch.floor(offset_rot / (2 * math.pi / num_bins)).long().clamp(0, num_bins - 1)
+
+
+def detection_loss(cls_preds: Tensor, box_preds: Tensor, dir_preds: Tensor, labels: Tensor, box_targets: Tensor,
+                   anchors: Tensor, *, num_classes: int, focal_alpha: float, focal_gamma: float,
+                   smooth_l1_beta: float, code_weights: Tensor, dir_offset: float, num_dir_bins: int,
+                   cls_weight: float, loc_weight: float, dir_weight: float) -> tuple[Tensor, dict[str, Tensor]]:
+    """Total loss and its parts.
+
+    Args:
+        cls_preds (B, A, K), box_preds (B, A, 7), dir_preds (B, A, bins): flattened head outputs.
+        labels (B, A) int64 (-1 ignore, 0 background, 1..K), box_targets (B, A, 7) encoded.
+        anchors (A, 7).
+    Returns:
+        scalar loss, {"cls", "loc", "dir"} scalar tensors (already weighted).
+    """
+    batch = max(cls_preds.shape[0], 1)
+    positives = labels > 0
+    cared = labels >= 0
+    normaliser = positives.sum(dim=1, keepdim=True).clamp(min=1).to(cls_preds.dtype)  # (B, 1)
+
+    # 1. classification: focal loss, weight 1 on positives and negatives, 0 on ignored anchors
+    cls_w = cared.to(cls_preds.dtype) / normaliser
+    one_hot = F.one_hot(labels.clamp(min=0), num_classes + 1)[..., 1:].to(cls_preds.dtype)
+    cls_loss = (sigmoid_focal_loss(cls_preds, one_hot, focal_alpha, focal_gamma).sum(dim=-1) * cls_w).sum() / batch
+
+    # 2. box regression with the sin-difference, and 3. the direction classifier, both on positives only
+    #    (every other anchor has weight 0, so gathering the positives first gives the same loss and gradient)
+    b_idx, a_idx = positives.nonzero(as_tuple=True)
+    reg_w = 1.0 / normaliser[b_idx, 0]
+    tgt = box_targets[b_idx, a_idx]
+    pred_s, tgt_s = add_sin_difference(box_preds[b_idx, a_idx], tgt)
+    loc = smooth_l1(pred_s - tgt_s, smooth_l1_beta) * code_weights
+    loc_loss = (loc.sum(dim=-1) * reg_w).sum() / batch
+    dir_t = direction_targets(anchors[a_idx], tgt, dir_offset, num_dir_bins)
+    ce = F.cross_entropy(dir_preds[b_idx, a_idx], dir_t, reduction="none")
+    dir_loss = (ce * reg_w).sum() / batch
+
+    parts = {"cls": cls_loss * cls_weight, "loc": loc_loss * loc_weight, "dir": dir_loss * dir_weight}
+    return parts["cls"] + parts["loc"] + parts["dir"], parts
