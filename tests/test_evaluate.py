@@ -1,0 +1,274 @@
+"""Evaluator: hand-made cases with known AP, the ignore rules, regions and IoU-set configuration."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from lerojd.data.vod import Labels
+from lerojd.errors import ConfigError, DataError
+from lerojd.evaluate import DEFAULT_REGIONS, KITTI_IOU, VOD_IOU, Region, evaluate, iou_set, regions_from_config
+from lerojd.evaluation.matching import get_thresholds
+
+# KITTI's sampling fills all 41 PR points only with more than 40 counted boxes of a class: fewer,
+# and even a perfect detector scores below 100 (20 boxes: 5 / 11). Hand cases therefore repeat a frame.
+FRAMES = 48
+SIZE = {"Car": (1.6, 1.8, 4.2), "Pedestrian": (1.7, 0.6, 0.6), "Cyclist": (1.7, 0.7, 1.8)}
+CLASSES = ("Car", "Pedestrian", "Cyclist")
+
+
+def labels(rows: list[dict]) -> Labels:
+    """Labels from dicts with name, x, z and optional ry, height (2D px), occluded, score, dims."""
+    n = len(rows)
+    if not n:
+        return Labels()
+    get = lambda key, default: np.array([r.get(key, default) for r in rows], dtype=float)  # noqa: E731
+    names = np.array([r["name"] for r in rows], dtype=object)
+    dims = np.array([r.get("dims", SIZE.get(r["name"], SIZE["Cyclist"])) for r in rows], dtype=float)
+    top = np.full(n, 300.0)
+    bbox = np.column_stack([np.full(n, 100.0), top, np.full(n, 200.0), top + get("height", 100.0)])
+    return Labels(name=names, truncated=np.zeros(n), occluded=get("occluded", 0).astype(np.int64),
+                  alpha=np.zeros(n), bbox=bbox, dims_hwl=dims,
+                  loc=np.column_stack([get("x", 0.0), np.full(n, 1.5), get("z", 10.0)]), ry=get("ry", 0.3),
+                  score=get("score", 1.0))
+
+
+def repeat(rows: list[dict], frames: int = FRAMES) -> dict[str, Labels]:
+    return {f"{f:05d}": labels(rows) for f in range(frames)}
+
+
+def scene(frames: int = FRAMES) -> dict[str, Labels]:
+    """Ground truth: every class in every region (corridor, sr and mr), a few boxes a frame."""
+    gt = {}
+    for f in range(frames):
+        rows = []
+        for c, cls in enumerate(CLASSES):
+            rows.append({"name": cls, "x": -2.0 + c, "z": 8.0 + 2 * f % 15, "ry": 0.1 * f})   # corridor, sr
+            rows.append({"name": cls, "x": 6.0 + 2 * c, "z": 35.0 + f % 10, "ry": -0.2 * f})  # mr
+        gt[f"{f:05d}"] = labels(rows)
+    return gt
+
+
+def as_detections(gt: dict[str, Labels], score=lambda f, i: 0.9) -> dict[str, Labels]:
+    out = {}
+    for f, lab in gt.items():
+        det = lab.select(np.ones(len(lab), dtype=bool))
+        det.score = np.array([score(f, i) for i in range(len(lab))], dtype=float)
+        out[f] = det
+    return out
+
+
+def ap(result, region="entire", cls="Car", metric="3d"):
+    return result[region][cls][metric]
+
+
+# ------------------------------------------------------------------------------------- known AP
+
+
+def test_perfect_detector_scores_100_everywhere():
+    gt = scene()
+    result = evaluate(gt, as_detections(gt, score=lambda f, i: 0.5 + 0.01 * i))
+    assert set(result) == {"entire", "corridor", "sr", "mr"}
+    for region, per_class in result.items():
+        assert set(per_class) == {*CLASSES, "mAP"}
+        for cls in (*CLASSES, "mAP"):
+            assert per_class[cls] == {"3d": pytest.approx(100.0), "bev": pytest.approx(100.0)}, (region, cls)
+
+
+def test_no_detections_score_0():
+    gt = scene()
+    for frames_without in (dict.fromkeys(gt, Labels()), {}):
+        result = evaluate(gt, frames_without, frames=list(gt))
+        assert all(v == {"3d": 0.0, "bev": 0.0} for per_class in result.values() for v in per_class.values())
+
+
+def test_one_confident_true_positive_of_many_gives_the_r11_floor():
+    gt = {f"{f:05d}": labels([{"name": "Car", "x": 0.0, "z": 5.0 + f}]) for f in range(20)}
+    preds = {"00000": labels([{"name": "Car", "x": 0.0, "z": 5.0, "score": 0.99}])}
+    result = evaluate(gt, preds, frames=list(gt))
+    assert ap(result) == pytest.approx(100 / 11) and ap(result, metric="bev") == pytest.approx(100 / 11)
+    assert ap(result, "entire", "Pedestrian") == 0.0
+    assert ap(evaluate(gt, preds, frames=list(gt), recall_points=40)) == 0.0  # recall 0 is not an R40 point
+
+
+def test_few_boxes_fill_few_points():
+    """One box a class: one threshold, so only the first PR point is filled (the devkit does the same)."""
+    gt = scene(10)
+    result = evaluate(gt, as_detections(gt))
+    assert ap(result) == pytest.approx(100 * 5 / 11)  # 20 cars: points 0..19 filled -> 0, 4, 8, 12, 16
+    assert ap(evaluate({"00000": gt["00000"]}, {"00000": as_detections(gt)["00000"]})) == pytest.approx(100 / 11)
+
+
+def test_ranking_half_right_gives_known_ap():
+    """Two frames: a TP at 0.9, an FP at 0.8, a TP at 0.7 -> precision 1, 2/3 over the recall range."""
+    gt = {"00000": labels([{"name": "Car", "x": 0.0, "z": 10.0}]),
+          "00001": labels([{"name": "Car", "x": 0.0, "z": 12.0}])}
+    preds = {
+        "00000": labels([{"name": "Car", "x": 0.0, "z": 10.0, "score": 0.9},
+                         {"name": "Car", "x": 3.0, "z": 20.0, "score": 0.8}]),
+        "00001": labels([{"name": "Car", "x": 0.0, "z": 12.0, "score": 0.7}]),
+    }
+    # thresholds [0.9, 0.7]: precision [1, 2/3] -> R11 (1 + 2/3 * 0 ...) only index 0 is filled (41 points)
+    assert list(get_thresholds(np.array([0.9, 0.7]), 2)) == [0.9, 0.7]
+    assert ap(evaluate(gt, preds)) == pytest.approx(100 / 11)
+    assert ap(evaluate(gt, preds, recall_points=40)) == pytest.approx((2 / 3) / 40 * 100)
+
+
+# ------------------------------------------------------------------------------------- ignore rules
+
+
+def test_low_and_occluded_ground_truth_and_low_detections_are_ignored():
+    gt = scene(4)
+    base = evaluate(gt, as_detections(gt))
+    extra_gt = {f: labels([{"name": "Car", "x": 1.0, "z": 20.0, "height": 40.0}]) for f in gt}  # height <= 40
+    merged = {f: _cat(gt[f], extra_gt[f]) for f in gt}
+    # the low box is ignored whether or not it is detected
+    assert evaluate(merged, as_detections(gt)) == base
+    assert evaluate(merged, as_detections(merged)) == base
+    # a detection lower than 40 px is ignored even where nothing is; one of exactly 40 px counts (FP)
+    low_fp = {f: _cat(d, labels([{"name": "Car", "x": -6.0, "z": 12.0, "height": 39.0, "score": 0.95}]))
+              for f, d in as_detections(gt).items()}
+    assert evaluate(gt, low_fp) == base
+    fp40 = {f: _cat(d, labels([{"name": "Car", "x": -6.0, "z": 12.0, "height": 40.0, "score": 0.95}]))
+            for f, d in as_detections(gt).items()}
+    assert ap(evaluate(gt, fp40)) < 100.0
+    # occlusion above max_occlusion (4 by default: all VoD levels count) makes a box ignored
+    occluded = {f: labels([{"name": "Car", "x": 1.0, "z": 20.0, "occluded": 5}]) for f in gt}
+    assert evaluate({f: _cat(gt[f], occluded[f]) for f in gt}, as_detections(gt)) == base
+    two = {f: labels([{"name": "Car", "x": 1.0, "z": 20.0, "occluded": 2}]) for f in gt}
+    assert ap(evaluate({f: _cat(gt[f], two[f]) for f in gt}, as_detections(gt))) < 100.0
+
+
+def test_unknown_and_other_vod_classes_are_ignored_like_the_devkit():
+    gt = scene(4)
+    base = evaluate(gt, as_detections(gt))
+    other = {f: labels([{"name": "Tram", "x": -5.0, "z": 15.0}, {"name": "bicycle", "x": 5.0, "z": 9.0},
+                        {"name": "truck", "x": 9.0, "z": 40.0}]) for f in gt}
+    with_other = {f: _cat(gt[f], other[f]) for f in gt}
+    assert evaluate(with_other, as_detections(with_other)) == base
+    # class names compare case-insensitively, as the devkit's lower()
+    lower = {f: Labels(**{**lab.__dict__, "name": np.array([n.lower() for n in lab.name], dtype=object)})
+             for f, lab in gt.items()}
+    assert evaluate(lower, as_detections(gt)) == base
+
+
+def test_class_confusion_is_a_miss_and_a_false_positive():
+    gt = repeat([{"name": "Car", "x": 0.0, "z": 10.0}, {"name": "Pedestrian", "x": 2.0, "z": 10.0}])
+    preds = repeat([{"name": "Pedestrian", "x": 0.0, "z": 10.0, "dims": SIZE["Car"], "score": 0.9},
+                    {"name": "Pedestrian", "x": 2.0, "z": 10.0, "score": 0.8}])
+    result = evaluate(gt, preds)
+    assert ap(result, cls="Car") == 0.0
+    assert ap(result, cls="Pedestrian") == pytest.approx(50.0)  # one FP per TP at every threshold
+
+
+def test_duplicates_count_as_false_positives_above_the_lowest_threshold():
+    gt = repeat([{"name": "Car", "x": 0.0, "z": 10.0}])
+    exact = {"name": "Car", "x": 0.0, "z": 10.0}
+    # half the frames: the box at 0.9 and a duplicate at 0.8; the other half: the box alone at 0.7
+    preds = {f: labels([{**exact, "score": 0.9}, {**exact, "x": 0.1, "score": 0.8}] if i % 2 else
+                       [{**exact, "score": 0.7}]) for i, f in enumerate(gt)}
+    result = ap(evaluate(gt, preds))
+    assert 60.0 < result < 100.0
+    # a duplicate scoring below every true positive lies below the lowest threshold: no effect
+    low = {f: labels([{**exact, "score": 0.9}, {**exact, "x": 0.1, "score": 0.5}]) for f in gt}
+    assert ap(evaluate(gt, low)) == 100.0
+
+
+def test_regions_ignore_boxes_and_detections_outside():
+    # sr is [0, 30): a box at z = 30 is in mr; the corridor is closed: |x| <= 4 and z <= 25
+    gt = repeat([{"name": "Car", "x": 0.0, "z": 30.0}, {"name": "Car", "x": 4.0, "z": 25.0}])
+    found = evaluate(gt, repeat([{"name": "Car", "x": 4.0, "z": 25.0, "score": 0.9}]))
+    assert ap(found, "sr") == 100.0 and ap(found, "corridor") == 100.0 and ap(found, "mr") == 0.0
+    # a detection outside the bin is ignored there (not a false positive)
+    far_fp = repeat([{"name": "Car", "x": 4.0, "z": 25.0, "score": 0.5},
+                     {"name": "Car", "x": -3.0, "z": 45.0, "score": 0.9}])
+    assert ap(evaluate(gt, far_fp), "sr") == 100.0
+    assert ap(evaluate(gt, far_fp), "entire") < ap(found, "entire")
+
+
+def test_iou_sets_change_the_threshold():
+    gt = repeat([{"name": "Car", "x": 0.0, "z": 10.0}])
+    # shifted 1.2 m along its 4.2 m length: BEV IoU about 3.0 / 5.4 = 0.56, between 0.5 and 0.7
+    preds = repeat([{"name": "Car", "x": 1.2 * np.cos(0.3), "z": 10.0 - 1.2 * np.sin(0.3), "score": 0.9}])
+    assert ap(evaluate(gt, preds, iou="vod"), metric="bev") == 100.0
+    assert ap(evaluate(gt, preds, iou="kitti"), metric="bev") == 0.0
+    assert ap(evaluate(gt, preds, iou=KITTI_IOU), metric="bev") == 0.0
+    assert ap(evaluate(gt, preds, iou="Car=0.55,Pedestrian=0.5,Cyclist=0.5"), metric="bev") == 100.0
+    assert ap(evaluate(gt, preds, iou="Car=0.6,Pedestrian=0.5,Cyclist=0.5"), metric="bev") == 0.0
+
+
+# ------------------------------------------------------------------------------------- configuration
+
+
+def test_default_regions_equal_the_config_structure():
+    assert DEFAULT_REGIONS == regions_from_config({
+        "entire": {}, "corridor": {"x": [-4.0, 4.0], "z": [None, 25.0], "closed": True},
+        "sr": {"z": [0.0, 30.0]}, "mr": {"z": [30.0, 50.0]},
+    })
+    assert DEFAULT_REGIONS["corridor"] == Region(x=(-4.0, 4.0), z=(None, 25.0), closed=True)
+    loc = np.array([[4.0, 0, 25.0], [4.01, 0, 3.0], [0, 0, 25.01], [-4.0, 0, -3.0]])
+    assert DEFAULT_REGIONS["corridor"].contains(loc).tolist() == [True, False, False, True]
+    assert DEFAULT_REGIONS["sr"].contains(np.array([[0, 0, 0.0], [0, 0, 30.0], [0, 0, -0.1]])).tolist() == [
+        True, False, False]
+
+
+@pytest.mark.parametrize("mapping, key", [
+    ({"sr": {"z": [30.0, 0.0]}}, "regions.sr.z"),
+    ({"sr": {"q": [0.0, 1.0]}}, "regions.sr.q"),
+    ({"sr": {"z": [0.0]}}, "regions.sr.z"),
+    ({"sr": {"z": ["a", 1.0]}}, "regions.sr.z"),
+    ({"sr": {"z": [0.0, 1.0], "closed": "yes"}}, "regions.sr.closed"),
+    ({"sr": [0.0, 30.0]}, "regions.sr"),
+    ({}, "regions"),
+])
+def test_bad_regions_name_the_key(mapping, key):
+    with pytest.raises(ConfigError, match=rf"^{key.replace('.', '[.]')}\b"):
+        regions_from_config(mapping)
+
+
+def test_iou_set_parsing():
+    assert iou_set("vod") == VOD_IOU and iou_set("KITTI") == KITTI_IOU
+    assert iou_set("Car=0.7,Pedestrian=0.5,Cyclist=0.5") == KITTI_IOU
+    assert iou_set({"Car": 0.6, "Pedestrian": {"bev": 0.3, "3d": 0.2}, "Cyclist": 0.4})["Pedestrian"] == {
+        "bev": 0.3, "3d": 0.2}
+    for bad, key in [("Car=0.7", "iou.Pedestrian"), ("Car=x,Pedestrian=0.5,Cyclist=0.5", "iou.Car"),
+                     ("Car=1.5,Pedestrian=0.5,Cyclist=0.5", "iou.Car"), ("Bus=0.5", "iou.Bus"), ("strict", "iou")]:
+        with pytest.raises(ConfigError, match=rf"^{key.replace('.', '[.]')}\b"):
+            iou_set(bad)
+
+
+def test_bad_api_input():
+    gt = scene(2)
+    with pytest.raises(ConfigError, match="recall_points"):
+        evaluate(gt, as_detections(gt), recall_points=20)
+    with pytest.raises(DataError, match="frame 00099"):
+        evaluate(gt, {"00099": Labels()})
+    nan = as_detections(gt)
+    nan["00001"].score[2] = np.nan
+    with pytest.raises(DataError, match="frame 00001: detection 2"):
+        evaluate(gt, nan)
+
+
+def test_frames_default_to_the_predictions():
+    gt = scene(6)
+    preds = as_detections(gt)
+    only_two = {f: preds[f] for f in list(preds)[:2]}
+    two_gt = {f: gt[f] for f in only_two}
+    assert evaluate(gt, only_two) == evaluate(two_gt, only_two)  # other ground-truth frames are not evaluated
+    assert ap(evaluate(gt, only_two, frames=list(gt))) < 100.0  # ... unless listed: then they are misses
+
+
+def test_float64_trig_and_cuda_give_the_same_numbers():
+    gt = scene(6)
+    preds = as_detections(gt, score=lambda f, i: 0.3 + 0.05 * i)
+    for f in preds:
+        preds[f].loc = preds[f].loc + 0.2
+    ref = evaluate(gt, preds)
+    assert evaluate(gt, preds, trig="float64") == ref
+    if torch.cuda.is_available():
+        assert evaluate(gt, preds, device="cuda") == ref
+
+
+def _cat(a: Labels, b: Labels) -> Labels:
+    return Labels(**{k: np.concatenate([np.asarray(getattr(a, k)), np.asarray(getattr(b, k))]) for k in a.__dict__})
