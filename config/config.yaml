@@ -5,7 +5,6 @@ data:
   source: synth          # synth: generate the mini-VoD; vod: link the real dataset at data.vod_root
   vod_root: null
   synth: {frames: 320, seed: 0}
-  radar_scans: 5         # radar_5frames, as the paper (Sec. 4.1)
 
 split:
   method: sequences      # whole sequences, 80 / 20 (paper Sec. 4.1); the official val is our test split

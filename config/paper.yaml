@@ -5,7 +5,6 @@
 data:
   source: vod
   vod_root: null          # set on the command line or here: the folder holding lidar/, radar/, radar_5frames/
-  radar_scans: 5
 
 split:
   # The paper's own split: the release's ImageSets as frame-id ranges (reference notes, section 7).

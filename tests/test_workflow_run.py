@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from lerojd.data.indexsets import IndexSet
-from tests.workflow_helpers import planned_jobs, snakemake, write_config
+from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
 
 TINY_DATA = {
     "data": {"synth": {"frames": 24, "seed": 0}},
@@ -55,3 +55,31 @@ def test_changing_a_strategy_parameter_reruns_exactly_its_targets(data_run):
     # voxel 1/2 and 1/4, the figure that shows them, and the two stage targets asked for
     assert jobs == {"thin": 2, "fig_thinout": 1, "thinned_datasets": 1, "paper_figures": 1}
     assert "output: results/data/thin/voxel/f2" in out and "output: results/data/thin/random" not in out
+
+
+@pytest.mark.slow
+def test_one_training_end_to_end(tmp_path):
+    # the default DAG's training branch on a tiny mini-VoD: train -> predict -> evaluate, 2 epochs
+    train = yaml.safe_load((REPO / "config/train/small.yaml").read_text())
+    train.update(max_epochs_first=2, min_epochs=1, patience=1)
+    (tmp_path / "train.yaml").write_text(yaml.safe_dump(train))
+    config = {
+        "data": {"synth": {"frames": 24, "seed": 1}},
+        "thinout": {"strategies": ["voxel"], "denominators": [1, 2]},
+        "figures": {"thinout_denominators": [1, 2]},
+        "sstm": ["R", "RL-voxel-f2"],
+        "training": {"config": str(tmp_path / "train.yaml")},
+    }
+    write_config(tmp_path, config)
+    snakemake(tmp_path)  # rule all
+    for dataset in ("R", "RL-voxel-f2"):
+        run = tmp_path / f"results/runs/sstm/{dataset}/seed0"
+        metrics = json.loads((run / "metrics.json").read_text())
+        evaluated = json.loads((run / "test_metrics.json").read_text())
+        assert metrics["seed"] == 0 and metrics["epochs_run"] <= 2
+        assert set(evaluated) == {"entire", "corridor", "sr", "mr"}
+        # the evaluate rule on the written predictions agrees with the training's own test evaluation
+        for region in evaluated:
+            assert evaluated[region]["mAP"]["3d"] == pytest.approx(metrics["test"][region]["mAP"]["3d"], abs=1e-6)
+        assert any((run / "predictions/test").iterdir())
+    assert planned_jobs(tmp_path) == {}

@@ -23,14 +23,13 @@ rule predict_sstm:
         predictions=directory(f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predictions/test"),
     params:
         dataset=dataset_args,
-        radar_scans=config["data"]["radar_scans"],
-    threads: 2
+    threads: 1
     log:
         f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predict.log",
     shell:
-        "lerojd predict --weights {input.weights} --data-root {input.root} --split-dir $(dirname {input.train})"
-        " --split test --base {input.base} {params.dataset} --radar-scans {params.radar_scans}"
-        " --threads {threads} --out-dir {output.predictions} > {log} 2>&1"
+        "OMP_NUM_THREADS={threads} lerojd predict --weights {input.weights} --data-root {input.root}"
+        " --split-dir $(dirname {input.train}) --split test --base {input.base} {params.dataset}"
+        " --out-dir {output.predictions} > {log} 2>&1"
 
 
 rule evaluate_sstm:

@@ -26,9 +26,10 @@ rule train_sstm:
     params:
         dataset=dataset_args,
         scale=config["model"]["scale"],
-        radar_scans=config["data"]["radar_scans"],
         checkpoints=lambda wc: f"{RUNS}/sstm/{wc.dataset}/seed{wc.seed}/checkpoints",
-    threads: 2
+    # One torch thread per training, trainings in parallel: measured faster on a 2-core CPU than two
+    # threads per training (benchmarks/model_step.py). SLURM runs set more (workflow/profiles/slurm).
+    threads: 1
     resources:
         gpu=1,
     log:
@@ -36,9 +37,9 @@ rule train_sstm:
     benchmark:
         f"{BENCH}/train/sstm_{{dataset}}_seed{{seed}}.tsv"
     shell:
-        "lerojd train --data-root {input.root} --split-dir $(dirname {input.train}) --base {input.base}"
-        " {params.dataset} --radar-scans {params.radar_scans}"
+        "OMP_NUM_THREADS={threads} lerojd train --data-root {input.root} --split-dir $(dirname {input.train})"
+        " --base {input.base} {params.dataset}"
         " --model-config {input.model_config} --scale {params.scale} --train-config {input.train_config}"
-        " --stage first --seed {wildcards.seed} --threads {threads}"
+        " --stage first --seed {wildcards.seed}"
         " --weights-out {output.weights} --metrics-out {output.metrics} --log {log}"
         " --checkpoint-dir {params.checkpoints} 2> {log}.stderr"

@@ -24,10 +24,6 @@ properties:
         properties:
           frames: {type: integer, minimum: 20, default: 320, description: "frames generated"}
           seed: {type: integer, minimum: 0, default: 0, description: "generator seed"}
-      radar_scans:
-        description: "radar cloud: 1 (radar/) or 5 accumulated scans (radar_5frames/, the paper)"
-        enum: [1, 5]
-        default: 5
   split:
     type: object
     additionalProperties: false
@@ -101,14 +97,17 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      config: {type: string, default: config/models/pointpillars.yaml}
+      config: {type: string, default: config/models/pointpillars.yaml, description: "detector configuration file"}
       scale: {enum: [small, paper], default: small}
   training:
     type: object
     additionalProperties: false
     default: {}
     properties:
-      config: {type: string, default: config/train/small.yaml}
+      config:
+        description: "training hyper-parameters, radar scans and augmentation (fields of lerojd.train_config.TrainConfig)"
+        type: string
+        default: config/train/small.yaml
   seeds:
     type: array
     items: {type: integer, minimum: 0}
