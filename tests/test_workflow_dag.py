@@ -49,7 +49,9 @@ def test_thinned_fractions_form_a_chain(tmp_path):
 
 
 def test_only_configured_fractions_are_targets(tmp_path):
-    write_config(tmp_path, {"thinout": {"strategies": ["knn"], "denominators": [1, 4]}, "sstm": ["R"]})
+    config = {"thinout": {"strategies": ["knn"], "denominators": [1, 4]}, "sstm": ["R"],
+              "figures": {"thinout_denominators": [1, 4]}}
+    write_config(tmp_path, config)
     jobs = planned_jobs(tmp_path)
     assert jobs["thin"] == 2  # 1/4 needs 1/2
 
