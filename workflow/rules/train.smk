@@ -5,6 +5,8 @@
 # The package's training code: a change to it re-runs the trainings (Snakemake does not see imports).
 TRAIN_CODE = sorted(str(p) for p in (REPO / "lerojd/models").glob("*.py")) + code(
     "lerojd/train.py",
+    "lerojd/train_config.py",
+    "lerojd/checkpoint.py",
     "lerojd/datasets.py",
     "lerojd/augment.py",
     "lerojd/schedule.py",

@@ -1,0 +1,63 @@
+"""`lerojd train`: train one model (an SSTM, one stage of an MSTM chain, a teacher); see lerojd.train.
+
+Outputs: `--weights-out` (the selected epoch's self-describing checkpoint), `--metrics-out` (JSON) and
+`--log`. Epoch checkpoints go to `--checkpoint-dir`, beside the declared outputs: a killed run restarted
+with the same command continues from there (Snakemake deletes declared outputs before a rerun).
+
+`--init W` starts from another run's weights with a fresh optimiser and one-cycle schedule (the paper's
+stages); `--continue-schedule` instead takes over W's Adam state and schedule position, as the release's
+MSTM driver did (`--ckpt`), and the stage then ends when the inherited schedule does, at the latest.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from lerojd.datasets import MODALITIES
+from lerojd.errors import ConfigError
+from lerojd.models.config import load_model_config
+from lerojd.train import RunSpec, train
+from lerojd.train_config import STAGES, load_train_config
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--data-root", type=Path, required=True, help="VoD root (real or mini-VoD)")
+    parser.add_argument("--split-dir", type=Path, required=True, help="holds train/val/test.txt")
+    parser.add_argument("--base", type=Path, help="base lidar index set (required for L and RL)")
+    parser.add_argument("--thin", type=Path, help="thinned lidar index set (omit for fraction 1)")
+    parser.add_argument("--modality", choices=MODALITIES, required=True, help="L, RL or R")
+    parser.add_argument("--model-config", type=Path, required=True, help="config/models/pointpillars.yaml")
+    parser.add_argument("--scale", required=True, help="model scale in the model config: small or paper")
+    parser.add_argument("--train-config", type=Path, required=True, help="e.g. config/train/small.yaml")
+    parser.add_argument("--stage", choices=STAGES, default="first",
+                        help="first (a first stage or an SSTM) or refine (an MSTM refinement stage)")
+    parser.add_argument("--init", type=Path, help="weights of another run to start from")
+    parser.add_argument("--continue-schedule", action="store_true",
+                        help="with --init: continue its optimiser and one-cycle schedule (the release)")
+    parser.add_argument("--seed", type=int, default=0, help="seeds init, loader order, augmentation")
+    parser.add_argument("--weights-out", type=Path, required=True, help="final weights (.pt)")
+    parser.add_argument("--metrics-out", type=Path, required=True, help="metrics JSON")
+    parser.add_argument("--log", type=Path, required=True, help="training log (appended to on resume)")
+    parser.add_argument("--checkpoint-dir", type=Path, required=True, help="epoch checkpoints of this run")
+    parser.add_argument("--keep-checkpoints", action="store_true", help="keep checkpoints after success")
+    parser.add_argument("--device", help="torch device (default: cuda when available, else cpu)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def main(args: argparse.Namespace) -> None:
+    if args.continue_schedule and args.init is None:
+        raise ConfigError("--continue-schedule needs --init (the run whose schedule to continue)")
+    spec = RunSpec(
+        data_root=args.data_root, split_dir=args.split_dir, modality=args.modality,
+        model_config=load_model_config(args.model_config, args.scale),
+        train_config=load_train_config(args.train_config), weights_out=args.weights_out,
+        metrics_out=args.metrics_out, log=args.log, checkpoint_dir=args.checkpoint_dir, stage=args.stage,
+        base=args.base, thin=args.thin, init=args.init, continue_schedule=args.continue_schedule,
+        seed=args.seed,
+        progress=not args.no_progress, keep_checkpoints=args.keep_checkpoints, device=args.device,
+    )
+    metrics = train(spec)
+    print(f"train {args.modality} ({args.stage}, seed {args.seed}): best epoch {metrics['best_epoch']} of "
+          f"{metrics['epochs_run']}, test SR 3D mAP {metrics['test']['sr']['mAP']['3d']:.2f}, "
+          f"{metrics['wall_time_s']:.0f} s")

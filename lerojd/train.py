@@ -1,0 +1,354 @@
+"""The training engine: one stage of an MSTM chain, an SSTM, or a teacher (paper Sec. 4.1 "Training").
+
+One call of `train(spec)`:
+1. resolve the run (train + model config, modality, stage) and its digest; seed every RNG;
+2. build the train / val / test datasets (lerojd.datasets) and the detector (lerojd.models);
+3. initialise: `--init` weights (the MSTM chain, KD students), optionally the release's continuation of
+   the previous stage's optimiser and one-cycle schedule (`continue_schedule`); or resume this run from
+   `checkpoint_dir/last.pt` when an earlier, killed run of the same command left one;
+4. epochs: Adam (decoupled weight decay) under the adapted one-cycle schedule, gradient clipping,
+   x-flip + scaling augmentation; after each epoch predict val, evaluate, keep the best epoch's weights
+   (`best.pt`), write `last.pt`; stop early after `patience` epochs without a better selection metric
+   (val mAP of `select_region` / `select_kind`), though not before `min_epochs` (a model still in its
+   warm-up often scores 0 for a few epochs, which would otherwise end the run at once);
+5. evaluate the selected (best) weights on test; write the weights, the metrics JSON and the log.
+
+Resumability: the loader order and every augmentation draw are pure functions of (seed, epoch, index)
+(lerojd.datasets), and `last.pt` holds the model, optimiser, step, RNG states and trainer history at an
+epoch boundary, so a killed run restarted with the same command ends with the same weights and metrics
+(all but the wall time) as an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from tqdm import tqdm
+
+from lerojd import checkpoint
+from lerojd.data.vod import Labels, VodLayout, read_frame_ids
+from lerojd.datasets import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
+from lerojd.errors import ConfigError, LerojdError
+from lerojd.evaluate import evaluate
+from lerojd.io import write_json
+from lerojd.models import batch_to, build_detector, collate
+from lerojd.models.config import ModelConfig
+from lerojd.predictions import detections_to_labels
+from lerojd.schedule import one_cycle
+from lerojd.train_config import TrainConfig, digest
+
+MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")  # the sample keys the detector's collate takes
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What one training reads and writes (the arguments of `lerojd train`)."""
+
+    data_root: Path  # VoD root (real or generated mini-VoD)
+    split_dir: Path  # holds train.txt, val.txt, test.txt
+    modality: str  # "L", "RL" or "R"
+    model_config: ModelConfig  # resolved detector config (one scale)
+    train_config: TrainConfig  # resolved training config
+    weights_out: Path  # final weights: the best epoch's checkpoint
+    metrics_out: Path  # metrics JSON
+    log: Path  # training log (appended to on resume)
+    checkpoint_dir: Path  # last.pt / best.pt of this run, beside the declared outputs
+    stage: str = "first"  # "first" (a first stage or an SSTM) or "refine" (an MSTM refinement stage)
+    base: Path | None = None  # base lidar index set (base.npz); required for L / RL
+    thin: Path | None = None  # thinned index set (into the base rows); None = fraction 1
+    init: Path | None = None  # weights of another run to start from
+    continue_schedule: bool = False  # also take over init's optimiser state and one-cycle position
+    seed: int = 0  # seeds the weights' initialisation, loader order and augmentation
+    progress: bool = True  # tqdm bar per epoch on stderr
+    keep_checkpoints: bool = False  # keep checkpoint_dir's files after a successful run
+    device: str | None = None  # "cpu", "cuda", ...; None: CUDA when available
+
+
+def resolved_config(spec: RunSpec) -> dict:
+    """Everything that fixes the result besides the seed and the input files (hashed as config_digest)."""
+    return {"train": spec.train_config.to_dict(), "model": spec.model_config.to_dict(),
+            "modality": spec.modality, "stage": spec.stage, "continue_schedule": spec.continue_schedule}
+
+
+class _TqdmHandler(logging.Handler):
+    """Log lines on stderr that do not break a running progress bar."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        tqdm.write(self.format(record), file=sys.stderr)
+
+
+def make_logger(path: Path, echo: bool) -> logging.Logger:
+    """A logger appending to `path` (a resumed run continues the same log), echoed on stderr if `echo`."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    logger = logging.getLogger(f"lerojd.train.{path.resolve()}")
+    logger.handlers.clear()
+    logger.setLevel(logging.INFO)
+    logger.propagate = False
+    handlers: list[logging.Handler] = [logging.FileHandler(path, mode="a")]
+    if echo:
+        handlers.append(_TqdmHandler())
+    for handler in handlers:
+        handler.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%Y-%m-%d %H:%M:%S"))
+        logger.addHandler(handler)
+    return logger
+
+
+def build_datasets(spec: RunSpec) -> dict[str, DetectionDataset]:
+    """Train (augmented, GT cropped to the range), val and test datasets of the run's modality."""
+    cfg = spec.train_config
+    use_lidar, _ = modality_sensors(spec.modality)
+    if use_lidar and spec.base is None:
+        raise ConfigError(f"modality {spec.modality} needs the base lidar index set (--base)")
+    assembler = FrameAssembler(VodLayout(spec.data_root, radar_scans=cfg.data.radar_scans), spec.modality,
+                               base=load_index_set(spec.base) if use_lidar else None,
+                               thin=load_index_set(spec.thin), config=cfg.data)
+    out = {}
+    for split in ("train", "val", "test"):
+        frames = read_frame_ids(Path(spec.split_dir) / f"{split}.txt")
+        if not frames:
+            raise LerojdError(f"{Path(spec.split_dir) / f'{split}.txt'}: the {split} split is empty")
+        training = split == "train"
+        out[split] = DetectionDataset(assembler, frames, augment_config=cfg.augment if training else None,
+                                      seed=spec.seed, point_range=spec.model_config.point_cloud_range,
+                                      training=training, cache=cfg.cache_frames)
+    return out
+
+
+def _collate(samples: list[dict]) -> dict:
+    return collate([{k: s[k] for k in MODEL_KEYS} for s in samples])
+
+
+def make_loader(dataset: DetectionDataset, batches: list, num_workers: int):
+    return torch.utils.data.DataLoader(dataset, batch_sampler=batches, collate_fn=_collate,
+                                       num_workers=num_workers)
+
+
+def set_hyperparameters(optimizer: torch.optim.Optimizer, lr: float, beta1: float, beta2: float) -> None:
+    for group in optimizer.param_groups:
+        group["lr"] = lr
+        group["betas"] = (beta1, beta2)
+
+
+def train_epoch(model, loader, optimizer, spec: RunSpec, step: int, total_steps: int, device, epoch: int,
+                max_epochs: int) -> tuple[int, float]:
+    """One pass over the training batches; returns (optimiser steps taken so far, mean loss)."""
+    cfg = spec.train_config
+    model.train()
+    losses = []
+    bar = tqdm(loader, desc=f"epoch {epoch}/{max_epochs}", disable=not spec.progress, leave=False,
+               dynamic_ncols=True)
+    for batch in bar:
+        lr, beta1 = one_cycle(step, total_steps, cfg.schedule)
+        set_hyperparameters(optimizer, lr, beta1, cfg.beta2)
+        batch = batch_to(batch, device)
+        loss, _ = model.loss(model(batch), batch)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)
+        optimizer.step()
+        step += 1
+        losses.append(float(loss.detach()))
+        bar.set_postfix(loss=f"{losses[-1]:.3f}", lr=f"{lr:.2e}")
+    return step, sum(losses) / max(len(losses), 1)
+
+
+@torch.no_grad()
+def predict_labels(model, dataset: DetectionDataset, device, batch_size: int) -> dict[str, Labels]:
+    """Detections of every frame of `dataset` as KITTI camera-frame labels (with scores and 2D boxes)."""
+    model.eval()
+    out = {}
+    for start in range(0, len(dataset), batch_size):
+        samples = [dataset[i] for i in range(start, min(start + batch_size, len(dataset)))]
+        dets = model.decode(model(batch_to(_collate(samples), device)))
+        for sample, det in zip(samples, dets, strict=True):
+            frame = sample["frame"]
+            out[frame] = detections_to_labels(det["boxes"].cpu().numpy(), det["scores"].cpu().numpy(),
+                                              det["labels"].cpu().numpy(),
+                                              dataset.assembler.layout.calib(frame))
+    return out
+
+
+def ground_truth(dataset: DetectionDataset) -> dict[str, Labels]:
+    """Camera-frame label rows of every frame of `dataset` (the evaluator's ground truth)."""
+    return {f: dataset.assembler.labels(f) for f in dataset.frames}
+
+
+def evaluate_split(model, dataset: DetectionDataset, gt: dict[str, Labels], device, batch_size: int) -> dict:
+    """Evaluator metrics {region: {class: {"3d", "bev"}, "mAP": ...}} (every region) of a split."""
+    return evaluate(gt, predict_labels(model, dataset, device, batch_size))
+
+
+def selection_score(metrics: dict, cfg: TrainConfig) -> float:
+    return float(metrics[cfg.select_region]["mAP"][cfg.select_kind])
+
+
+def keep_training(epochs_done: int, best_epoch: int, max_epochs: int, cfg: TrainConfig) -> bool:
+    """The stopping rule: below max_epochs, and either below min_epochs or fewer than `patience` epochs
+    since the best one (epochs counted from 1; best_epoch 0 = none yet)."""
+    if epochs_done >= max_epochs:
+        return False
+    return epochs_done < cfg.min_epochs or epochs_done - best_epoch < cfg.patience
+
+
+def new_trainer_state() -> dict:
+    return {"best_score": -math.inf, "best_epoch": 0, "best_val": None, "history": [], "elapsed_s": 0.0}
+
+
+def summary(spec: RunSpec, run: dict, run_config: dict, state: dict, test: dict, *, epochs_run: int,
+            max_epochs: int, inherited_epoch: int, wall_time_s: float, device, frames: dict) -> dict:
+    """The metrics JSON of a finished run: what ran, how the model was selected, val and test metrics."""
+    cfg = spec.train_config
+    return {
+        "config_digest": run["config_digest"], "seed": spec.seed, "modality": spec.modality,
+        "stage": spec.stage, "init": None if spec.init is None else str(spec.init),
+        "init_digest": run["init_digest"], "continue_schedule": spec.continue_schedule,
+        "epochs_run": epochs_run, "max_epochs": max_epochs, "stopped_early": epochs_run < max_epochs,
+        "best_epoch": state["best_epoch"], "global_best_epoch": inherited_epoch + state["best_epoch"],
+        "selection": {"region": cfg.select_region, "kind": cfg.select_kind, "best": state["best_score"]},
+        "val_selection": [h["val_selection"] for h in state["history"]],
+        "train_loss": [h["loss"] for h in state["history"]],
+        "wall_time_s": wall_time_s, "device": str(device), "frames": frames, "val": state["best_val"],
+        "test": test, "config": run_config, "code_version": checkpoint.code_version(),
+    }
+
+
+def train(spec: RunSpec) -> dict:
+    """Run (or resume) one training; returns the metrics written to `spec.metrics_out`.
+
+    Torch's global determinism setting is restored and the log closed on return, so that the engine can
+    be called in-process (tests, notebooks) without side effects.
+    """
+    previous = (torch.are_deterministic_algorithms_enabled(),
+                torch.is_deterministic_algorithms_warn_only_enabled())
+    log = make_logger(Path(spec.log), echo=spec.progress)
+    try:
+        return _train(spec, log)
+    finally:
+        torch.use_deterministic_algorithms(previous[0], warn_only=previous[1])
+        for handler in list(log.handlers):
+            handler.close()
+            log.removeHandler(handler)
+
+
+def _train(spec: RunSpec, log: logging.Logger) -> dict:
+    cfg, t_start = spec.train_config, time.perf_counter()
+    run_config = resolved_config(spec)
+    run = {"modality": spec.modality, "stage": spec.stage, "seed": spec.seed,
+           "config_digest": digest(run_config), "continue_schedule": spec.continue_schedule,
+           "init_digest": checkpoint.file_digest(spec.init)}
+    # The resume key also covers the input files, so a checkpoint of other data is never continued.
+    inputs = [spec.base, spec.thin] + [Path(spec.split_dir) / f"{s}.txt" for s in ("train", "val", "test")]
+    resume_key = digest({**run, "inputs": [checkpoint.file_digest(p) for p in inputs]})
+
+    # 1. determinism and seeds
+    if cfg.deterministic:
+        os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")
+        torch.use_deterministic_algorithms(True, warn_only=True)
+        torch.backends.cudnn.benchmark = False
+    checkpoint.seed_everything(spec.seed)
+    device = torch.device(spec.device or ("cuda" if torch.cuda.is_available() else "cpu"))
+
+    # 2. data and model
+    data = build_datasets(spec)
+    model = build_detector(spec.model_config).to(device)
+    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.schedule.lr / cfg.schedule.div_factor,
+                                  betas=(cfg.schedule.moms[0], cfg.beta2), weight_decay=cfg.weight_decay)
+    n_train = len(data["train"])
+    steps_per_epoch = len(epoch_batches(n_train, cfg.batch_size, spec.seed, 0, drop_last=cfg.drop_last))
+    if steps_per_epoch == 0:
+        raise LerojdError(f"the train split has fewer frames than batch_size {cfg.batch_size} with drop_last")
+    max_epochs = cfg.max_epochs(spec.stage)
+    step, total_steps, inherited_epoch = 0, max_epochs * steps_per_epoch, 0
+
+    # 3. initialisation from another run, then resumption of this one
+    if spec.init is not None:
+        init = checkpoint.load(spec.init)  # on the CPU: load_state_dict copies onto the model's device
+        if init["model_config"] != spec.model_config.to_dict():
+            raise ConfigError(f"{spec.init}: its model config differs from this run's (--init needs the same "
+                              "model)")
+        model.load_state_dict(init["model"])
+        if spec.continue_schedule:
+            # The release's MSTM hand-over (reference section 3): Adam state and one-cycle position go on.
+            optimizer.load_state_dict(init["optimizer"])
+            step, total_steps = init["schedule"]["step"], init["schedule"]["total_steps"]
+            inherited_epoch = init["global_epoch"]
+            max_epochs = min(max_epochs, math.ceil((total_steps - step) / steps_per_epoch))
+            if max_epochs < 1:
+                raise LerojdError(f"{spec.init}: its one-cycle schedule has ended; nothing left to continue")
+        log.info("initialised from %s (continue schedule: %s, step %d of %d)", spec.init,
+                 spec.continue_schedule, step, total_steps)
+    state, epoch = new_trainer_state(), 0
+    ckpt_dir = Path(spec.checkpoint_dir)
+    last_path, best_path = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
+    if last_path.is_file():
+        last = checkpoint.load(last_path)  # CPU, as torch.set_rng_state needs
+        if last["run"].get("resume_key") == resume_key and best_path.is_file():
+            model.load_state_dict(last["model"])
+            optimizer.load_state_dict(last["optimizer"])
+            step, total_steps = last["schedule"]["step"], last["schedule"]["total_steps"]
+            epoch, max_epochs, state = last["epoch"], last["max_epochs"], last["trainer"]
+            checkpoint.set_rng_state(last["rng"])
+            log.info("resumed from %s after epoch %d", last_path, epoch)
+        else:
+            log.info("starting afresh: %s belongs to another run (config, seed or inputs differ) or best.pt "
+                     "is missing", last_path)
+    log.info("run %s: modality %s, stage %s, seed %d, %d/%d/%d train/val/test frames, device %s, "
+             "%d steps per epoch, at most %d epochs", run["config_digest"][:12], spec.modality, spec.stage,
+             spec.seed, n_train, len(data["val"]), len(data["test"]), device, steps_per_epoch, max_epochs)
+
+    def make_checkpoint(epoch: int) -> dict:
+        return {"model": model.state_dict(), "model_config": spec.model_config.to_dict(),
+                "train_config": cfg.to_dict(), "run": {**run, "resume_key": resume_key},
+                "optimizer": optimizer.state_dict(), "schedule": {"step": step, "total_steps": total_steps},
+                "epoch": epoch, "global_epoch": inherited_epoch + epoch, "max_epochs": max_epochs,
+                "rng": checkpoint.rng_state(), "trainer": state}
+
+    # 4. epochs, with early stopping on the val selection metric
+    session_epochs_s = 0.0  # time spent in epochs by this process (earlier processes: state["elapsed_s"])
+    val_gt = ground_truth(data["val"])
+    while keep_training(epoch, state["best_epoch"], max_epochs, cfg):
+        t_epoch = time.perf_counter()
+        batches = epoch_batches(n_train, cfg.batch_size, spec.seed, epoch, drop_last=cfg.drop_last)
+        step, loss = train_epoch(model, make_loader(data["train"], batches, cfg.num_workers), optimizer, spec,
+                                 step, total_steps, device, epoch + 1, max_epochs)
+        val = evaluate_split(model, data["val"], val_gt, device, cfg.eval_batch_size)
+        score = selection_score(val, cfg)
+        epoch += 1
+        state["history"].append({"epoch": epoch, "loss": loss, "val_selection": score})
+        improved = score > state["best_score"]
+        if improved:
+            state.update(best_score=score, best_epoch=epoch, best_val=val)
+        state["elapsed_s"] += time.perf_counter() - t_epoch
+        session_epochs_s += time.perf_counter() - t_epoch
+        if improved:
+            checkpoint.save(best_path, make_checkpoint(epoch))
+        checkpoint.save(last_path, make_checkpoint(epoch))
+        log.info("epoch %d/%d: loss %.4f, val %s %s mAP %.2f%s (%.1f s)", epoch, max_epochs, loss,
+                 cfg.select_region, cfg.select_kind, score, " (best)" if improved else "",
+                 time.perf_counter() - t_epoch)
+
+    # 5. the selected model on test; outputs
+    best = checkpoint.load(best_path)
+    model.load_state_dict(best["model"])
+    test = evaluate_split(model, data["test"], ground_truth(data["test"]), device, cfg.eval_batch_size)
+    # wall time: the epochs of every process that worked on this run, plus this one's set-up and test
+    wall_time_s = state["elapsed_s"] + (time.perf_counter() - t_start - session_epochs_s)
+    metrics = summary(spec, run, run_config, state, test, epochs_run=epoch, max_epochs=max_epochs,
+                      inherited_epoch=inherited_epoch, wall_time_s=wall_time_s, device=device,
+                      frames={k: len(v) for k, v in data.items()})
+    checkpoint.save(spec.weights_out, {k: v for k, v in best.items() if k not in ("format", "code_version")})
+    write_json(spec.metrics_out, metrics)
+    log.info("done: best epoch %d (val %.2f), test %s %s mAP %.2f, SR 3D mAP %.2f, %.1f s",
+             state["best_epoch"], state["best_score"], cfg.select_region, cfg.select_kind,
+             selection_score(test, cfg), test["sr"]["mAP"]["3d"], metrics["wall_time_s"])
+    if not spec.keep_checkpoints:
+        for path in (last_path, best_path):
+            path.unlink(missing_ok=True)
+    return metrics

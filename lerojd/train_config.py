@@ -1,0 +1,144 @@
+"""The typed training configuration (`config/train/{small,paper}.yaml`) and its strict YAML loader.
+
+Defaults here are the paper scale (reference/lerojd_release_and_vod.md, sections 3 and 6; paper
+Sec. 4.1 "Training"); a YAML file sets any subset of the keys. Unknown keys, at any nesting level, are a
+`ConfigError` naming the key and the file.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from lerojd.augment import AugmentConfig
+from lerojd.datasets import AssemblyConfig
+from lerojd.errors import ConfigError
+from lerojd.schedule import ScheduleConfig
+
+STAGES = ("first", "refine")  # a first stage (or an SSTM) and an MSTM refinement stage
+SELECT_REGIONS = ("entire", "corridor", "sr", "mr")  # evaluator regions usable for model selection
+SELECT_KINDS = ("3d", "bev")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Optimiser, schedule, stopping rule, augmentation and data assembly of one training."""
+
+    batch_size: int = 8  # frames per optimiser step; release 8
+    eval_batch_size: int = 8  # frames per forward pass when predicting val / test
+    max_epochs_first: int = 125  # epoch limit of a first stage or an SSTM (paper Sec. 4.1: 125)
+    max_epochs_refine: int = 30  # epoch limit of each MSTM refinement stage (paper Sec. 4.1: 30)
+    patience: int = 25  # early stopping: stop after this many epochs without a better val metric ...
+    min_epochs: int = 50  # ... but never before this many epochs (past the one-cycle warm-up); our choice
+    select_region: str = "entire"  # evaluator region of the selection metric: entire, corridor, sr, mr
+    select_kind: str = "3d"  # "3d" or "bev" mAP of that region (VoD IoU set 0.5 / 0.25 / 0.25)
+    weight_decay: float = 0.01  # decoupled (AdamW-style) weight decay, as OpenPCDet's OptimWrapper; 0.01
+    beta2: float = 0.99  # Adam beta2 (OpenPCDet adam_onecycle: 0.99); beta1 follows the schedule
+    grad_clip: float = 10.0  # max global gradient norm; release 10
+    drop_last: bool = False  # drop a last, smaller training batch (OpenPCDet: False)
+    cache_frames: bool = False  # keep assembled clouds in memory (mini-VoD: true; VoD: false)
+    num_workers: int = 0  # DataLoader worker processes (0: load in the training process)
+    deterministic: bool = True  # torch.use_deterministic_algorithms (identical runs on CPU)
+    schedule: ScheduleConfig = field(default_factory=ScheduleConfig)  # adapted one-cycle (lerojd.schedule)
+    augment: AugmentConfig = field(default_factory=AugmentConfig)  # x-flip and scaling (lerojd.augment)
+    data: AssemblyConfig = field(default_factory=AssemblyConfig)  # radar scans, FOV filter (lerojd.datasets)
+
+    def __post_init__(self):
+        for name in ("batch_size", "eval_batch_size", "max_epochs_first", "max_epochs_refine", "patience",
+                     "min_epochs"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"key {name!r} must be >= 1, got {getattr(self, name)}")
+        if self.select_region not in SELECT_REGIONS:
+            raise ValueError(f"key 'select_region': {self.select_region!r} is not one of "
+                             f"{', '.join(SELECT_REGIONS)}")
+        if self.select_kind not in SELECT_KINDS:
+            raise ValueError(f"key 'select_kind': {self.select_kind!r} is not 3d or bev")
+        if self.num_workers < 0 or self.grad_clip <= 0 or self.weight_decay < 0:
+            raise ValueError("num_workers >= 0, grad_clip > 0 and weight_decay >= 0 are required")
+
+    def max_epochs(self, stage: str) -> int:
+        if stage not in STAGES:
+            raise ConfigError(f"unknown stage {stage!r}; expected one of {', '.join(STAGES)}")
+        return self.max_epochs_first if stage == "first" else self.max_epochs_refine
+
+    def to_dict(self) -> dict[str, Any]:
+        return _plain(dataclasses.asdict(self))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], where: str = "train config") -> TrainConfig:
+        return _build(cls, data, where)
+
+
+def _plain(value: Any) -> Any:
+    """Tuples -> lists, recursively (JSON / YAML / checkpoint friendly)."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _coerce(value: Any, kind: Any, key: str) -> Any:
+    origin = typing.get_origin(kind)
+    if dataclasses.is_dataclass(kind):
+        return _build(kind, value, key)
+    if origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(f"{key}: expected a list, got {value!r}")
+        return tuple(_coerce(v, typing.get_args(kind)[0], key) for v in value)
+    if origin in (typing.Union, types.UnionType):
+        return value
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key}: expected true or false, got {value!r}")
+        return value
+    if kind in (int, float, str):
+        if isinstance(value, bool) or (kind is int and isinstance(value, float) and not value.is_integer()):
+            raise ConfigError(f"{key}: expected a {kind.__name__}, got {value!r}")
+        try:
+            return kind(value)
+        except (TypeError, ValueError):
+            raise ConfigError(f"{key}: expected a {kind.__name__}, got {value!r}") from None
+    return value
+
+
+def _build(cls, data: Any, where: str):
+    """Dict -> dataclass `cls`, recursing into nested dataclass fields; unknown keys are errors."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where}: expected a mapping of keys, got {data!r}")
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls)]
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; "
+                          f"known: {', '.join(names)}")
+    kwargs = {k: _coerce(v, hints[k], f"{where}: key {k!r}") for k, v in data.items()}
+    try:
+        return cls(**kwargs)
+    except ValueError as err:
+        raise ConfigError(f"{where}: {err}") from None
+
+
+def load_train_config(path: str | Path) -> TrainConfig:
+    """Read a train config YAML (a mapping of TrainConfig keys) into a validated TrainConfig."""
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError(f"{path}: cannot read the train config: {err}") from None
+    return TrainConfig.from_dict(doc, where=str(path))
+
+
+def digest(obj: Any) -> str:
+    """SHA-256 of the canonical JSON of `obj` (sorted keys), e.g. the resolved run config."""
+    return hashlib.sha256(json.dumps(_plain(obj), sort_keys=True, separators=(",", ":")).encode()).hexdigest()
