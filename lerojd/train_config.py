@@ -21,6 +21,7 @@ import yaml
 from lerojd.augment import AugmentConfig
 from lerojd.datasets import AssemblyConfig
 from lerojd.errors import ConfigError
+from lerojd.io import plain
 from lerojd.schedule import ScheduleConfig
 
 STAGES = ("first", "refine")  # a first stage (or an SSTM) and an MSTM refinement stage
@@ -70,20 +71,11 @@ class TrainConfig:
         return self.max_epochs_first if stage == "first" else self.max_epochs_refine
 
     def to_dict(self) -> dict[str, Any]:
-        return _plain(dataclasses.asdict(self))
+        return plain(dataclasses.asdict(self))
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], where: str = "train config") -> TrainConfig:
         return _build(cls, data, where)
-
-
-def _plain(value: Any) -> Any:
-    """Tuples -> lists, recursively (JSON / YAML / checkpoint friendly)."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    return value
 
 
 def _coerce(value: Any, kind: Any, key: str) -> Any:
@@ -141,4 +133,4 @@ def load_train_config(path: str | Path) -> TrainConfig:
 
 def digest(obj: Any) -> str:
     """SHA-256 of the canonical JSON of `obj` (sorted keys), e.g. the resolved run config."""
-    return hashlib.sha256(json.dumps(_plain(obj), sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    return hashlib.sha256(json.dumps(plain(obj), sort_keys=True, separators=(",", ":")).encode()).hexdigest()

@@ -18,6 +18,7 @@ import yaml
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
+from lerojd.io import plain
 
 
 @dataclass(frozen=True)
@@ -122,20 +123,11 @@ class ModelConfig:
         """Plain dict (lists, floats) for checkpoints and metrics JSON; `from_dict` inverts it."""
         d = dataclasses.asdict(self)
         d.pop("feature_columns")
-        return _plain(d)
+        return plain(d)
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> ModelConfig:
         return _build(dict(d), where="model config")
-
-
-def _plain(value: Any) -> Any:
-    """Tuples -> lists, recursively, so that a dict survives a JSON round trip unchanged."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    return value
 
 
 def _tuple(value: Any, key: str, kind: type, length: int | None = None) -> tuple:
