@@ -35,7 +35,8 @@ rule train_sstm:
     resources:
         gpu=1,
     log:
-        f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/train.log",
+        train=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/train.log",  # per-epoch log written by lerojd train
+        progress=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/train.progress.log",  # progress bars, warnings
     benchmark:
         f"{BENCH}/train/sstm_{{dataset}}_seed{{seed}}.tsv"
     shell:
@@ -43,5 +44,5 @@ rule train_sstm:
         " --base {input.base} {params.dataset}"
         " --model-config {input.model_config} --scale {params.scale} --train-config {input.train_config}"
         " --stage first --seed {wildcards.seed}"
-        " --weights-out {output.weights} --metrics-out {output.metrics} --log {log}"
-        " --checkpoint-dir {params.checkpoints} 2> {log}.stderr"
+        " --weights-out {output.weights} --metrics-out {output.metrics} --log {log.train}"
+        " --checkpoint-dir {params.checkpoints} > {log.progress} 2>&1"
