@@ -33,8 +33,7 @@ rule thinned_datasets:
 
 rule paper_figures:
     input:
-        f"{PAPER}/fig2_thinout_examples.png",
-        f"{PAPER}/fig2_thinout_examples.pdf",
+        paper_figures(),
 
 
 rule sstm_trainings:

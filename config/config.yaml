@@ -23,7 +23,7 @@ thinout:
   knn_empty_radar: random
 
 figures:
-  thinout_frame: null    # first frame of the base set
+  frame: null           # frame shown by the example figures; null: the first test frame
   thinout_denominators: [1, 4, 16, 64, 256]
 
 model:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
@@ -19,7 +20,7 @@ from lerojd.thinout import STRATEGIES, fraction_denominator
 
 STRATEGY_LABELS = {"random": "random", "knn": "k-nearest neighbour", "voxel": "voxel-based"}
 CMAP = "turbo"
-RADAR_SIZE = 8.0  # marker area [pt^2] of radar points; lidar markers grow as the cloud thins (see below)
+RADAR_SIZE = 14.0  # marker area [pt^2] of radar points; lidar markers grow as the cloud thins (see below)
 
 
 def render_thinout_examples(
@@ -80,8 +81,9 @@ def render_thinout_examples(
             size = min(0.15 * np.sqrt(denominator), RADAR_SIZE / 3)
             mappable = ax.scatter(lidar[index, 1], lidar[index, 0], c=lidar_range[index], s=size, cmap=CMAP,
                                   norm=norm, linewidths=0, rasterized=True)
-            ax.scatter(radar[:, 1], radar[:, 0], c=radar_range, s=RADAR_SIZE, cmap=CMAP, norm=norm,
-                       edgecolors="black", linewidths=0.3, zorder=3, rasterized=True)
+            # hollow rings: the lidar points that knn keeps lie right under the radar points
+            ax.scatter(radar[:, 1], radar[:, 0], s=RADAR_SIZE, facecolors="none",
+                       edgecolors=colormaps[CMAP](norm(radar_range)), linewidths=0.8, zorder=3, rasterized=True)
             ax.text(0.02, 0.98, f"{len(index)} pts", ha="left", va="top", transform=ax.transAxes, fontsize=6,
                     zorder=4, bbox={"facecolor": "white", "alpha": 0.8, "linewidth": 0, "pad": 1.0})
     if mappable is not None:

@@ -101,6 +101,11 @@ def fig2_inputs(wildcards):
     return [thin_path(s, d) for s in config["thinout"]["strategies"] for d in f["thinout_denominators"] if d > 1]
 
 
+def example_frame(wildcards, input):
+    """The configured example frame, else the first frame of the test split (read when the job runs)."""
+    return config["figures"]["frame"] or Path(input.test).read_text().split()[0]
+
+
 def split_files():
     return {name: f"{DATA}/split/{name}.txt" for name in ("train", "val", "test")}
 
@@ -118,11 +123,16 @@ def sstm_targets():
     return [f"{run_dir(d, s)}/test_metrics.json" for d in config["sstm"] for s in config["seeds"]]
 
 
+def paper_figures():
+    names = ("fig2_thinout_examples", "example_frame")
+    return [f"{PAPER}/{name}.{ext}" for name in names for ext in ("png", "pdf")]
+
+
 def all_targets():
     return (
         [f"{DATA}/base/indices.npz"]
         + thinned_targets()
-        + [f"{PAPER}/fig2_thinout_examples.png", f"{PAPER}/fig2_thinout_examples.pdf"]
+        + paper_figures()
         + sstm_targets()
     )
 

@@ -101,6 +101,7 @@ rule fig_thinout:
         thin=fig2_inputs,
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
+        test=f"{DATA}/split/test.txt",
     output:
         png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst"),
         pdf=f"{PAPER}/fig2_thinout_examples.pdf",
@@ -108,10 +109,25 @@ rule fig_thinout:
         thin=lambda wc, input: " ".join(
             f"--thin {Path(p).parts[-3]}:{Path(p).parts[-2][1:]}:{p}" for p in input.thin
         ),
-        frame=lambda wc: f"--frame {config['figures']['thinout_frame']}" if config["figures"]["thinout_frame"] else "",
         strategies=" ".join(config["thinout"]["strategies"]),
+        frame=example_frame,
     log:
         f"{LOGS}/fig_thinout.log",
     shell:
-        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} {params.frame}"
+        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} --frame {params.frame}"
         " --strategies {params.strategies} --out-png {output.png} --out-pdf {output.pdf} > {log} 2>&1"
+
+
+rule fig_frame:
+    input:
+        root=f"{DATA}/vod",
+        test=f"{DATA}/split/test.txt",
+    output:
+        png=report(f"{PAPER}/example_frame.png", category="Figures", caption="../report/example_frame.rst"),
+        pdf=f"{PAPER}/example_frame.pdf",
+    params:
+        frame=example_frame,
+    log:
+        f"{LOGS}/fig_frame.log",
+    shell:
+        "lerojd fig-frame --root {input.root} --frame {params.frame} --out {output.png} --pdf {output.pdf} > {log} 2>&1"

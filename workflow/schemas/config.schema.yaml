@@ -87,7 +87,11 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      thinout_frame: {type: [string, "null"], pattern: "^[0-9]{5}$", default: null}
+      frame:
+        description: "5-digit id of the frame the example figures show; null: the first test frame"
+        type: [string, "null"]
+        pattern: "^[0-9]{5}$"
+        default: null
       thinout_denominators:
         type: array
         items: {enum: [1, 2, 4, 8, 16, 32, 64, 128, 256]}
