@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
 from lerojd.data.calib import FrameCalib, SensorCalib
 
@@ -32,3 +33,12 @@ def frame_calib() -> FrameCalib:
     lidar = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=sensor_to_camera(np.array([-0.3, 0.0, 0.3]), 0.0))
     radar = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=sensor_to_camera(np.array([2.2, 0.05, -0.6]), 0.02))
     return FrameCalib(lidar=lidar, radar=radar)
+
+
+@pytest.fixture
+def one_torch_thread():
+    """Run a test with one torch intra-op thread, restoring the previous count afterwards."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)

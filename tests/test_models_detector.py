@@ -15,13 +15,8 @@ YAML = Path(__file__).resolve().parents[1] / "config/models/pointpillars.yaml"
 
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    """One intra-op thread: on a small, shared CPU two threads are many times slower for these sizes."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+# one intra-op thread: on a small, shared CPU two threads are many times slower for these sizes
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def random_sample(i: int, n: int, rng: np.random.Generator) -> dict:

@@ -30,13 +30,8 @@ STEPS = 60
 
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    """One intra-op thread: on a small, shared CPU two threads are many times slower for these sizes."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+# one intra-op thread: on a small, shared CPU two threads are many times slower for these sizes
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def surface_points(box: np.ndarray, density: float, rng: np.random.Generator) -> np.ndarray:
