@@ -25,9 +25,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repo root, for tests.evaluation_scenes
 
-from lerojd.data.vod import write_labels  # noqa: E402
+from lerojd.data.vod import read_labels, write_labels  # noqa: E402
 from lerojd.evaluate import evaluate  # noqa: E402
-from lerojd.predictions import read_label_file, read_prediction_dir  # noqa: E402
+from lerojd.predictions import read_prediction_dir  # noqa: E402
 from tests.evaluation_scenes import noisy_detections, random_gt  # noqa: E402
 
 CLASSES = ("Car", "Pedestrian", "Cyclist")
@@ -49,7 +49,7 @@ def write_set(root: Path, frames: int, n_gt: int, n_fp: int, seed: int) -> tuple
 def ours(gt_dir: Path, dt_dir: Path) -> tuple[dict, float]:
     t0 = time.perf_counter()
     preds = read_prediction_dir(dt_dir)
-    gt = {f: read_label_file(gt_dir / f"{f}.txt") for f in preds}
+    gt = {f: read_labels(gt_dir / f"{f}.txt") for f in preds}
     t1 = time.perf_counter()
     metrics = evaluate(gt, preds)
     t2 = time.perf_counter()

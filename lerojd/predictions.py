@@ -14,7 +14,7 @@ import numpy as np
 
 from lerojd.boxes import box_corners, sensor_to_camera
 from lerojd.data.calib import IMAGE_SIZE, FrameCalib, project_to_image, transform_points
-from lerojd.data.vod import DETECTION_CLASSES, Labels, format_labels, parse_labels
+from lerojd.data.vod import DETECTION_CLASSES, Labels, format_labels, read_labels
 from lerojd.errors import DataError
 from lerojd.io import write_text
 
@@ -87,41 +87,10 @@ def frame_files(folder: str | Path) -> dict[str, Path]:
     return {p.stem: p for p in sorted(folder.iterdir()) if FRAME_FILE.match(p.name) and p.is_file()}
 
 
-def read_label_file(path: str | Path) -> Labels:
-    """A KITTI label file, as `lerojd.data.vod.read_labels` reads it, with a vectorised fast path.
-
-    Well-formed files (every line 15 or 16 fields, all the same, numeric, finite, positive sizes) are
-    converted in one numpy call; anything else goes through `parse_labels`, whose error names the
-    file and line.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise DataError(f"{path}: label file is missing")
-    text = path.read_text()
-    rows = [line.split() for line in text.splitlines()]
-    rows = [r for r in rows if r]
-    if not rows:
-        return Labels()
-    width = len(rows[0])
-    if width in (15, 16) and all(len(r) == width for r in rows):
-        try:
-            values = np.array([r[1:] for r in rows], dtype=np.float64)
-        except ValueError:
-            values = None
-        if values is not None and np.isfinite(values).all() and (values[:, 7:10] > 0).all():
-            score = values[:, 14] if width == 16 else np.full(len(rows), np.nan)
-            return Labels(
-                name=np.array([r[0] for r in rows], dtype=object), truncated=values[:, 0],
-                occluded=values[:, 1].astype(np.int64), alpha=values[:, 2], bbox=values[:, 3:7],
-                dims_hwl=values[:, 7:10], loc=values[:, 10:13], ry=values[:, 13], score=score,
-            )
-    return parse_labels(text, source=str(path))  # raises with the file and line, or parses mixed widths
-
-
 def read_prediction_file(path: str | Path) -> Labels:
     """One prediction file: KITTI lines with the 16th column (score); errors name the file and line."""
     path = Path(path)
-    labels = read_label_file(path)
+    labels = read_labels(path)
     missing = ~np.isfinite(labels.score)
     if missing.any():
         text = path.read_text()

@@ -7,11 +7,10 @@ import pytest
 
 from lerojd.boxes import camera_to_sensor
 from lerojd.data.calib import IMAGE_SIZE
-from lerojd.data.vod import read_labels
+from lerojd.data.vod import _parse_labels_by_line, read_labels
 from lerojd.errors import DataError
 from lerojd.predictions import (
     detections_to_labels,
-    read_label_file,
     read_prediction_dir,
     read_prediction_file,
     write_prediction_file,
@@ -99,13 +98,13 @@ def test_malformed_prediction_lines_name_file_and_line(tmp_path, line, message):
         read_prediction_file(tmp_path / "00001.txt")
 
 
-def test_fast_reader_equals_the_reference_reader(tmp_path):
+def test_vectorised_label_parsing_equals_the_line_by_line_reader(tmp_path):
     from tests.evaluation_scenes import write_scene
 
     gt_dir, dt_dir = write_scene(tmp_path, 0, 8)
     mixed = "Car 0 0 0 0 0 10 80 1 1 1 0 1 10 0\nPedestrian 0 1 0 0 0 10 80 1 1 1 0 1 10 0 0.5\n"
-    (gt_dir / "00100.txt").write_text(mixed)  # 15 and 16 fields mixed: the reference reader's path
+    (gt_dir / "00100.txt").write_text(mixed)  # 15 and 16 fields mixed: only the line-by-line path reads it
     for path in [*gt_dir.glob("*.txt"), *dt_dir.glob("*.txt")]:
-        fast, ref = read_label_file(path), read_labels(path)
+        fast, ref = read_labels(path), _parse_labels_by_line(path.read_text(), str(path))
         for key, value in ref.__dict__.items():
             np.testing.assert_array_equal(getattr(fast, key), value, err_msg=f"{path.name} {key}")

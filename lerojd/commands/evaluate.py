@@ -12,11 +12,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from lerojd.data.vod import read_frame_ids
+from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import DataError
 from lerojd.evaluate import DEFAULT_REGIONS, evaluate, load_regions_file
 from lerojd.io import write_json
-from lerojd.predictions import frame_files, read_label_file, read_prediction_file
+from lerojd.predictions import frame_files, read_prediction_file
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -44,7 +44,7 @@ def load_frames(gt_dir: Path, pred_dir: Path, frames_file: Path | None = None):
             source = pred_files.get(frame, frames_file)
             raise DataError(f"{source}: frame {frame} has no ground-truth file {Path(gt_dir) / (frame + '.txt')}")
     no_prediction = [f for f in frames if f not in pred_files]
-    gt = {f: read_label_file(gt_files[f]) for f in frames}
+    gt = {f: read_labels(gt_files[f]) for f in frames}
     predictions = {f: read_prediction_file(pred_files[f]) for f in frames if f in pred_files}
     return frames, gt, predictions, no_prediction
 

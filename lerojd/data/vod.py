@@ -152,7 +152,29 @@ class Labels:
 
 
 def parse_labels(text: str, source: str = "<labels>") -> Labels:
-    """Parse KITTI label text: 15 fields, or 16 with a score; errors name `source` and the line."""
+    """Parse KITTI label text: 15 fields, or 16 with a score; errors name `source` and the line.
+
+    Well-formed text (all lines the same width, numeric, finite, positive sizes) is converted in one numpy
+    call; anything else is read line by line, which finds and names the first bad line.
+    """
+    split = [line.split() for line in text.splitlines()]
+    rows = [r for r in split if r]
+    if not rows:
+        return Labels()
+    width = len(rows[0])
+    if width in (15, 16) and all(len(r) == width for r in rows):
+        try:
+            values = np.array([r[1:] for r in rows], dtype=np.float64)
+        except ValueError:
+            values = None
+        if values is not None and np.isfinite(values).all() and (values[:, 7:10] > 0).all():
+            if width == 15:
+                values = np.column_stack([values, np.full(len(rows), np.nan)])
+            return _labels_from_rows(np.array([r[0] for r in rows], dtype=object), values)
+    return _parse_labels_by_line(text, source)
+
+
+def _parse_labels_by_line(text: str, source: str) -> Labels:
     rows = []
     for lineno, line in enumerate(text.splitlines(), start=1):
         fields = line.split()
@@ -172,7 +194,11 @@ def parse_labels(text: str, source: str = "<labels>") -> Labels:
     if not rows:
         return Labels()
     names = np.array([name for name, _ in rows], dtype=object)
-    values = np.array([v for _, v in rows], dtype=np.float64)
+    return _labels_from_rows(names, np.array([v for _, v in rows], dtype=np.float64))
+
+
+def _labels_from_rows(names: np.ndarray, values: np.ndarray) -> Labels:
+    """(N,) class names and (N, 15) numeric fields (the 16th column of the file last, NaN if absent)."""
     return Labels(
         name=names, truncated=values[:, 0], occluded=values[:, 1].astype(np.int64), alpha=values[:, 2],
         bbox=values[:, 3:7], dims_hwl=values[:, 7:10], loc=values[:, 10:13], ry=values[:, 13],
