@@ -23,6 +23,26 @@ def code(*paths):
     return [str(REPO / p) for p in paths]
 
 
+def code_dirs(*folders):
+    """Every module of the given package folders, as inputs."""
+    return sorted(str(p) for folder in folders for p in (REPO / folder).glob("*.py"))
+
+
+# The package code a training runs (its data readers, model, engine, and the evaluator that scores val and
+# test): a change to it re-runs the trainings (Snakemake does not see imports by itself).
+READER_CODE = code("lerojd/data/vod.py", "lerojd/data/calib.py", "lerojd/data/features.py",
+                   "lerojd/data/indexsets.py", "lerojd/boxes.py")
+EVAL_CODE = code_dirs("lerojd/evaluation", "lerojd/ops") + code("lerojd/predictions.py")
+MODEL_CODE = code_dirs("lerojd/models") + code("lerojd/checkpoint.py")
+TRAIN_CODE = READER_CODE + EVAL_CODE + MODEL_CODE + code(
+    "lerojd/train.py",
+    "lerojd/train_config.py",
+    "lerojd/datasets.py",
+    "lerojd/augment.py",
+    "lerojd/schedule.py",
+)
+
+
 DATA = "results/data"
 RUNS = "results/runs"
 PAPER = "results/paper"

@@ -19,6 +19,7 @@ rule predict_sstm:
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
         weights=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/weights.pt",
+        code=READER_CODE + MODEL_CODE + code("lerojd/predictions.py", "lerojd/datasets.py"),
     output:
         predictions=directory(f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predictions/test"),
     params:
@@ -37,6 +38,7 @@ rule evaluate_sstm:
         predictions=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predictions/test",
         root=f"{DATA}/vod",
         regions=f"{DATA}/evaluation_regions.json",
+        code=EVAL_CODE + code("lerojd/data/vod.py"),
     output:
         metrics=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/test_metrics.json",
     params:

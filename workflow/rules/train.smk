@@ -2,17 +2,6 @@
 # sibling folder passed through params, so a killed job resumes instead of starting over (Snakemake
 # deletes declared outputs before a rerun).
 
-# The package's training code: a change to it re-runs the trainings (Snakemake does not see imports).
-TRAIN_CODE = sorted(str(p) for p in (REPO / "lerojd/models").glob("*.py")) + code(
-    "lerojd/train.py",
-    "lerojd/train_config.py",
-    "lerojd/checkpoint.py",
-    "lerojd/datasets.py",
-    "lerojd/augment.py",
-    "lerojd/schedule.py",
-)
-
-
 rule train_sstm:
     input:
         unpack(dataset_thin),
