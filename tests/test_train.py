@@ -215,20 +215,19 @@ def test_stopping_rule():
     assert not keep_training(20, 20, 20, cfg)
 
 
-def test_unknown_config_keys_are_errors(setup, tmp_path):
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [("batch_size: 2\nlearning_rate: 0.1\n", "learning_rate"), ("schedule: {lrr: 0.1}\n", "lrr"),
+     ("patience: 0\n", "patience"), ("cache_frames: 3\n", "cache_frames")],
+)
+def test_bad_config_keys_are_errors(tmp_path, text, key):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("batch_size: 2\nlearning_rate: 0.1\n")
-    with pytest.raises(ConfigError, match="learning_rate"):
+    bad.write_text(text)
+    with pytest.raises(ConfigError, match=key):
         load_train_config(bad)
-    bad.write_text("schedule: {lrr: 0.1}\n")
-    with pytest.raises(ConfigError, match="lrr"):
-        load_train_config(bad)
-    bad.write_text("patience: 0\n")
-    with pytest.raises(ConfigError, match="patience"):
-        load_train_config(bad)
-    bad.write_text("cache_frames: 3\n")
-    with pytest.raises(ConfigError, match="cache_frames"):
-        load_train_config(bad)
+
+
+def test_shipped_train_configs_load():
     for name in ("small", "paper"):
         assert isinstance(load_train_config(REPO / "config/train" / f"{name}.yaml"), TrainConfig)
 

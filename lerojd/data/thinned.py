@@ -49,7 +49,9 @@ class ThinParams:
     knn_empty_radar: str
 
 
-def _thin_frame(frame: str, root: Path, base_rows: np.ndarray, parent_rows: np.ndarray, p: ThinParams):
+def _thin_frame(job: tuple[str, np.ndarray, np.ndarray], root: Path, p: ThinParams):
+    """One frame's halving: job = (frame id, its base rows, its parent's indices into them)."""
+    frame, base_rows, parent_rows = job
     layout = VodLayout(root, radar_scans=p.knn_radar_scans)
     lidar_xyz = read_lidar(layout.lidar_bin(frame))[base_rows[parent_rows], :3]
     radar_xyz = None
@@ -70,7 +72,7 @@ def build_thinned(root: Path, base: IndexSet, parent: IndexSet | None, p: ThinPa
     """Halve every frame of `parent` (None = the full base cloud); indices point into the base rows."""
     frames = base.frames
     jobs = [(f, base[f], parent[f] if parent is not None else np.arange(len(base[f]))) for f in frames]
-    fn = partial(_thin_job, root=Path(root), p=p)
+    fn = partial(_thin_frame, root=Path(root), p=p)
     results = map_frames(fn, jobs, workers, desc=f"thin {p.strategy} 1/{2 ** p.step}")
     kept = [k for k, _ in results]
     manifest = {
@@ -83,8 +85,3 @@ def build_thinned(root: Path, base: IndexSet, parent: IndexSet | None, p: ThinPa
         "frames": {f: [len(j[2]), len(k)] for f, j, k in zip(frames, jobs, kept, strict=True)},
     }
     return IndexSet(frames, kept), manifest
-
-
-def _thin_job(job, root: Path, p: ThinParams):
-    frame, base_rows, parent_rows = job
-    return _thin_frame(frame, root, base_rows, parent_rows, p)
