@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= all
 
-.PHONY: reproduce test lint venv clean-results
+.PHONY: reproduce test lint venv clean-results slurm-packages
 
 venv: $(STAMP)
 
@@ -28,7 +28,11 @@ reproduce: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check lerojd tests benchmarks
 
-test: $(STAMP) lint
+# The SLURM test (tests/test_slurm.py) starts a single-node cluster from Debian's packages: installed if missing.
+slurm-packages:
+	bash tests/slurm/setup.sh
+
+test: $(STAMP) lint slurm-packages
 	$(BIN)/pytest
 
 clean-results:

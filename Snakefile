@@ -8,13 +8,19 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
+include: "workflow/rules/config.smk"
+
+
+prepare_config(config, f"{workflow.basedir}/workflow/schemas/config.schema.yaml")
 validate(config, "workflow/schemas/config.schema.yaml", set_default=True)
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/code.smk"
 include: "workflow/rules/data.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:
@@ -34,8 +40,35 @@ rule thinned_datasets:
 rule paper_figures:
     input:
         paper_figures(),
+        result_figures(),
 
 
-rule sstm_trainings:
+rule sstm_grid:
     input:
-        sstm_targets(),
+        family_targets("sstm"),
+
+
+rule mstm_chains:
+    input:
+        family_targets("mstm"),
+
+
+rule mstm_to_radar:
+    input:
+        family_targets("mstm_to_radar"),
+
+
+rule teachers:
+    input:
+        family_targets("teachers"),
+
+
+rule paper_tables:
+    input:
+        paper_tables(),
+
+
+rule metrics:
+    input:
+        "results/metrics.csv",
+        "results/runs.csv",

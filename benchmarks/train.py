@@ -1,23 +1,32 @@
-"""Training throughput at both model scales, and the achieved FLOP/s of a training step.
+"""Training throughput at both model scales, against the machine's measured fp32 and bf16 peaks.
 
-For each scale (`small`, `paper`) this script builds the detector and the training config of that scale,
-assembles augmented RL (or other modality) samples of a mini-VoD (lidar: the de-duplicated, cropped
-base cloud, as `lerojd dedup` makes it; camera field of view), and times full training steps
-(collate, forward, target assignment and loss, backward, gradient clipping, Adam step) after a warm-up
-step. It counts the FLOPs of one step with `torch.utils.flop_counter.FlopCounterMode` (matmuls and
-convolutions, forward and backward) and divides the achieved FLOP/s by the dense float32 matmul FLOP/s
-of this machine, measured in the same run. Sample assembly is timed separately (cached in training at
-small scale). Timings on a shared machine are noisy; the script reports the median step.
+For each scale (`small`, `paper`) this script builds the detector and the training config of that scale
+(its `precision`, when the package has one), assembles augmented samples of a mini-VoD (lidar: the
+de-duplicated, cropped base cloud, as `lerojd dedup` makes it; camera field of view), and times full
+training steps (collate, forward, target assignment and loss, backward, gradient clipping, AdamW step)
+after warm-up steps, then one val pass (forward, decoding + NMS) over the same frames. It reports:
+- train frames/s, val frames/s, and frames/s of an epoch (train + val pass) at the default split's
+  213 / 36 train / val frames (`--epoch-frames`), per core (divided by the torch thread count);
+- the FLOPs of one step (`torch.utils.flop_counter.FlopCounterMode`: matmuls and convolutions, forward and
+  backward) over the step time, as a share of the peak of the step's precision measured in the same run:
+  dense matmul (2048^3) and a 3x3 convolution 64 -> 64 on 128 x 128, batch 4, channels-last, in fp32 and bf16.
+
+`--baseline REV` checks REV out into a temporary git worktree and runs this same script there (its own
+configs, its own `lerojd`), on the same data, right after this revision's run, and prints the ratios: a
+speed-up from one run on one machine. Timings on a shared machine are noisy; steps are medians.
 
     .venv/bin/python benchmarks/train.py                    # generates a 24-frame mini-VoD in a temp dir
-    .venv/bin/python benchmarks/train.py --data-root DIR --frames 16 --json out.json
+    .venv/bin/python benchmarks/train.py --data-root results/data/vod --baseline 302b1d6 --threads 1
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -31,30 +40,54 @@ from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar
 from lerojd.datasets import DetectionDataset, FrameAssembler
 from lerojd.models import batch_to, build_detector, collate, load_model_config
-from lerojd.schedule import one_cycle
 from lerojd.train_config import load_train_config
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(os.environ.get("LEROJD_BENCH_REPO", Path(__file__).resolve().parents[1]))  # the revision's configs
 DEDUP_CROP = (0.0, -25.6, 52.2, 25.6)  # lidar-frame x/y crop of config/config.yaml's dedup stage
+MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")
 
 
-def matmul_flops_per_s(n: int = 2048, repeats: int = 5) -> float:
-    """Best-of-`repeats` dense float32 matmul FLOP/s (2 n^3 per product) on the CPU."""
-    a, b = torch.randn(n, n), torch.randn(n, n)
-    torch.mm(a, b)
-    best = min(_timed(lambda: torch.mm(a, b)) for _ in range(repeats))
-    return 2 * n**3 / best
-
-
-def _timed(fn) -> float:
-    t = time.perf_counter()
+def _best_time(fn, repeats: int = 5) -> float:
     fn()
-    return time.perf_counter() - t
+    best = float("inf")
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
 
 
-def training_step(model, optimizer, batch, lr: float, beta1: float, grad_clip: float) -> float:
-    for group in optimizer.param_groups:
-        group["lr"], group["betas"] = lr, (beta1, group["betas"][1])
+def peaks() -> dict[str, float]:
+    """Best-of-5 GFLOP/s of a dense matmul and a channels-last 3x3 convolution, fp32 and bf16 (CPU)."""
+    out = {}
+    for name, dtype in (("fp32", torch.float32), ("bf16", torch.bfloat16)):
+        a, b = torch.randn(2048, 2048, dtype=dtype), torch.randn(2048, 2048, dtype=dtype)
+        out[f"matmul_{name}"] = 2 * 2048**3 / _best_time(lambda a=a, b=b: torch.mm(a, b)) / 1e9
+        x = torch.randn(4, 64, 128, 128, dtype=dtype).to(memory_format=torch.channels_last)
+        conv = torch.nn.Conv2d(64, 64, 3, padding=1, bias=False).to(dtype=dtype, memory_format=torch.channels_last)
+        with torch.no_grad():
+            out[f"conv_{name}"] = 2 * 4 * 128 * 128 * 64 * 64 * 9 / _best_time(lambda x=x, c=conv: c(x)) / 1e9
+    return out
+
+
+def engine_parts(model, train_cfg):
+    """(optimiser, autocast context factory, precision) as this revision's engine sets them up."""
+    try:
+        from lerojd.train import make_optimizer
+        optimizer = make_optimizer(model, train_cfg)
+    except ImportError:  # revisions before the fused optimiser
+        optimizer = torch.optim.AdamW(model.parameters(), lr=1e-4, betas=(0.95, train_cfg.beta2),
+                                      weight_decay=train_cfg.weight_decay)
+    if not hasattr(train_cfg, "precision"):  # revisions before mixed precision: fp32
+        return optimizer, "fp32"
+    from lerojd.precision import resolve_precision
+
+    precision = resolve_precision(train_cfg.precision, torch.device("cpu"))
+    model.precision = precision
+    return optimizer, precision
+
+
+def training_step(model, optimizer, batch, grad_clip: float) -> float:
     loss, _ = model.loss(model(batch), batch)
     optimizer.zero_grad(set_to_none=True)
     loss.backward()
@@ -63,40 +96,114 @@ def training_step(model, optimizer, batch, lr: float, beta1: float, grad_clip: f
     return float(loss.detach())
 
 
-def bench_scale(scale: str, root: Path, frames: list[str], modality: str, steps: int) -> dict:
+def bench_scale(scale: str, root: Path, frames: list[str], modality: str, steps: int, warmup: int,
+                precision: str | None) -> dict:
     model_cfg = load_model_config(REPO / "config/models/pointpillars.yaml", scale)
     train_cfg = load_train_config(REPO / f"config/train/{scale}.yaml")
+    if precision is not None and hasattr(train_cfg, "precision"):
+        train_cfg = type(train_cfg).from_dict({**train_cfg.to_dict(), "precision": precision})
     layout = VodLayout(root)
-    # the base set as `lerojd dedup` builds it: the release's radar-view crop, duplicates removed
     base = IndexSet(frames, [base_indices(read_lidar(layout.lidar_bin(f)), DEDUP_CROP)[0] for f in frames])
-    lidar_base = base if "L" in modality else None
-    assembler = FrameAssembler(layout, modality, base=lidar_base, config=train_cfg.data)
+    assembler = FrameAssembler(layout, modality, base=base if "L" in modality else None, config=train_cfg.data)
     dataset = DetectionDataset(assembler, frames, augment_config=train_cfg.augment,
                                point_range=model_cfg.point_cloud_range, training=True)
     bs = train_cfg.batch_size
-    t = time.perf_counter()
-    samples = [dataset[(0, i % len(frames))] for i in range(bs * (steps + 1))]
-    assemble_s = (time.perf_counter() - t) / len(samples)
-    batches = [collate(samples[i * bs:(i + 1) * bs]) for i in range(steps + 1)]
+    samples = [dataset[(0, i % len(frames))] for i in range(bs * (steps + warmup))]
+    batches = [batch_to(collate([{k: s[k] for k in MODEL_KEYS} for s in samples[i * bs:(i + 1) * bs]]), "cpu")
+               for i in range(steps + warmup)]
 
     torch.manual_seed(0)
     model = build_detector(model_cfg).train()
-    optimizer = torch.optim.AdamW(model.parameters(), lr=1e-4, betas=(0.95, train_cfg.beta2),
-                                  weight_decay=train_cfg.weight_decay)
-    lr, beta1 = one_cycle(0, 100, train_cfg.schedule)
+    optimizer, used = engine_parts(model, train_cfg)
+    for batch in batches[:warmup]:  # the first steps create oneDNN primitives and allocator pools
+        training_step(model, optimizer, batch, train_cfg.grad_clip)
     with FlopCounterMode(display=False) as counter:
-        training_step(model, optimizer, batch_to(batches[0], "cpu"), lr, beta1, train_cfg.grad_clip)
+        training_step(model, optimizer, batches[0], train_cfg.grad_clip)
     flops = counter.get_total_flops()
-    times = [_timed(lambda b=b: training_step(model, optimizer, b, lr, beta1, train_cfg.grad_clip))
-             for b in batches[1:]]
+    times = []
+    for batch in batches[warmup:]:
+        t = time.perf_counter()
+        training_step(model, optimizer, batch, train_cfg.grad_clip)
+        times.append(time.perf_counter() - t)
     step_s = statistics.median(times)
-    return {
-        "scale": scale, "modality": modality, "batch_size": bs, "steps_timed": steps,
-        "grid": list(model_cfg.grid_size[:2]), "parameters": sum(p.numel() for p in model.parameters()),
-        "points_per_frame": float(np.mean([len(s["points"]) for s in samples])),
-        "step_s_median": step_s, "train_frames_per_s": bs / step_s, "assemble_s_per_frame": assemble_s,
-        "gflop_per_step": flops / 1e9, "achieved_gflop_per_s": flops / step_s / 1e9,
-    }
+
+    model.eval()
+    val = DetectionDataset(assembler, frames, point_range=model_cfg.point_cloud_range)
+    eb = train_cfg.eval_batch_size
+    t = time.perf_counter()
+    with torch.no_grad():
+        for start in range(0, len(val), eb):
+            batch = collate([{k: val[i][k] for k in MODEL_KEYS} for i in range(start, min(start + eb, len(val)))])
+            model.decode(model(batch_to(batch, "cpu")))
+    val_s = (time.perf_counter() - t) / len(val)
+    return {"scale": scale, "modality": modality, "precision": used, "batch_size": bs, "steps_timed": steps,
+            "grid": list(model_cfg.grid_size[:2]), "parameters": sum(p.numel() for p in model.parameters()),
+            "points_per_frame": float(np.mean([len(s["points"]) for s in samples])),
+            "step_s_median": step_s, "train_frames_per_s": bs / step_s, "val_frames_per_s": 1 / val_s,
+            "gflop_per_step": flops / 1e9, "achieved_gflop_per_s": flops / step_s / 1e9}
+
+
+def run(args) -> dict:
+    torch.set_num_threads(args.threads)
+    with tempfile.TemporaryDirectory() as tmp:
+        root = args.data_root
+        if root is None:
+            from lerojd.data.synth import generate
+
+            root = Path(tmp) / "vod"
+            generate(root, n_frames=args.frames, seed=0)
+        frames = sorted(p.stem for p in (VodLayout(root).root / "lidar/training/velodyne").glob("*.bin"))
+        frames = frames[:args.frames]
+        before = peaks()
+        runs = [bench_scale(scale, root, frames, args.modality, steps, args.warmup, args.precision)
+                for scale, steps in zip(args.scales, args.steps, strict=True)]
+        after = peaks()  # the better of two measurements, before and after the steps (a shared machine)
+    peak = {k: max(before[k], after[k]) for k in before}
+    n_train, n_val = args.epoch_frames
+    for r in runs:
+        epoch_s = n_train / r["train_frames_per_s"] + n_val / r["val_frames_per_s"]
+        r["epoch_frames_per_s"] = n_train / epoch_s
+        r["epoch_frames_per_s_per_core"] = r["epoch_frames_per_s"] / args.threads
+        p = r["precision"]
+        r["share_of_conv_peak"] = r["achieved_gflop_per_s"] / peak[f"conv_{p}"]
+        r["share_of_matmul_peak"] = r["achieved_gflop_per_s"] / peak[f"matmul_{p}"]
+    return {"threads": args.threads, "peaks_gflop_per_s": peak, "scales": runs}
+
+
+def report(result: dict, title: str) -> None:
+    pk = result["peaks_gflop_per_s"]
+    print(f"{title}: {result['threads']} thread(s); peaks GFLOP/s: matmul fp32 {pk['matmul_fp32']:.0f}, bf16 "
+          f"{pk['matmul_bf16']:.0f}; conv3x3 fp32 {pk['conv_fp32']:.0f}, bf16 {pk['conv_bf16']:.0f}")
+    for r in result["scales"]:
+        print(f"  {r['scale']:>6} {r['precision']}: train {r['train_frames_per_s']:.2f} frames/s (step "
+              f"{1e3 * r['step_s_median']:.0f} ms, batch {r['batch_size']}), val {r['val_frames_per_s']:.1f} frames/s, "
+              f"epoch {r['epoch_frames_per_s']:.2f} frames/s ({r['epoch_frames_per_s_per_core']:.2f} per core); "
+              f"{r['gflop_per_step']:.1f} GFLOP/step -> {r['achieved_gflop_per_s']:.1f} GFLOP/s = "
+              f"{100 * r['share_of_conv_peak']:.1f}% of the {r['precision']} conv peak, "
+              f"{100 * r['share_of_matmul_peak']:.1f}% of its matmul peak")
+
+
+def run_baseline(rev: str, args) -> dict:
+    """This script against a temporary worktree of `rev` (its package and configs), same data and options."""
+    with tempfile.TemporaryDirectory(prefix="lerojd_baseline_") as tmp:
+        tree = Path(tmp) / "tree"
+        subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach", str(tree), rev], check=True,
+                       capture_output=True)
+        try:
+            out = Path(tmp) / "baseline.json"
+            cmd = [sys.executable, str(Path(__file__).resolve()), "--json", str(out), *child_args(args)]
+            env = dict(os.environ, PYTHONPATH=str(tree), LEROJD_BENCH_REPO=str(tree))
+            subprocess.run(cmd, check=True, env=env)
+            return json.loads(out.read_text())
+        finally:
+            subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(tree)], check=False)
+
+
+def child_args(args) -> list[str]:
+    out = ["--frames", str(args.frames), "--modality", args.modality, "--threads", str(args.threads),
+           "--warmup", str(args.warmup), "--scales", *args.scales, "--steps", *map(str, args.steps),
+           "--epoch-frames", *map(str, args.epoch_frames)]
+    return out + (["--data-root", str(args.data_root)] if args.data_root else [])
 
 
 def main() -> None:
@@ -105,36 +212,26 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=24, help="frames to generate / use")
     parser.add_argument("--modality", default="RL", choices=("L", "RL", "R"))
     parser.add_argument("--scales", nargs="+", default=["small", "paper"])
-    parser.add_argument("--steps", type=int, nargs="+", default=[6, 2], help="timed steps per scale")
+    parser.add_argument("--steps", type=int, nargs="+", default=[10, 3], help="timed steps per scale")
+    parser.add_argument("--warmup", type=int, default=2, help="untimed steps first")
+    parser.add_argument("--threads", type=int, default=torch.get_num_threads(), help="torch threads")
+    parser.add_argument("--precision", choices=("auto", "bf16", "fp32"), help="override the configs' precision")
+    parser.add_argument("--epoch-frames", type=int, nargs=2, default=[213, 36], metavar=("TRAIN", "VAL"),
+                        help="train / val frames of the epoch that frames/s incl. the val pass refers to")
+    parser.add_argument("--baseline", metavar="REV", help="also run this script on git revision REV, side by side")
     parser.add_argument("--json", type=Path, help="also write the results here")
     args = parser.parse_args()
-
-    with tempfile.TemporaryDirectory() as tmp:
-        root = args.data_root
-        if root is None:
-            from lerojd.data.synth import generate
-
-            root = Path(tmp) / "vod"
-            generate(root, n_frames=args.frames, seed=0)
-        layout = VodLayout(root)
-        frames = sorted(p.stem for p in (layout.root / "lidar/training/velodyne").glob("*.bin"))[:args.frames]
-        before = matmul_flops_per_s()
-        runs = [bench_scale(scale, root, frames, args.modality, steps)
-                for scale, steps in zip(args.scales, args.steps, strict=True)]
-        # the best of two measurements, before and after the steps (other load on a shared machine)
-        peak = max(before, matmul_flops_per_s())
-        results = {"threads": torch.get_num_threads(), "matmul_gflop_per_s": peak / 1e9, "scales": runs}
-        print(f"dense float32 matmul (2048^2): {peak / 1e9:.1f} GFLOP/s on {torch.get_num_threads()} threads")
-        for r in runs:
-            r["share_of_matmul_peak"] = r["achieved_gflop_per_s"] * 1e9 / peak
-            print(f"{r['scale']:>6}: {r['train_frames_per_s']:.2f} train frames/s ({args.modality}, batch "
-                  f"{r['batch_size']}, median step {r['step_s_median']:.2f} s, grid {r['grid']}, "
-                  f"{r['parameters'] / 1e6:.2f} M params, {r['points_per_frame']:.0f} points/frame); "
-                  f"{r['gflop_per_step']:.1f} GFLOP/step -> {r['achieved_gflop_per_s']:.1f} GFLOP/s = "
-                  f"{100 * r['share_of_matmul_peak']:.1f}% of matmul peak; assembly "
-                  f"{1e3 * r['assemble_s_per_frame']:.1f} ms/frame")
+    result = run(args)
+    report(result, "this revision" if args.baseline else "results")
+    if args.baseline:
+        base = run_baseline(args.baseline, args)
+        report(base, f"baseline {args.baseline}")
+        result["baseline"] = {"rev": args.baseline, **base}
+        for new, old in zip(result["scales"], base["scales"], strict=True):
+            print(f"  speed-up {new['scale']}: train {new['train_frames_per_s'] / old['train_frames_per_s']:.2f}x, "
+                  f"epoch incl. val {new['epoch_frames_per_s'] / old['epoch_frames_per_s']:.2f}x")
     if args.json:
-        args.json.write_text(json.dumps(results, indent=2) + "\n")
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -1,13 +1,16 @@
 # The embedded default: a generated mini-VoD at small scale, for a 2-core CPU (make reproduce).
 # Every key is documented in workflow/schemas/config.schema.yaml; config/paper.yaml is the paper-scale run.
 
+vod_root: null           # a real VoD root (sets data.vod_root): --config vod_root=/path/to/view_of_delft_PUBLIC
+
 data:
   source: synth          # synth: generate the mini-VoD; vod: link the real dataset at data.vod_root
   vod_root: null
   synth: {frames: 320, seed: 0}
 
 split:
-  method: sequences      # whole sequences, 80 / 20 (paper Sec. 4.1); the official val is our test split
+  method: sequences      # whole sequences drawn into val towards val_fraction (paper Sec. 4.1: 80 / 20; the
+                         # default mini-VoD gets 14.5 %, one sequence: docs/vod.md, section 7); official val = test
   val_fraction: 0.2
   seed: 0
 
@@ -29,14 +32,28 @@ figures:
 model:
   config: config/models/pointpillars.yaml
   scale: small
+  anchor_heights: config   # the model config's values (measured on the mini-VoD); measure: from the train GT
 
 training:
   config: config/train/small.yaml
 
 seeds: [0]
 
-# Single-stage trainings (SSTM) to run; dataset ids: R, L-f1, RL-f1, L-<strategy>-f<D>, RL-<strategy>-f<D>.
-sstm: [L-f1, RL-f1, R]
+# The study's trainings, path dimension results/runs/<detector>/<experiment>/seed<N>/ (README, "Experiment ids").
+detectors: [pointpillars]
+
+experiments:
+  families: [sstm, mstm, mstm_to_radar, teachers]   # Fig. 3 SSTM, Fig. 3 MSTM, Table 2, Table 3
+  sstm: {modalities: [L, RL]}                        # plus R^SSTM; every strategy x thinout.denominators
+  mstm: {modalities: [L, RL], continue_schedule: false}   # chains 1 -> 1/2 -> ... -> the last denominator
+  mstm_to_radar: {modalities: [L, RL], denominator: 16}   # L_1..L_1/8 -> RL_1/16 -> R; RL_1..RL_1/16 -> R
+  teachers: {datasets: [L-f1, RL-f1, "RL-{strategy}-f4"]}
+
+report:
+  bootstrap_resamples: 100   # paired bootstrap over test frames (and seeds) for the CIs of differences
+  bootstrap_seed: 0
+  qualitative_frames: null   # null: the busiest test frame of each half of the test list
+  qualitative_strategy: voxel
 
 evaluation:
   recall_points: 11

@@ -1,13 +1,14 @@
 # Paper scale on the real View-of-Delft dataset (GPU or SLURM). Run with
-#   snakemake --configfile config/paper.yaml --config data.vod_root=/path/to/view_of_delft_PUBLIC --cores all
+#   snakemake --cores all --configfile config/paper.yaml --config vod_root=/path/to/view_of_delft_PUBLIC
 # or on SLURM with --workflow-profile workflow/profiles/slurm (see environment.md).
 
 data:
   source: vod
-  vod_root: null          # set on the command line or here: the folder holding lidar/, radar/, radar_5frames/
+  vod_root: null          # set here, or on the command line as the top-level `vod_root` (the folder holding
+                          # lidar/, radar/, radar_5frames/); Snakemake refuses dotted --config keys
 
 split:
-  # The paper's own split: the release's ImageSets as frame-id ranges (reference notes, section 7).
+  # The paper's own split: the release's ImageSets as frame-id ranges (docs/vod.md, section 7).
   method: ranges
   ranges:
     train: [[544, 1311], [1803, 2531], [3610, 4047], [4049, 4386], [6759, 7542], [8481, 9095], [9518, 9930]]
@@ -27,10 +28,20 @@ thinout:
 model:
   config: config/models/pointpillars.yaml
   scale: paper
+  anchor_heights: measure  # VoD's rig is not the mini-VoD's: measure the anchor heights on the train split
 
 training:
   config: config/train/paper.yaml
 
 seeds: [0, 1, 2]
 
-sstm: [L-f1, RL-f1, R]
+# The whole PointPillars study (paper Sec. 4): 108 trainings per seed.
+experiments:
+  families: [sstm, mstm, mstm_to_radar, teachers]
+  sstm: {modalities: [L, RL]}
+  mstm: {modalities: [L, RL], continue_schedule: false}
+  mstm_to_radar: {modalities: [L, RL], denominator: 16}
+  teachers: {datasets: [L-f1, RL-f1, "RL-{strategy}-f4"]}
+
+report:
+  bootstrap_resamples: 1000

@@ -1,10 +1,10 @@
 """Training-time augmentation: random flip about the x axis and global scaling, as pure functions.
 
 The VoD PointPillars configuration keeps only these two of OpenPCDet's augmentations (gt-sampling and
-world rotation disabled; reference/lerojd_release_and_vod.md, section 6). Drawing and applying are
+world rotation disabled; docs/pointpillars.md, section 5). Drawing and applying are
 separate on purpose: `draw` turns a generator into an `AugParams` record, `apply` maps any cloud and
 box set with it. A knowledge-distillation teacher can then be shown the very same flip and scale as its
-student (the release fed its teacher un-augmented points: DESIGN.md, "Known faults").
+student (the release fed its teacher un-augmented points: docs/deviations.md, section 1.4).
 
 Points use the common 9-column layout (lerojd/data/features.py), radar frame; boxes are (N, 7)
 (x, y, z, l, w, h, yaw), metres and radians, radar frame (x forward, y left, z up).

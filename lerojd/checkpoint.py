@@ -13,6 +13,8 @@ A checkpoint is a plain dict of tensors, numbers, strings, lists and dicts (no p
     epoch         epochs completed in this stage; global_epoch adds the inherited epochs (--continue-schedule)
     rng           torch (CPU and CUDA) and python `random` states (numpy draws use explicit Generators)
     trainer       best metric, best epoch, per-epoch history, wall time so far
+    content_sha256  SHA-256 of everything above (tensor bytes included), checked by `load`: torch's zip
+                  reader does not check its CRCs, so a flipped bit in a tensor would otherwise load silently
 """
 
 from __future__ import annotations
@@ -72,10 +74,42 @@ def _tuples_to_lists(value):
     return [_tuples_to_lists(v) for v in value] if isinstance(value, tuple | list) else value
 
 
+def content_digest(value: Any) -> str:
+    """SHA-256 of a checkpoint's content: dict keys, tensors' dtype, shape and bytes, other values' repr."""
+    h = hashlib.sha256()
+
+    def feed(v: Any) -> None:
+        if isinstance(v, torch.Tensor):
+            t = v.detach().cpu().contiguous()
+            h.update(f"T{t.dtype}{tuple(t.shape)}".encode())
+            h.update(t.reshape(-1).view(torch.uint8).numpy().tobytes() if t.numel() else b"")
+        elif isinstance(v, dict):
+            h.update(b"{")
+            for key in sorted(v, key=repr):
+                h.update(repr(key).encode())
+                feed(v[key])
+            h.update(b"}")
+        elif isinstance(v, list | tuple):
+            h.update(b"[")
+            for item in v:
+                feed(item)
+            h.update(b"]")
+        else:
+            h.update(repr(v).encode())
+
+    feed(value)
+    return h.hexdigest()
+
+
 def save(path: str | Path, checkpoint: dict[str, Any]) -> None:
-    """Write atomically (a killed process never leaves a truncated checkpoint)."""
+    """Write atomically (a killed process never leaves a truncated checkpoint), with its content digest."""
+    content = {"format": FORMAT, "code_version": code_version(),
+               **{k: v for k, v in checkpoint.items() if k != "content_sha256"}}
     with atomic_path(path) as tmp:
-        torch.save({"format": FORMAT, "code_version": code_version(), **checkpoint}, tmp)
+        try:
+            torch.save({**content, "content_sha256": content_digest(content)}, tmp)
+        except RuntimeError as err:  # torch reports a failed write (e.g. a full disk) as a RuntimeError
+            raise OSError(f"{err}".splitlines()[0]) from err
 
 
 def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str, Any]:
@@ -88,6 +122,10 @@ def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str
         raise DataError(f"{path}: not a readable checkpoint ({type(err).__name__}: {err})") from None
     if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT:
         raise DataError(f"{path}: not a lerojd checkpoint (format {FORMAT!r} expected)")
+    recorded = ckpt.pop("content_sha256", None)
+    if recorded is not None and recorded != content_digest(ckpt):
+        raise DataError(f"{path}: corrupt checkpoint (its content differs from its recorded SHA-256); delete "
+                        "it and re-run")
     return ckpt
 
 

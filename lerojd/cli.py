@@ -21,10 +21,20 @@ STAGES: dict[str, tuple[str, str]] = {
     "thin": ("thin", "materialise one thinned-lidar dataset (strategy, fraction)"),
     "fig-thinout": ("fig_thinout", "render the thin-out examples figure (paper Fig. 2)"),
     "fig-frame": ("fig_frame", "render one frame in BEV: lidar, radar and boxes"),
+    "export": ("export", "write one frame's clouds (thinned or not) and boxes as PLY/PCD for a 3D viewer"),
     "train": ("train", "train one model (one stage of an MSTM chain, an SSTM, a teacher)"),
     "predict": ("predict", "write KITTI prediction files of a trained model for a split"),
     "evaluate": ("evaluate", "KITTI/VoD 3D and BEV AP per region (entire, corridor, sr, mr)"),
+    "anchor-heights": ("anchor_heights", "a model config with anchor heights measured on the training ground truth"),
+    "aggregate": ("aggregate", "every run's metrics JSONs -> results/metrics.csv (tidy) and runs.csv"),
+    "bootstrap": ("bootstrap", "paired-bootstrap 95 per cent CIs of AP differences to a baseline"),
+    "tables": ("tables", "the paper's tables (md, tex, csv) and their _vs_paper companions"),
+    "fig-mstm": ("fig_mstm", "paper Fig. 3: MSTM vs SSTM over the lidar fractions"),
+    "fig-qualitative": ("fig_qualitative", "ground truth and radar-only detections in BEV for test frames"),
 }
+
+
+GPU_STAGES = ("train", "predict")  # stages that put their work on a GPU when there is one
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -46,6 +56,10 @@ def main(argv: list[str] | None = None) -> int:
     stage_parser = argparse.ArgumentParser(prog=f"lerojd {known.stage}", description=STAGES[known.stage][1])
     module.add_args(stage_parser)
     args = stage_parser.parse_args(argv[1:])
+    if known.stage in GPU_STAGES:
+        from lerojd.devices import pin_gpu
+
+        pin_gpu()  # with several GPUs, one per process (lerojd.devices); before anything initialises CUDA
     try:
         module.main(args)
     except LerojdError as err:

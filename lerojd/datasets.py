@@ -1,6 +1,6 @@
 """Training and evaluation samples: L / RL / R point clouds and radar-frame ground truth, as a torch Dataset.
 
-A sample of one frame (DESIGN.md, "Common frame" and "Point features"):
+A sample of one frame (docs/conventions.md, sections 1 and 2):
 - lidar (L, RL): the raw `.bin` rows kept by the base index set (duplicates removed, range crop), then by
   the thinned index set if one is given (its indices point into the base rows), moved into the radar frame
   with the frame's calibration (`FrameCalib.T_radar_lidar`, full precision; the release rounded it);

@@ -1,7 +1,7 @@
 """Detector output -> KITTI prediction labels (camera frame, 2D box, score) and label folders on disk.
 
 The VoD protocol ignores every detection whose 2D box is lower than 40 px, so a prediction needs a
-realistic image box (reference/pointpillars_eval_kd.md 2.1 and 2.7): the 8 corners of the 3D box
+realistic image box (docs/evaluation.md, sections 1 and 2): the 8 corners of the 3D box
 projected through P2, their min / max, clipped to the image as OpenPCDet does ([0, W-1] x [0, H-1]).
 """
 

@@ -1,6 +1,6 @@
 """The adapted one-cycle learning-rate and momentum schedule of the LEROjD release, a pure function of step.
 
-OpenPCDet's `adam_onecycle` (fastai one-cycle, reference/lerojd_release_and_vod.md, section 3):
+OpenPCDet's `adam_onecycle` (fastai one-cycle; docs/protocol.md, section 4):
 - phase 1, steps [0, floor(pct_start * total)): LR anneals from lr_max / div_factor up to lr_max, while
   Adam's beta1 ("momentum") anneals from moms[0] (0.95) down to moms[1] (0.85);
 - phase 2, the remaining steps: LR anneals from lr_max down to (lr_max / div_factor) / final_div

@@ -2,7 +2,7 @@
 
 Pure functions on arrays: they return *kept indices* into the lidar cloud they are given and do no I/O.
 
-Contract (DESIGN.md "Thin-out contract"):
+Contract (docs/conventions.md, section 4):
 
 - `thin(strategy, lidar_xyz, fraction, ...)` with fraction 2^-k, k = 0..8, keeps exactly
   floor(N / 2^k) points; the set for f/2 lies inside the set for f; the same seed gives the same set.
@@ -17,7 +17,7 @@ stream and a step can be recomputed from the previous step's subset alone. The c
 derives a per-frame seed and passes it in; `seed` may be a tuple of non-negative ints for that, e.g.
 ``seed=(config_seed, int(frame_id))``, which enters the SeedSequence as ``[config_seed, frame_id, s]``
 (no collisions between frames, no arithmetic on seeds). The release's random thin-out was unseeded
-(reference/lerojd_release_and_vod.md, Sec. 1 "Thinning scripts").
+(docs/deviations.md, section 1.2).
 
 Strategies (details in the functions below):
 
@@ -89,7 +89,7 @@ def fraction_denominator(value) -> int:
 
 
 def fraction_name(value) -> str:
-    """The fraction's name in paths and wildcards: ``f1``, ``f2``, ..., ``f256`` (DESIGN.md "Names in paths")."""
+    """The fraction's name in paths and wildcards: ``f1``, ``f2``, ..., ``f256`` (docs/conventions.md, section 3)."""
     return f"f{fraction_denominator(value)}"
 
 
@@ -193,8 +193,8 @@ def voxel_p_min(counts, n_remove: int) -> int:
     p_min is the largest per-voxel count t such that (a) the voxels holding more than t points contain at
     least 0.75 N points (N = sum of counts) and (b) their points above t, sum_v max(n_v - t, 0), are at
     least `n_remove`. Both sides fall as t grows, and t = 0 satisfies both whenever 1 <= n_remove <= N,
-    so p_min >= 0 exists. The release required "> 75 %" and "> 0.5 N" (strict); the paper and DESIGN say
-    "at least", which we follow.
+    so p_min >= 0 exists. The release required "> 75 %" and "> 0.5 N" (strict); the paper says
+    "at least", which we follow (docs/deviations.md, section 2.3).
     """
     counts = np.asarray(counts, dtype=np.int64)
     n = int(counts.sum())
@@ -298,7 +298,7 @@ def _halve_voxel(lidar: np.ndarray, voxel_size: float, rng: np.random.Generator)
     (no voxel dense enough) -> the pool is the whole cloud, i.e. plain random halving. The release kept the
     *first* points of a voxel in file order (the smallest x after its np.unique), not random ones, handled
     t = 0 by a coin flip per single-point voxel, and as released could not run at all (TypeError, lost
-    ProcessPool exceptions; reference/lerojd_release_and_vod.md Sec. 1). Here the choice within a voxel
+    ProcessPool exceptions; docs/deviations.md, section 1.1). Here the choice within a voxel
     is random and seeded, and the count removed is exact.
     """
     n = len(lidar)

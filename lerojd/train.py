@@ -38,8 +38,10 @@ from lerojd.datasets import DetectionDataset, FrameAssembler, epoch_batches, loa
 from lerojd.errors import ConfigError, LerojdError
 from lerojd.evaluate import evaluate
 from lerojd.io import write_json
+from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, teacher_assembler
 from lerojd.models import batch_to, build_detector, collate
 from lerojd.models.config import ModelConfig
+from lerojd.precision import resolve_precision
 from lerojd.predictions import detections_to_labels
 from lerojd.schedule import one_cycle
 from lerojd.train_config import TrainConfig, digest
@@ -69,12 +71,16 @@ class RunSpec:
     progress: bool = True  # tqdm bar per epoch on stderr
     keep_checkpoints: bool = False  # keep checkpoint_dir's files after a successful run
     device: str | None = None  # "cpu", "cuda", ...; None: CUDA when available
+    kd: KDSpec | None = None  # distil from a frozen teacher (a KD student, lerojd.kd); None: no KD
 
 
 def resolved_config(spec: RunSpec) -> dict:
     """Everything that fixes the result besides the seed and the input files (hashed as config_digest)."""
-    return {"train": spec.train_config.to_dict(), "model": spec.model_config.to_dict(),
-            "modality": spec.modality, "stage": spec.stage, "continue_schedule": spec.continue_schedule}
+    out = {"train": spec.train_config.to_dict(), "model": spec.model_config.to_dict(),
+           "modality": spec.modality, "stage": spec.stage, "continue_schedule": spec.continue_schedule}
+    if spec.kd is not None:  # only then: the digests of runs without KD stay as they were
+        out["kd"] = spec.kd.resolved()
+    return out
 
 
 class _TqdmHandler(logging.Handler):
@@ -100,15 +106,39 @@ def make_logger(path: Path, echo: bool) -> logging.Logger:
     return logger
 
 
+def log_history_path(spec: RunSpec) -> Path:
+    return Path(spec.checkpoint_dir) / "train.log"
+
+
+def keep_log_history(spec: RunSpec, log: logging.Logger) -> None:
+    """The log of every process that worked on this run, in `spec.log`, also across a resume.
+
+    Snakemake deletes a job's declared log before it runs, so a resumed run would lose its earlier epochs'
+    lines: the checkpoint folder keeps a copy of the whole log (removed with the checkpoints), copied back
+    into `spec.log` here and appended to alongside it.
+    """
+    history, declared = log_history_path(spec), Path(spec.log)
+    if history.is_file() and history.resolve() != declared.resolve():
+        for handler in log.handlers:
+            handler.flush()
+        with open(declared, "w") as out:
+            out.write(history.read_text())  # the history holds every line the declared log ever had
+    history.parent.mkdir(parents=True, exist_ok=True)
+    handler = logging.FileHandler(history, mode="a")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%Y-%m-%d %H:%M:%S"))
+    log.addHandler(handler)
+
+
 def build_datasets(spec: RunSpec) -> dict[str, DetectionDataset]:
     """Train (augmented, GT cropped to the range), val and test datasets of the run's modality."""
     cfg = spec.train_config
     use_lidar, _ = modality_sensors(spec.modality)
     if use_lidar and spec.base is None:
         raise ConfigError(f"modality {spec.modality} needs the base lidar index set (--base)")
-    assembler = FrameAssembler(VodLayout(spec.data_root, radar_scans=cfg.data.radar_scans), spec.modality,
-                               base=load_index_set(spec.base) if use_lidar else None,
+    layout = VodLayout(spec.data_root, radar_scans=cfg.data.radar_scans)
+    assembler = FrameAssembler(layout, spec.modality, base=load_index_set(spec.base) if use_lidar else None,
                                thin=load_index_set(spec.thin), config=cfg.data)
+    teacher = teacher_assembler(spec.kd, layout, cfg.data, spec.base)  # the KD teacher's cloud, or None
     out = {}
     for split in ("train", "val", "test"):
         frames = read_frame_ids(Path(spec.split_dir) / f"{split}.txt")
@@ -117,7 +147,8 @@ def build_datasets(spec: RunSpec) -> dict[str, DetectionDataset]:
         training = split == "train"
         out[split] = DetectionDataset(assembler, frames, augment_config=cfg.augment if training else None,
                                       seed=spec.seed, point_range=spec.model_config.point_cloud_range,
-                                      training=training, cache=cfg.cache_frames)
+                                      training=training, cache=cfg.cache_frames,
+                                      teacher=teacher if training else None)
     return out
 
 
@@ -126,8 +157,19 @@ def _collate(samples: list[dict]) -> dict:
 
 
 def make_loader(dataset: DetectionDataset, batches: list, num_workers: int):
-    return torch.utils.data.DataLoader(dataset, batch_sampler=batches, collate_fn=_collate,
+    collate_fn = _collate if dataset.teacher is None else collate_with_teacher
+    return torch.utils.data.DataLoader(dataset, batch_sampler=batches, collate_fn=collate_fn,
                                        num_workers=num_workers)
+
+
+def make_optimizer(model: torch.nn.Module, cfg: TrainConfig) -> torch.optim.Optimizer:
+    """AdamW with decoupled weight decay (OpenPCDet's adam_onecycle), at the schedule's first LR and beta1.
+
+    The fused implementation (one kernel over all parameters, on CPU and CUDA) replaces ~80 small tensor ops
+    per parameter group and step; its update rule is AdamW's.
+    """
+    return torch.optim.AdamW(model.parameters(), lr=cfg.schedule.lr / cfg.schedule.div_factor,
+                             betas=(cfg.schedule.moms[0], cfg.beta2), weight_decay=cfg.weight_decay, fused=True)
 
 
 def set_hyperparameters(optimizer: torch.optim.Optimizer, lr: float, beta1: float, beta2: float) -> None:
@@ -137,10 +179,14 @@ def set_hyperparameters(optimizer: torch.optim.Optimizer, lr: float, beta1: floa
 
 
 def train_epoch(model, loader, optimizer, spec: RunSpec, step: int, total_steps: int, device, epoch: int,
-                max_epochs: int) -> tuple[int, float]:
-    """One pass over the training batches; returns (optimiser steps taken so far, mean loss)."""
+                max_epochs: int, distiller=None) -> tuple[int, float]:
+    """One pass over the training batches; returns (optimiser steps taken so far, mean loss).
+
+    With a `distiller` (lerojd.kd.Distiller) the step loss is its KD objective, and its parameters (the
+    feature adapter) are clipped together with the model's."""
     cfg = spec.train_config
     model.train()
+    params = list(model.parameters()) + ([] if distiller is None else list(distiller.parameters()))
     losses = []
     bar = tqdm(loader, desc=f"epoch {epoch}/{max_epochs}", disable=not spec.progress, leave=False,
                dynamic_ncols=True)
@@ -148,10 +194,10 @@ def train_epoch(model, loader, optimizer, spec: RunSpec, step: int, total_steps:
         lr, beta1 = one_cycle(step, total_steps, cfg.schedule)
         set_hyperparameters(optimizer, lr, beta1, cfg.beta2)
         batch = batch_to(batch, device)
-        loss, _ = model.loss(model(batch), batch)
+        loss, _ = model.loss(model(batch), batch) if distiller is None else distiller.loss(model, batch)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)
+        torch.nn.utils.clip_grad_norm_(params, cfg.grad_clip, foreach=True)
         optimizer.step()
         step += 1
         losses.append(float(loss.detach()))
@@ -214,7 +260,8 @@ def summary(spec: RunSpec, run: dict, run_config: dict, state: dict, test: dict,
         "selection": {"region": cfg.select_region, "kind": cfg.select_kind, "best": state["best_score"]},
         "val_selection": [h["val_selection"] for h in state["history"]],
         "train_loss": [h["loss"] for h in state["history"]],
-        "wall_time_s": wall_time_s, "device": str(device), "frames": frames, "val": state["best_val"],
+        "wall_time_s": wall_time_s, "device": str(device), "precision": run["precision"], "frames": frames,
+        "val": state["best_val"],
         "test": test, "config": run_config, "code_version": checkpoint.code_version(),
     }
 
@@ -228,8 +275,12 @@ def train(spec: RunSpec) -> dict:
     previous = (torch.are_deterministic_algorithms_enabled(),
                 torch.is_deterministic_algorithms_warn_only_enabled())
     log = make_logger(Path(spec.log), echo=spec.progress)
+    keep_log_history(spec, log)
     try:
         return _train(spec, log)
+    except LerojdError as err:
+        log.error("error: %s", err)  # in the training's own log too, which Snakemake shows for a failed job
+        raise
     finally:
         torch.use_deterministic_algorithms(previous[0], warn_only=previous[1])
         for handler in list(log.handlers):
@@ -240,11 +291,14 @@ def train(spec: RunSpec) -> dict:
 def _train(spec: RunSpec, log: logging.Logger) -> dict:
     cfg, t_start = spec.train_config, time.perf_counter()
     run_config = resolved_config(spec)
+    device = torch.device(spec.device or ("cuda" if torch.cuda.is_available() else "cpu"))
+    precision = resolve_precision(cfg.precision, device)  # part of the run: a bf16 run never resumes an fp32 one
     run = {"modality": spec.modality, "stage": spec.stage, "seed": spec.seed,
            "config_digest": digest(run_config), "continue_schedule": spec.continue_schedule,
-           "init_digest": checkpoint.file_digest(spec.init)}
+           "init_digest": checkpoint.file_digest(spec.init), "precision": precision}
     # The resume key also covers the input files, so a checkpoint of other data is never continued.
     inputs = [spec.base, spec.thin] + [Path(spec.split_dir) / f"{s}.txt" for s in ("train", "val", "test")]
+    inputs += [] if spec.kd is None else spec.kd.input_files()  # the teacher's weights and index sets
     resume_key = digest({**run, "inputs": [checkpoint.file_digest(p) for p in inputs]})
 
     # 1. determinism and seeds
@@ -253,13 +307,13 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         torch.use_deterministic_algorithms(True, warn_only=True)
         torch.backends.cudnn.benchmark = False
     checkpoint.seed_everything(spec.seed)
-    device = torch.device(spec.device or ("cuda" if torch.cuda.is_available() else "cpu"))
 
     # 2. data and model
     data = build_datasets(spec)
     model = build_detector(spec.model_config).to(device)
-    optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.schedule.lr / cfg.schedule.div_factor,
-                                  betas=(cfg.schedule.moms[0], cfg.beta2), weight_decay=cfg.weight_decay)
+    model.precision = precision
+    distiller = build_distiller(spec.kd, spec.model_config, device, precision)  # None without KD
+    optimizer = make_optimizer(model if distiller is None else torch.nn.ModuleList([model, distiller]), cfg)
     n_train = len(data["train"])
     steps_per_epoch = len(epoch_batches(n_train, cfg.batch_size, spec.seed, 0, drop_last=cfg.drop_last))
     if steps_per_epoch == 0:
@@ -275,7 +329,7 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
                               "model)")
         model.load_state_dict(init["model"])
         if spec.continue_schedule:
-            # The release's MSTM hand-over (reference section 3): Adam state and one-cycle position go on.
+            # The release's MSTM hand-over (docs/deviations.md, section 1.5): Adam state and one-cycle position go on.
             optimizer.load_state_dict(init["optimizer"])
             step, total_steps = init["schedule"]["step"], init["schedule"]["total_steps"]
             inherited_epoch = init["global_epoch"]
@@ -291,6 +345,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         last = checkpoint.load(last_path)  # CPU, as torch.set_rng_state needs
         if last["run"].get("resume_key") == resume_key and best_path.is_file():
             model.load_state_dict(last["model"])
+            if distiller is not None:
+                distiller.load_state_dict(last["kd"])
             optimizer.load_state_dict(last["optimizer"])
             step, total_steps = last["schedule"]["step"], last["schedule"]["total_steps"]
             epoch, max_epochs, state = last["epoch"], last["max_epochs"], last["trainer"]
@@ -299,16 +355,21 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         else:
             log.info("starting afresh: %s belongs to another run (config, seed or inputs differ) or best.pt "
                      "is missing", last_path)
-    log.info("run %s: modality %s, stage %s, seed %d, %d/%d/%d train/val/test frames, device %s, "
-             "%d steps per epoch, at most %d epochs", run["config_digest"][:12], spec.modality, spec.stage,
-             spec.seed, n_train, len(data["val"]), len(data["test"]), device, steps_per_epoch, max_epochs)
+    log.info("run %s: modality %s, stage %s, seed %d, %d/%d/%d train/val/test frames, device %s, precision %s "
+             "(%s asked), %d steps per epoch, at most %d epochs", run["config_digest"][:12], spec.modality,
+             spec.stage, spec.seed, n_train, len(data["val"]), len(data["test"]), device, precision, cfg.precision,
+             steps_per_epoch, max_epochs)
+    if spec.kd is not None:
+        log.info("KD student: variant %s, teacher %s (%s)", spec.kd.config.variant, spec.kd.teacher_weights,
+                 spec.kd.teacher_modality)
 
     def make_checkpoint(epoch: int) -> dict:
         return {"model": model.state_dict(), "model_config": spec.model_config.to_dict(),
                 "train_config": cfg.to_dict(), "run": {**run, "resume_key": resume_key},
                 "optimizer": optimizer.state_dict(), "schedule": {"step": step, "total_steps": total_steps},
                 "epoch": epoch, "global_epoch": inherited_epoch + epoch, "max_epochs": max_epochs,
-                "rng": checkpoint.rng_state(), "trainer": state}
+                "rng": checkpoint.rng_state(), "trainer": state,
+                **({} if distiller is None else {"kd": distiller.state_dict()})}
 
     # 4. epochs, with early stopping on the val selection metric
     session_epochs_s = 0.0  # time spent in epochs by this process (earlier processes: state["elapsed_s"])
@@ -317,7 +378,7 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         t_epoch = time.perf_counter()
         batches = epoch_batches(n_train, cfg.batch_size, spec.seed, epoch, drop_last=cfg.drop_last)
         step, loss = train_epoch(model, make_loader(data["train"], batches, cfg.num_workers), optimizer, spec,
-                                 step, total_steps, device, epoch + 1, max_epochs)
+                                 step, total_steps, device, epoch + 1, max_epochs, distiller)
         val = evaluate_split(model, data["val"], val_gt, device, cfg.eval_batch_size)
         score = selection_score(val, cfg)
         epoch += 1
@@ -349,6 +410,6 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
              state["best_epoch"], state["best_score"], cfg.select_region, cfg.select_kind,
              selection_score(test, cfg), test["sr"]["mAP"]["3d"], metrics["wall_time_s"])
     if not spec.keep_checkpoints:
-        for path in (last_path, best_path):
+        for path in (last_path, best_path, log_history_path(spec)):
             path.unlink(missing_ok=True)
     return metrics

@@ -1,6 +1,6 @@
 """The typed training configuration (`config/train/{small,paper}.yaml`) and its strict YAML loader.
 
-Defaults here are the paper scale (reference/lerojd_release_and_vod.md, sections 3 and 6; paper
+Defaults here are the paper scale (docs/protocol.md, section 4; paper
 Sec. 4.1 "Training"); a YAML file sets any subset of the keys. Unknown keys, at any nesting level, are a
 `ConfigError` naming the key and the file.
 """
@@ -22,6 +22,7 @@ from lerojd.augment import AugmentConfig
 from lerojd.datasets import AssemblyConfig
 from lerojd.errors import ConfigError
 from lerojd.io import plain
+from lerojd.precision import PRECISIONS
 from lerojd.schedule import ScheduleConfig
 
 STAGES = ("first", "refine")  # a first stage (or an SSTM) and an MSTM refinement stage
@@ -48,6 +49,7 @@ class TrainConfig:
     cache_frames: bool = False  # keep assembled clouds in memory (mini-VoD: true; VoD: false)
     num_workers: int = 0  # DataLoader worker processes (0: load in the training process)
     deterministic: bool = True  # torch.use_deterministic_algorithms (identical runs on CPU)
+    precision: str = "auto"  # detector forward in "bf16" autocast or "fp32"; "auto": bf16 where fast (lerojd.precision)
     schedule: ScheduleConfig = field(default_factory=ScheduleConfig)  # adapted one-cycle (lerojd.schedule)
     augment: AugmentConfig = field(default_factory=AugmentConfig)  # x-flip and scaling (lerojd.augment)
     data: AssemblyConfig = field(default_factory=AssemblyConfig)  # radar scans, FOV filter (lerojd.datasets)
@@ -62,6 +64,8 @@ class TrainConfig:
                              f"{', '.join(SELECT_REGIONS)}")
         if self.select_kind not in SELECT_KINDS:
             raise ValueError(f"key 'select_kind': {self.select_kind!r} is not 3d or bev")
+        if self.precision not in PRECISIONS:
+            raise ValueError(f"key 'precision': {self.precision!r} is not one of {', '.join(PRECISIONS)}")
         if self.num_workers < 0 or self.grad_clip <= 0 or self.weight_decay < 0:
             raise ValueError("num_workers >= 0, grad_clip > 0 and weight_decay >= 0 are required")
 

@@ -187,6 +187,34 @@ def test_regions_ignore_boxes_and_detections_outside():
     assert ap(evaluate(gt, far_fp), "entire") < ap(found, "entire")
 
 
+# The range bins, stated here independently of lerojd.evaluation.protocol: camera-frame depth z of the
+# box's bottom centre, short range 0 <= z < 30 m, mid range 30 <= z < 50 m (half-open, as in the release).
+BIN_DEPTHS = (-0.5, -0.01, 0.0, 0.01, 29.99, 30.0, 30.01, 49.99, 50.0, 50.01)
+IN_SR = {z: 0.0 <= z < 30.0 for z in BIN_DEPTHS}
+IN_MR = {z: 30.0 <= z < 50.0 for z in BIN_DEPTHS}
+
+
+@pytest.mark.parametrize("depth", BIN_DEPTHS)
+def test_range_bins_hold_the_boxes_on_their_side_of_0_30_and_50_m(depth):
+    """One car at `depth` in every frame (and one at 15 m, always in SR, so that SR always has a box).
+
+    Found, it scores 100 in a bin that holds it; missed (detections only of the 15 m car), the bin that
+    holds it loses recall; a bin that does not hold it ignores it either way.
+    """
+    side = {"name": "Car", "x": 3.0, "z": 15.0}
+    probe = {"name": "Car", "x": -3.0, "z": depth}
+    gt = repeat([side, probe])
+    found = evaluate(gt, repeat([{**side, "score": 0.9}, {**probe, "score": 0.8}]))
+    missed = evaluate(gt, repeat([{**side, "score": 0.9}]))
+    assert ap(found, "sr") == 100.0 and ap(found, "entire") == 100.0
+    assert (ap(missed, "sr") < 100.0) == IN_SR[depth] and ap(missed, "sr") > 0.0
+    assert ap(found, "mr") == (100.0 if IN_MR[depth] else 0.0)  # no box in MR: AP 0
+    assert ap(missed, "mr") == 0.0
+    # a false positive at `depth` costs precision only in the bin that holds it
+    fp = evaluate(repeat([side]), repeat([{**side, "score": 0.5}, {**probe, "score": 0.9}]))
+    assert (ap(fp, "sr") < 100.0) == IN_SR[depth]
+
+
 def test_iou_sets_change_the_threshold():
     gt = repeat([{"name": "Car", "x": 0.0, "z": 10.0}])
     # shifted 1.2 m along its 4.2 m length: BEV IoU about 3.0 / 5.4 = 0.56, between 0.5 and 0.7
@@ -259,15 +287,23 @@ def test_frames_default_to_the_predictions():
     assert ap(evaluate(gt, only_two, frames=list(gt))) < 100.0  # ... unless listed: then they are misses
 
 
-def test_float64_trig_and_cuda_give_the_same_numbers():
+def shifted_scene() -> tuple[dict[str, Labels], dict[str, Labels]]:
     gt = scene(6)
     preds = as_detections(gt, score=lambda f, i: 0.3 + 0.05 * i)
     for f in preds:
         preds[f].loc = preds[f].loc + 0.2
-    ref = evaluate(gt, preds)
-    assert evaluate(gt, preds, trig="float64") == ref
-    if torch.cuda.is_available():
-        assert evaluate(gt, preds, device="cuda") == ref
+    return gt, preds
+
+
+def test_float64_trig_gives_the_same_numbers():
+    gt, preds = shifted_scene()
+    assert evaluate(gt, preds, trig="float64") == evaluate(gt, preds)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device (the overlaps on the GPU)")
+def test_cuda_gives_the_same_numbers():
+    gt, preds = shifted_scene()
+    assert evaluate(gt, preds, device="cuda") == evaluate(gt, preds)
 
 
 def _cat(a: Labels, b: Labels) -> Labels:

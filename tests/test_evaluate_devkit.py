@@ -1,9 +1,12 @@
 """Exactness: our AP equals the VoD devkit's (`vod.evaluation`) on random scenes, within 0.01 points.
 
-The devkit is the oracle for the entire area (custom_method 0) and the driving corridor (3). For
-SR / MR, the devkit's own code runs with its corridor test replaced by the z-bin test: its
-`clean_data` is wrapped so that it sees a location inside its corridor exactly when the box centre
-lies in the bin (the location is used nowhere else in `clean_data`; overlaps come from the real one).
+The devkit is the oracle for the entire area (custom_method 0) and the driving corridor (3). It has
+no range bins, so for SR / MR its own corridor test does the filtering: `clean_data` is handed each
+box's location with the camera depth z mapped affinely onto the corridor's lateral axis, x' =
+-4 + 8 (z - lo) / (hi - lo - 0.5e-4), z' = 0, so that its `x' < -4 or x' > 4` test ignores exactly the
+boxes outside [lo, hi) (label files hold 4 decimals, so the half step turns its closed interval into
+the half-open bin). The bins are stated here (BINS), not taken from lerojd; the location is used
+nowhere else in `clean_data`, and overlaps come from the real locations.
 `do_eval` is called directly with three IoU sets (KITTI strict, VoD, a custom one) and both the
 R11 and R40 numbers are compared.
 """
@@ -17,12 +20,13 @@ import numpy as np
 import pytest
 
 from lerojd.data.vod import read_labels
-from lerojd.evaluate import DEFAULT_REGIONS, evaluate
+from lerojd.evaluate import evaluate
 from lerojd.predictions import frame_files, read_prediction_dir
 from tests.evaluation_scenes import write_scene
 
-keo = pytest.importorskip("vod.evaluation.kitti_official_evaluate")
-common = pytest.importorskip("vod.evaluation.evaluation_common")
+DEVKIT_MISSING = "the VoD devkit (vod-tudelft, in the test extra) is not installed"
+keo = pytest.importorskip("vod.evaluation.kitti_official_evaluate", reason=DEVKIT_MISSING)
+common = pytest.importorskip("vod.evaluation.evaluation_common", reason=DEVKIT_MISSING)
 
 CLASSES = ("Car", "Pedestrian", "Cyclist")
 TOLERANCE = 0.01  # percentage points
@@ -49,18 +53,23 @@ def devkit_ap(gt_annos, dt_annos, method: int) -> dict:
     return out
 
 
-def bin_clean_data(region):
-    """The devkit's clean_data with its corridor test replaced by `region`'s test."""
-    original = keo.clean_data
+BINS = {"sr": (0.0, 30.0), "mr": (30.0, 50.0)}  # camera depth z in m, [lo, hi): the paper's range bins
+FILE_STEP = 1e-4  # the label files' resolution of a location (4 decimals)
+DEVKIT_CLEAN_DATA = keo.clean_data  # the unpatched function (each bin wraps this one, not the last wrapper)
+
+
+def bin_clean_data(lo: float, hi: float):
+    """The devkit's clean_data, its corridor test fed depths mapped onto its lateral axis (docstring)."""
 
     def fake(location):
-        inside = region.contains(np.asarray(location).reshape(-1, 3))
-        return np.where(inside[:, None], [0.0, 0.0, 0.0], [100.0, 0.0, 100.0])  # in / out of its corridor
+        z = np.asarray(location, dtype=np.float64).reshape(-1, 3)[:, 2]
+        lateral = -4.0 + 8.0 * (z - lo) / (hi - lo - FILE_STEP / 2)
+        return np.column_stack([lateral, np.zeros_like(z), np.zeros_like(z)])
 
     def clean_data(gt_anno, dt_anno, current_class, difficulty, roi_clean=False):
         gt_anno = {**gt_anno, "location": fake(gt_anno["location"])}
         dt_anno = {**dt_anno, "location": fake(dt_anno["location"])}
-        return original(gt_anno, dt_anno, current_class, difficulty, roi_clean=True)
+        return DEVKIT_CLEAN_DATA(gt_anno, dt_anno, current_class, difficulty, roi_clean=True)
 
     return clean_data
 
@@ -89,8 +98,8 @@ def test_matches_devkit_on_random_scenes(seed, tmp_path, monkeypatch):
             for k, spec in IOU_SETS.values() for points in (11, 40)}
     largest = compare(ours, devkit_ap(gt_annos, dt_annos, 0), "entire")
     largest = max(largest, compare(ours, devkit_ap(gt_annos, dt_annos, 3), "corridor"))
-    for name in ("sr", "mr"):
-        monkeypatch.setattr(keo, "clean_data", bin_clean_data(DEFAULT_REGIONS[name]))
+    for name, (lo, hi) in BINS.items():
+        monkeypatch.setattr(keo, "clean_data", bin_clean_data(lo, hi))
         largest = max(largest, compare(ours, devkit_ap(gt_annos, dt_annos, 3), name))
     monkeypatch.undo()
     worst["diff"] = max(worst["diff"], largest)

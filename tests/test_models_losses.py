@@ -95,3 +95,41 @@ def test_a_frame_without_objects_only_has_a_classification_loss():
     loss, parts = detection_loss(cls, box, dir_, labels, targets * 0, anchors, **WEIGHTS)
     assert parts["loc"] == 0 and parts["dir"] == 0 and parts["cls"] > 0
     assert torch.isfinite(loss)
+
+
+def test_focal_loss_per_anchor_equals_the_elementwise_definition_summed_over_classes():
+    from lerojd.models.losses import focal_loss_per_anchor
+
+    gen = torch.Generator().manual_seed(0)
+    logits = (torch.randn(2, 50, 3, generator=gen) * 4).requires_grad_(True)
+    labels = torch.randint(-1, 4, (2, 50), generator=gen)
+    for gamma in (2.0, 1.5):
+        one_hot = torch.nn.functional.one_hot(labels.clamp(min=0), 4)[..., 1:].float()
+        ref = sigmoid_focal_loss(logits, one_hot, 0.25, gamma).sum(dim=-1)
+        got = focal_loss_per_anchor(logits, labels, 0.25, gamma)
+        torch.testing.assert_close(got, ref)
+        g_ref, = torch.autograd.grad(ref.sum(), logits)
+        g_got, = torch.autograd.grad(got.sum(), logits)
+        torch.testing.assert_close(g_got, g_ref)
+
+
+def test_code_weights_scale_the_difference_before_the_smooth_l1():
+    """OpenPCDet's WeightedSmoothL1Loss: smooth_l1(w * d), not smooth_l1(d) * w (they differ unless w = 1)."""
+    g = torch.Generator().manual_seed(1)
+    cls, box, dir_, labels, targets, anchors = make_inputs(g, b=2, a=60)
+    weights = torch.tensor([1.0, 0.5, 3.0, 1.0, 1.0, 0.25, 2.0])  # an angle weight of 2, others non-unit too
+    beta = 1 / 9
+    _, parts = detection_loss(cls, box, dir_, labels, targets, anchors,
+                              **{**WEIGHTS, "code_weights": weights, "loc_weight": 1.0})
+    # independent: per positive anchor, the 6 plain differences and sin(p - t) for the angle, weighted,
+    # torch's own smooth-L1, then per-sample normalisation by the positives and the mean over the batch
+    expected, after = 0.0, 0.0
+    for s in range(2):
+        pos = labels[s] > 0
+        p, t = box[s, pos].detach(), targets[s, pos]
+        diff = torch.cat([p[:, :6] - t[:, :6], torch.sin(p[:, 6:] - t[:, 6:])], dim=1)
+        n = max(int(pos.sum()), 1)
+        expected += F.smooth_l1_loss(diff * weights, torch.zeros_like(diff), beta=beta, reduction="sum") / n
+        after += (F.smooth_l1_loss(diff, torch.zeros_like(diff), beta=beta, reduction="none") * weights).sum() / n
+    torch.testing.assert_close(parts["loc"].detach(), expected / 2, rtol=1e-5, atol=1e-6)
+    assert abs(float(after - expected)) > 0.01 * float(expected)  # the inputs tell the two orders apart

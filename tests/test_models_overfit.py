@@ -1,81 +1,75 @@
-"""Overfitting: a few synthetic frames, enough steps, then decode: AP >= 90 and every box recovered.
+"""Overfitting: four frames read from disk, enough steps, then every box recovered with its heading.
 
-Shows that targets, losses, decoding and NMS agree (issue 4's quality bar). The frames are made here:
-points on the faces of Car / Pedestrian / Cyclist boxes on a flat ground, objects on a jittered
-lattice so that no two boxes overlap (class-agnostic NMS at IoU 0.01 would rightly drop one of two
-overlapping boxes). AP comes from `lerojd.evaluation.evaluate` (VoD protocol: R11, IoU 0.5 / 0.25 /
-0.25); 11 objects per class and frame over 4 frames give 44 per class, enough for R11 to reach 100
-(with fewer than 41 ground-truth boxes of a class, the devkit's 41-point sampling caps AP below 100).
+Shows that the label conversion, targets, losses, decoding, NMS and the conversion back agree (issue 4's
+quality bar). The frames are the train frames of the learnable VoD (tests/learnable.py: written from
+the camera frame, independently of lerojd.boxes, with a radar yawed against the camera). The detector
+reads them as training does (`FrameAssembler`: label files -> radar-frame boxes), and its detections are
+turned into camera-frame labels as `lerojd predict` writes them; these are compared with the label files
+on disk, not with anything that went through the same conversion. So a flipped direction bin, a flipped
+sign of ry or an ignored sensor yaw shows up as a heading error. Training learns around anchors at a
+wrong height, so the anchors themselves are checked against the labelled objects' height too.
 """
 
 from __future__ import annotations
-
-import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
-from lerojd.evaluation import evaluate
+from lerojd.data.vod import VodLayout, read_labels
+from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
 from lerojd.models import ModelConfig, build_detector, collate, load_model_config
-from lerojd.ops.rotated_iou import bev_from_sensor_boxes, rotated_iou_bev
 from lerojd.predictions import detections_to_labels
+from lerojd.train import predict_labels
+from tests.learnable import write_configs, write_learnable_vod
 
-YAML = Path(__file__).resolve().parents[1] / "config/models/pointpillars.yaml"
-GROUND = -0.7  # radar-frame ground height (m), near the mini-VoD's
-SIZES = {0: (3.9, 1.6, 1.5), 1: (0.6, 0.6, 1.75), 2: (1.8, 0.6, 1.7)}  # (l, w, h) per class id
-LATTICE = [(x, y) for x in np.arange(8.0, 47.0, 5.5) for y in np.arange(-22.0, 22.1, 5.5) if abs(y) <= 0.5 * x]
 STEPS = 60
+HEADING_TOLERANCE = 0.08  # rad: well below the radar's yaw (0.15) and a half-turn
+HEIGHT_TOLERANCE = 0.06  # m: bottom height (camera y) of a detection against its label
 
 
-
-# one intra-op thread: on a small, shared CPU two threads are many times slower for these sizes
-pytestmark = pytest.mark.usefixtures("one_torch_thread")
-
-
-def surface_points(box: np.ndarray, density: float, rng: np.random.Generator) -> np.ndarray:
-    """Points (n, 3) uniform on the four sides and the top of a radar-frame box, `density` per m^2."""
-    x, y, z, l, w, h, yaw = box
-    out = []
-    for axis, sign, a, b in ((1, 1, l, h), (1, -1, l, h), (0, 1, w, h), (0, -1, w, h), (2, 1, l, w)):
-        n = max(int(a * b * density), 4)
-        local = rng.uniform(-0.5, 0.5, (n, 3)) * np.array([l, w, h])
-        local[:, axis] = sign * np.array([l, w, h])[axis] / 2
-        c, s = math.cos(yaw), math.sin(yaw)
-        out.append(local @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) + np.array([x, y, z]))
-    return np.concatenate(out)
+def wrap(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
 
 
-def make_frame(index: int, rng: np.random.Generator) -> dict:
-    slots = rng.permutation(len(LATTICE))[:33]
-    boxes, labels = [], []
-    for k, slot in enumerate(slots):
-        cls = k % 3
-        x, y = np.asarray(LATTICE[slot]) + rng.uniform(-0.3, 0.3, 2)
-        l, w, h = SIZES[cls]
-        boxes.append([x, y, GROUND + h / 2, l, w, h, rng.uniform(-math.pi, math.pi)])
-        labels.append(cls)
-    boxes = np.array(boxes, np.float32)
-    objects = np.concatenate([surface_points(b, 12.0, rng) for b in boxes])
-    ground = np.column_stack([rng.uniform(0, 51.2, 2000), rng.uniform(-25.6, 25.6, 2000),
-                              rng.normal(GROUND, 0.03, 2000)])
-    xyz = np.concatenate([objects, ground])
-    points = np.zeros((len(xyz), 9), np.float32)
-    points[:, :3] = xyz
-    points[:, 7] = rng.uniform(0, 1, len(xyz))  # intensity
-    return {"points": points, "gt_boxes": boxes, "gt_labels": np.array(labels), "frame": f"{index:05d}"}
+def match_by_centre(gt, det) -> np.ndarray:
+    """Index of the nearest same-class detection (camera x, z of the bottom centre) per label row, -1 if
+    none lies within 0.5 m."""
+    out = np.full(len(gt), -1)
+    for i in range(len(gt)):
+        same = np.nonzero(det.name == gt.name[i])[0]
+        if len(same):
+            d = np.hypot(*(det.loc[same][:, [0, 2]] - gt.loc[i, [0, 2]]).T)
+            if d.min() < 0.5:
+                out[i] = same[np.argmin(d)]
+    return out
 
 
-def test_overfit_a_few_frames(frame_calib):
+@pytest.fixture(scope="module", params=["fp32", "bf16"])
+def fitted(request, tmp_path_factory):
+    """The fit in each precision (lerojd.precision): both must learn every box with its heading."""
+    # one intra-op thread: on a small, shared CPU two threads are many times slower for these sizes
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield fit(tmp_path_factory, request.param)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def fit(tmp_path_factory, precision: str) -> dict:
+    root = tmp_path_factory.mktemp("overfit")
+    vod = write_learnable_vod(root / "vod")
+    model_yaml, _ = write_configs(root)
+    cfg = load_model_config(model_yaml, "learnable")
+    cfg = ModelConfig.from_dict({**cfg.to_dict(), "max_pillars_train": 6000, "max_pillars_eval": 6000})
+    assembler = FrameAssembler(VodLayout(vod["root"]), "RL", base=load_index_set(vod["base"]))
+    dataset = DetectionDataset(assembler, vod["frames"]["train"], point_range=cfg.point_cloud_range)
     torch.manual_seed(0)
-    rng = np.random.default_rng(0)
-    frames = [make_frame(i, rng) for i in range(4)]
-    cfg = load_model_config(YAML, "small")
-    # BatchNorm's running statistics must catch up within STEPS steps for the eval-mode decode
-    cfg = ModelConfig.from_dict({**cfg.to_dict(), "bn_momentum": 0.1})
     model = build_detector(cfg)
-    batch = collate(frames)
+    model.precision = precision
+    batch = collate([dataset[i] for i in range(len(dataset))])
     optimizer = torch.optim.AdamW(model.parameters(), lr=3e-3, weight_decay=0.0)
     model.train()
     for _ in range(STEPS):
@@ -84,20 +78,50 @@ def test_overfit_a_few_frames(frame_calib):
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
         optimizer.step()
-    assert parts["cls"] < 0.05 and parts["loc"] < 0.05
+    predicted = predict_labels(model, dataset, torch.device("cpu"), batch_size=4)
+    labels = {f: read_labels(assembler.layout.label(f)) for f in dataset.frames}
+    return {"parts": parts, "predicted": predicted, "labels": labels, "model": model,
+            "calib": assembler.layout.calib(dataset.frames[0])}
 
-    model.eval()
-    with torch.no_grad():
-        dets = model.decode(model(batch))
-    gt = {f["frame"]: detections_to_labels(f["gt_boxes"], np.ones(len(f["gt_boxes"])), f["gt_labels"], frame_calib)
-          for f in frames}
-    pred = {f["frame"]: detections_to_labels(d["boxes"].numpy(), d["scores"].numpy(), d["labels"].numpy(),
-                                             frame_calib) for f, d in zip(frames, dets, strict=True)}
-    metrics = evaluate(gt, pred)["entire"]
-    assert metrics["mAP"]["3d"] >= 90 and metrics["mAP"]["bev"] >= 90, metrics
-    # stricter than the protocol: every box found by a detection of its class with BEV IoU >= 0.5
-    for f, d in zip(frames, dets, strict=True):
-        iou = rotated_iou_bev(bev_from_sensor_boxes(torch.as_tensor(f["gt_boxes"])),
-                              bev_from_sensor_boxes(d["boxes"]), robust=True)
-        same = torch.as_tensor(f["gt_labels"])[:, None] == d["labels"][None, :]
-        assert bool(((iou * same).max(dim=1).values >= 0.5).all())
+
+def test_losses_fall(fitted):
+    assert fitted["parts"]["cls"] < 0.1 and fitted["parts"]["loc"] < 0.1, fitted["parts"]
+
+
+def test_every_labelled_box_is_found_with_its_heading_and_height(fitted):
+    errors = {"heading": [], "height": [], "found": 0, "total": 0}
+    for frame, gt in fitted["labels"].items():
+        det = fitted["predicted"][frame]
+        assert len(det) <= len(gt) + 3, (frame, len(det))  # a few spare detections at most
+        idx = match_by_centre(gt, det)
+        errors["found"] += int((idx >= 0).sum())
+        errors["total"] += len(gt)
+        hit = idx >= 0
+        errors["heading"].append(np.abs(wrap(det.ry[idx[hit]] - gt.ry[hit])))
+        errors["height"].append(np.abs(det.loc[idx[hit], 1] - gt.loc[hit, 1]))
+        # sizes: dims (h, w, l) within 10 %
+        np.testing.assert_allclose(det.dims_hwl[idx[hit]], gt.dims_hwl[hit], rtol=0.1)
+    assert errors["found"] == errors["total"], errors
+    heading, height = np.concatenate(errors["heading"]), np.concatenate(errors["height"])
+    assert np.median(heading) < HEADING_TOLERANCE / 2 and np.quantile(heading, 0.9) < HEADING_TOLERANCE, \
+        np.sort(heading)[-10:]
+    assert np.median(height) < HEIGHT_TOLERANCE / 2 and np.quantile(height, 0.9) < HEIGHT_TOLERANCE, \
+        np.sort(height)[-10:]
+
+
+def test_the_anchors_stand_where_the_labelled_objects_stand(fitted):
+    """Every anchor, turned into a camera-frame label as a detection would be, has its bottom at the
+    height of the labelled objects' bottoms (the config's anchor bottoms are the road of these frames).
+
+    Regression starts from the anchors, so training alone would learn around a wrong anchor height; this
+    checks the anchors themselves against the label files.
+    """
+    model = fitted["model"]
+    anchors, classes = model.anchors.numpy(), model.anchor_classes.numpy()
+    every = np.arange(0, len(anchors), 97)  # a spread sample of grid positions, classes and rotations
+    as_labels = detections_to_labels(anchors[every], np.ones(len(every)), classes[every], fitted["calib"])
+    gt = [labels for labels in fitted["labels"].values()]
+    for name in ("Car", "Pedestrian", "Cyclist"):
+        ground = np.concatenate([g.loc[g.name == name, 1] for g in gt])
+        mine = as_labels.loc[as_labels.name == name, 1]
+        assert len(mine) and np.abs(mine - np.median(ground)).max() < 0.02, (name, np.median(ground), mine[:5])

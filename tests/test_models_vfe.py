@@ -61,6 +61,9 @@ def test_kept_point_pfn_equals_the_dense_padded_pfn(training):
     out.square().sum().backward()
     expected.square().sum().backward()
     torch.testing.assert_close(vfe.linear.weight.grad, ref.linear.weight.grad, rtol=1e-7, atol=1e-9)
+    for name in ("weight", "bias"):  # the padded slots' shared value ReLU(BN(0)) carries gradient to BN
+        torch.testing.assert_close(getattr(vfe.norm, name).grad, getattr(ref.norm, name).grad, rtol=1e-7,
+                                   atol=1e-9)
 
 
 def test_scatter_places_pillars_at_row_y_column_x():

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 import torch
 
+import lerojd.ops.rotated_iou as rotated_iou_module
 from lerojd.ops import (
     bev_from_sensor_boxes,
     rotated_intersection_bev,
@@ -15,7 +17,12 @@ from lerojd.ops import (
     rotated_iou_bev,
 )
 
-rotate_iou_cpu = pytest.importorskip("vod.evaluation.rotate_iou_cpu")
+
+@pytest.fixture(scope="module")
+def rotate_iou_cpu():
+    """The VoD devkit's rotated IoU (only the devkit comparisons need it; the other tests run without it)."""
+    return pytest.importorskip("vod.evaluation.rotate_iou_cpu",
+                               reason="the VoD devkit (vod-tudelft, in the test extra) is not installed")
 
 
 def random_boxes(rng: np.random.Generator, n: int, spread: float = 3.0) -> np.ndarray:
@@ -39,7 +46,7 @@ def inter(a, b, **kw) -> np.ndarray:
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_matches_devkit_bit_for_bit_with_libm_trig(seed):
+def test_matches_devkit_bit_for_bit_with_libm_trig(seed, rotate_iou_cpu):
     rng = np.random.default_rng(seed)
     a, b = random_boxes(rng, 120), random_boxes(rng, 150)
     # the devkit's rotate_iou_eval(boxes, query)[n, k] uses query[k] as its first box: ours is a[i]
@@ -50,8 +57,23 @@ def test_matches_devkit_bit_for_bit_with_libm_trig(seed):
     np.testing.assert_array_equal(inter(a, b, trig="libm"), ref_inter)
 
 
+def test_libm_trig_warns_and_falls_back_when_the_c_library_is_missing(monkeypatch):
+    rng = np.random.default_rng(5)
+    a, b = random_boxes(rng, 20), random_boxes(rng, 30)
+    if rotated_iou_module._libm() is None:
+        pytest.skip("the C library's cosf/sinf cannot be loaded here, so the exact path cannot be compared")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the exact path is quiet
+        exact = iou(a, b, trig="libm")
+    monkeypatch.setattr(rotated_iou_module, "_libm", lambda: None)
+    with pytest.warns(RuntimeWarning, match="cosf/sinf are unavailable"):
+        fallback = iou(a, b, trig="libm")
+    np.testing.assert_array_equal(fallback, iou(a, b, trig="float64"))
+    np.testing.assert_allclose(fallback, exact, rtol=0, atol=2e-6)
+
+
 @pytest.mark.parametrize("seed", [3, 4])
-def test_matches_devkit_to_float32_rounding_with_float64_trig(seed):
+def test_matches_devkit_to_float32_rounding_with_float64_trig(seed, rotate_iou_cpu):
     rng = np.random.default_rng(seed)
     a, b = random_boxes(rng, 100), random_boxes(rng, 90)
     ref = rotate_iou_cpu.rotate_iou_eval(b, a, -1).T
@@ -60,7 +82,7 @@ def test_matches_devkit_to_float32_rounding_with_float64_trig(seed):
     assert (ours == ref).mean() > 0.95  # one-ulp cos/sin differences touch only a few boxes
 
 
-def test_degenerate_touching_and_nested_boxes_match_devkit():
+def test_degenerate_touching_and_nested_boxes_match_devkit(rotate_iou_cpu):
     """Bit for bit, including KITTI's failure on coincident rotated boxes (overlap ~0, or IoU > 1)."""
     base = np.array([[0.0, 0.0, 4.0, 2.0, 0.3]], np.float32)
     cases = np.array([

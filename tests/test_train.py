@@ -1,5 +1,9 @@
-"""The training engine on a tiny model and a hand-written 8-frame VoD: determinism, resume after a kill,
-`--init` with a fresh or a continued schedule, config errors, and `lerojd predict`."""
+"""The training engine on the learnable VoD (tests/learnable.py), a few frames a small detector fits in
+seconds: the numbers it reports are real (val and test mAP well above 0), the selected epoch is the best
+one on val, the weights it writes are that epoch's, `lerojd predict` -> evaluate reproduces its val and
+test metrics, a run killed after its best epoch resumes to the identical result; plus determinism,
+`--init` with a fresh or a continued schedule, the stopping rule and config errors.
+"""
 
 from __future__ import annotations
 
@@ -12,9 +16,9 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
-import yaml
 
 from lerojd import checkpoint
 from lerojd.cli import main as cli_main
@@ -23,31 +27,30 @@ from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import ConfigError, LerojdError
 from lerojd.evaluate import evaluate
 from lerojd.models.config import load_model_config
-from lerojd.predictions import read_prediction_file
+from lerojd.predictions import read_prediction_dir
 from lerojd.train import RunSpec, keep_training, train
 from lerojd.train_config import TrainConfig, load_train_config
-from tests.tiny_vod import write_tiny_vod
+from tests.learnable import write_configs, write_learnable_vod
 
 REPO = Path(__file__).resolve().parents[1]
-TINY_MODEL = {  # over the `small` scale: 0.8 m pillars (64 x 64 grid), a narrow backbone
-    "pillar_size": [0.8, 0.8, 5.0], "max_points_per_pillar": 8, "max_pillars_train": 2000,
-    "max_pillars_eval": 2000, "layer_nums": [1, 1, 1], "num_filters": [8, 16, 16],
-    "num_upsample_filters": [8, 8, 8],
-}
-TINY_TRAIN = {"batch_size": 2, "eval_batch_size": 4, "max_epochs_first": 3, "max_epochs_refine": 2,
-              "patience": 3, "cache_frames": True, "schedule": {"lr": 0.003}}
+STEPS_PER_EPOCH = 4  # 4 train frames, batch 1
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    """One torch thread for the in-process trainings (as the subprocess gets through OMP_NUM_THREADS):
+    on a small, shared CPU two threads are many times slower for this model."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
 
 
 @pytest.fixture(scope="module")
-def setup(tmp_path_factory):
+def setup(tmp_path_factory, one_thread):
     root = tmp_path_factory.mktemp("train")
-    vod = write_tiny_vod(root / "vod", n_frames=8, split=(4, 2, 2))
-    model_yaml = root / "model.yaml"
-    base = yaml.safe_load((REPO / "config/models/pointpillars.yaml").read_text())
-    tiny = {**base["scales"]["small"], **TINY_MODEL}
-    model_yaml.write_text(yaml.safe_dump({"base": base["base"], "scales": {"tiny": tiny}}))
-    train_yaml = root / "train.yaml"
-    train_yaml.write_text(yaml.safe_dump(TINY_TRAIN))
+    vod = write_learnable_vod(root / "vod")
+    model_yaml, train_yaml = write_configs(root)
     return {"root": root, "vod": vod, "model_yaml": model_yaml, "train_yaml": train_yaml}
 
 
@@ -55,7 +58,7 @@ def cli_args(setup, out: Path, *extra: str) -> list[str]:
     vod = setup["vod"]
     return ["train", "--data-root", str(vod["root"]), "--split-dir", str(vod["split_dir"]),
             "--base", str(vod["base"]), "--modality", "RL", "--model-config", str(setup["model_yaml"]),
-            "--scale", "tiny", "--train-config", str(setup["train_yaml"]), "--seed", "0",
+            "--scale", "learnable", "--train-config", str(setup["train_yaml"]), "--seed", "0",
             "--weights-out", str(out / "weights.pt"), "--metrics-out", str(out / "metrics.json"),
             "--log", str(out / "train.log"), "--checkpoint-dir", str(out / "ckpt"), "--no-progress", *extra]
 
@@ -63,7 +66,7 @@ def cli_args(setup, out: Path, *extra: str) -> list[str]:
 def spec(setup, out: Path, **overrides) -> RunSpec:
     vod = setup["vod"]
     kw = {"data_root": vod["root"], "split_dir": vod["split_dir"], "base": vod["base"], "modality": "RL",
-          "model_config": load_model_config(setup["model_yaml"], "tiny"),
+          "model_config": load_model_config(setup["model_yaml"], "learnable"),
           "train_config": load_train_config(setup["train_yaml"]), "weights_out": out / "weights.pt",
           "metrics_out": out / "metrics.json", "log": out / "train.log", "checkpoint_dir": out / "ckpt",
           "progress": False, "seed": 0}
@@ -81,6 +84,29 @@ def assert_same_weights(a: Path, b: Path) -> None:
         assert torch.equal(wa[key], wb[key]), key
 
 
+def assert_same_metrics(ours: dict, reference: dict, where: str) -> None:
+    """Every region, class and kind of two evaluator results agree (predictions went through files)."""
+    assert ours.keys() == reference.keys(), where
+    for region, per_class in reference.items():
+        for cls, values in per_class.items():
+            for kind, value in values.items():
+                assert ours[region][cls][kind] == pytest.approx(value, abs=0.01), (where, region, cls, kind)
+
+
+def label_files(setup, split: str) -> dict:
+    vod = setup["vod"]
+    return {f: read_labels(vod["layout"].label(f)) for f in read_frame_ids(vod["split_dir"] / f"{split}.txt")}
+
+
+def predict_split(setup, weights: Path, split: str, out_dir: Path) -> dict:
+    """`lerojd predict` of one split; the prediction files read back."""
+    vod = setup["vod"]
+    assert cli_main(["predict", "--weights", str(weights), "--data-root", str(vod["root"]),
+                     "--split-dir", str(vod["split_dir"]), "--split", split, "--base", str(vod["base"]),
+                     "--out-dir", str(out_dir)]) == 0
+    return read_prediction_dir(out_dir)
+
+
 @pytest.fixture(scope="module")
 def reference(setup):
     out = setup["root"] / "reference"
@@ -88,60 +114,131 @@ def reference(setup):
     return out, metrics
 
 
+@pytest.mark.slow
 def test_outputs_describe_themselves(setup, reference):
     out, metrics = reference
     assert json.loads((out / "metrics.json").read_text()) == metrics
     assert metrics["seed"] == 0 and len(metrics["config_digest"]) == 64
-    assert metrics["epochs_run"] == 3 and 1 <= metrics["best_epoch"] <= 3
-    assert len(metrics["val_selection"]) == 3
+    assert metrics["epochs_run"] == len(metrics["val_selection"]) == len(metrics["train_loss"])
     for split in ("val", "test"):
         assert set(metrics[split]) >= {"entire", "corridor", "sr", "mr"}
         assert "3d" in metrics[split]["sr"]["mAP"]
     assert metrics["wall_time_s"] > 0
     ckpt = torch.load(out / "weights.pt", weights_only=True)
     assert ckpt["epoch"] == metrics["best_epoch"]
-    assert ckpt["model_config"]["pillar_size"] == [0.8, 0.8, 5.0]
-    assert ckpt["train_config"]["batch_size"] == 2 and ckpt["run"]["modality"] == "RL"
+    assert ckpt["model_config"]["pillar_size"] == [0.4, 0.4, 5.0]
+    assert ckpt["train_config"]["batch_size"] == 1 and ckpt["run"]["modality"] == "RL"
     assert {"optimizer", "schedule", "rng", "code_version"} <= set(ckpt)
     assert not (out / "ckpt" / "last.pt").exists()  # epoch checkpoints are removed after success
     assert "done: best epoch" in (out / "train.log").read_text()
 
 
+@pytest.mark.slow
+def test_the_model_learns(reference):
+    """Val and test mAP well above 0 (the val ceiling of R11 with 28 boxes a class is 7 / 11 = 63.6)."""
+    _, metrics = reference
+    val, test = metrics["val"]["entire"]["mAP"]["3d"], metrics["test"]["entire"]["mAP"]["3d"]
+    assert val > 30.0 and test > 15.0, (val, test)
+    for cls in ("Car", "Pedestrian", "Cyclist"):
+        assert metrics["val"]["entire"][cls]["3d"] > 10.0, cls
+    assert metrics["train_loss"][-1] < 0.5 * metrics["train_loss"][0]
+    assert abs(val - test) > 1.0  # the two splits tell apart a model selected on one from one selected on the other
+
+
+@pytest.mark.slow
+def test_the_selected_epoch_is_the_first_best_on_val_and_not_the_last(reference):
+    _, metrics = reference
+    curve = metrics["val_selection"]
+    best = int(np.argmax(curve)) + 1  # the first epoch of the highest val score
+    assert metrics["best_epoch"] == best and metrics["selection"]["best"] == max(curve)
+    # the curve peaked before the end and early stopping ended the run `patience` epochs later
+    assert metrics["stopped_early"] and metrics["epochs_run"] == best + 3 and max(curve[best:]) < max(curve)
+    assert metrics["val"]["entire"]["mAP"]["3d"] == pytest.approx(max(curve))
+
+
+@pytest.mark.slow
+def test_predict_reproduces_the_engines_val_and_test_metrics(setup, reference):
+    """The written weights are the selected epoch's, and `lerojd predict` gives the detections the engine
+    scored: evaluated against the label files on disk, the same val and test numbers."""
+    ref_out, metrics = reference
+    for split in ("val", "test"):
+        predicted = predict_split(setup, ref_out / "weights.pt", split, setup["root"] / f"pred_{split}")
+        gt = label_files(setup, split)
+        assert sorted(predicted) == sorted(gt)
+        assert sum(len(p) for p in predicted.values()) >= 0.8 * sum(len(g) for g in gt.values()), split
+        for labels in predicted.values():
+            assert set(labels.name) <= {"Car", "Pedestrian", "Cyclist"}
+            assert ((labels.score >= 0.1) & (labels.score <= 1)).all()  # the model's score threshold
+        assert_same_metrics(evaluate(gt, predicted), metrics[split], split)
+    # a radar-only prediction of the same model needs no base set
+    out = setup["root"] / "pred_r"
+    n = predict(weights=ref_out / "weights.pt", data_root=setup["vod"]["root"],
+                split_dir=setup["vod"]["split_dir"], split="val", out_dir=out, modality="R")
+    assert sorted(p.stem for p in out.glob("*.txt")) == sorted(label_files(setup, "val")) and n > 0
+
+
+@pytest.mark.slow
 def test_same_seed_same_result_other_seed_other_result(setup, reference):
     out, metrics = reference
     again = train(spec(setup, setup["root"] / "again"))
     assert comparable(again) == comparable(metrics)
     assert_same_weights(out / "weights.pt", setup["root"] / "again" / "weights.pt")
-    other = setup["root"] / "seed1"
-    train(spec(setup, other, seed=1))
-    w0, w1 = checkpoint.load(out / "weights.pt")["model"], checkpoint.load(other / "weights.pt")["model"]
-    assert any(not torch.equal(w0[k], w1[k]) for k in w0 if w0[k].is_floating_point())
+    # two short runs (2 epochs, no early stop) that differ only in the seed
+    short = dataclasses.replace(load_train_config(setup["train_yaml"]), max_epochs_first=2, min_epochs=2)
+    w = []
+    for seed in (0, 1):
+        run = setup["root"] / f"short_seed{seed}"
+        train(spec(setup, run, seed=seed, train_config=short))
+        w.append(checkpoint.load(run / "weights.pt")["model"])
+    assert any(not torch.equal(w[0][k], w[1][k]) for k in w[0] if w[0][k].is_floating_point())
 
 
-def test_resume_after_kill_gives_the_uninterrupted_result(setup, reference):
+@pytest.mark.slow
+def test_resume_after_a_kill_past_the_best_epoch_gives_the_uninterrupted_result(setup, reference):
     ref_out, ref_metrics = reference
+    best = ref_metrics["best_epoch"]
     out = setup["root"] / "killed"
     args = [sys.executable, "-m", "lerojd.cli", *cli_args(setup, out, "--keep-checkpoints")]
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    env = {**os.environ, "PYTHONPATH": str(REPO), "OMP_NUM_THREADS": "1"}
     proc = subprocess.Popen(args, cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     last = out / "ckpt" / "last.pt"
-    deadline = time.monotonic() + 120
-    while not last.exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.02)
+    deadline, seen, epoch = time.monotonic() + 300, None, 0
+    while proc.poll() is None and time.monotonic() < deadline:
+        stamp = last.stat().st_mtime_ns if last.exists() else None
+        if stamp is not None and stamp != seen:
+            seen, epoch = stamp, checkpoint.load(last)["epoch"]  # written whole (rename), so always readable
+            if epoch > best:
+                break
+        time.sleep(0.01)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert proc.returncode == -signal.SIGKILL, proc.stderr.read().decode()
-    assert last.exists() and not (out / "metrics.json").exists()
-    assert checkpoint.load(last)["epoch"] < 3
+    assert not (out / "metrics.json").exists()
+    killed_at = checkpoint.load(last)["epoch"]
+    assert best < killed_at <= ref_metrics["epochs_run"], (best, killed_at)  # after the best epoch
+    assert checkpoint.load(out / "ckpt" / "best.pt")["epoch"] == best
 
     rerun = subprocess.run(args, cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
-    assert "resumed from" in (out / "train.log").read_text()
+    assert f"resumed from {last} after epoch {killed_at}" in (out / "train.log").read_text()
     metrics = json.loads((out / "metrics.json").read_text())
     assert comparable(metrics) == comparable(ref_metrics)
     assert_same_weights(ref_out / "weights.pt", out / "weights.pt")
 
 
+@pytest.mark.slow
+def test_ties_keep_the_first_epoch(setup):
+    """A model that learns nothing (LR ~ 0) scores 0 on val every epoch: the first epoch stays selected
+    and the run stops `patience` epochs later."""
+    cfg = load_train_config(setup["train_yaml"])
+    frozen = dataclasses.replace(cfg, min_epochs=1, patience=1, max_epochs_first=3,
+                                 schedule=dataclasses.replace(cfg.schedule, lr=1e-12))
+    metrics = train(spec(setup, setup["root"] / "ties", train_config=frozen))
+    assert metrics["val_selection"] == [0.0, 0.0]
+    assert metrics["best_epoch"] == 1 and metrics["epochs_run"] == 2 and metrics["stopped_early"]
+
+
+@pytest.mark.slow
 def test_init_starts_a_fresh_schedule_from_the_given_weights(setup, reference):
     ref_out, _ = reference
     still = dataclasses.replace(TrainConfig().schedule, lr=1e-12)
@@ -155,55 +252,33 @@ def test_init_starts_a_fresh_schedule_from_the_given_weights(setup, reference):
     for key, value in init["model"].items():  # LR ~ 0: the weights are the init's (BN statistics move)
         if value.is_floating_point() and "running" not in key:
             torch.testing.assert_close(result["model"][key], value, rtol=1e-6, atol=1e-9)
-    steps_per_epoch = 2  # 4 train frames, batch 2
-    assert result["schedule"] == {"step": steps_per_epoch, "total_steps": steps_per_epoch}
+    assert result["schedule"] == {"step": STEPS_PER_EPOCH, "total_steps": STEPS_PER_EPOCH}
     assert result["global_epoch"] == 1
 
 
+@pytest.mark.slow
 def test_continue_schedule_takes_over_optimiser_and_schedule(setup, reference):
     ref_out, _ = reference
-    # an init taken after epoch 1 of its 3-epoch (6-step) schedule
+    # an init taken after epoch 1 of its 3-epoch schedule
     init = checkpoint.load(ref_out / "weights.pt")
-    init.update(schedule={"step": 2, "total_steps": 6}, global_epoch=1)
+    init.update(schedule={"step": STEPS_PER_EPOCH, "total_steps": 3 * STEPS_PER_EPOCH}, global_epoch=1)
     init_path = setup["root"] / "init_mid.pt"
     checkpoint.save(init_path, {k: v for k, v in init.items() if k not in ("format", "code_version")})
     out = setup["root"] / "continued"
     metrics = train(spec(setup, out, stage="refine", init=init_path, continue_schedule=True))
     assert metrics["max_epochs"] == 2  # min(max_epochs_refine 2, the 2 epochs left of the schedule)
     result = checkpoint.load(out / "weights.pt")
-    assert result["schedule"] == {"step": 2 + 2 * result["epoch"], "total_steps": 6}
+    assert result["schedule"] == {"step": STEPS_PER_EPOCH * (1 + result["epoch"]),
+                                  "total_steps": 3 * STEPS_PER_EPOCH}
     assert result["global_epoch"] == 1 + result["epoch"]
     adam_before = min(float(s["step"]) for s in init["optimizer"]["state"].values())
     adam_after = min(float(s["step"]) for s in result["optimizer"]["state"].values())
-    assert adam_after == adam_before + 2 * result["epoch"]  # Adam's moments and step count went on
+    assert adam_after == adam_before + STEPS_PER_EPOCH * result["epoch"]  # Adam's moments and step count went on
 
-    init.update(schedule={"step": 6, "total_steps": 6})
+    init.update(schedule={"step": 3 * STEPS_PER_EPOCH, "total_steps": 3 * STEPS_PER_EPOCH})
     checkpoint.save(init_path, {k: v for k, v in init.items() if k not in ("format", "code_version")})
     with pytest.raises(LerojdError, match="ended"):
         train(spec(setup, setup["root"] / "ended", stage="refine", init=init_path, continue_schedule=True))
-
-
-def test_predict_writes_one_kitti_file_per_frame(setup, reference):
-    ref_out, _ = reference
-    vod = setup["vod"]
-    out_dir = setup["root"] / "pred"
-    assert cli_main(["predict", "--weights", str(ref_out / "weights.pt"), "--data-root", str(vod["root"]),
-                     "--split-dir", str(vod["split_dir"]), "--split", "test", "--base", str(vod["base"]),
-                     "--out-dir", str(out_dir)]) == 0
-    frames = read_frame_ids(vod["split_dir"] / "test.txt")
-    assert sorted(p.stem for p in out_dir.glob("*.txt")) == frames
-    predicted = {f: read_prediction_file(out_dir / f"{f}.txt") for f in frames}
-    for labels in predicted.values():
-        assert set(labels.name) <= {"Car", "Pedestrian", "Cyclist"}
-        assert ((labels.score >= 0.1) & (labels.score <= 1)).all()  # the model's score threshold
-    # the same detections as the training engine's own test evaluation
-    gt = {f: read_labels(vod["root"] / "lidar/training/label_2" / f"{f}.txt") for f in frames}
-    assert evaluate(gt, predicted)["entire"]["mAP"] == pytest.approx(reference[1]["test"]["entire"]["mAP"],
-                                                                      abs=0.01)
-    # a radar-only prediction of the same model needs no base set
-    predict(weights=ref_out / "weights.pt", data_root=vod["root"], split_dir=vod["split_dir"], split="val",
-            out_dir=setup["root"] / "pred_r", modality="R")
-    assert len(list((setup["root"] / "pred_r").glob("*.txt"))) == 2
 
 
 def test_stopping_rule():

@@ -1,4 +1,5 @@
-"""The workflow's DAG (dry runs) and its configuration checks."""
+"""The workflow's DAG (dry runs) and its configuration checks: the study's jobs per rule, shared stages
+planned once, MSTM chains wired stage to stage, `--config` values typed against the schema."""
 
 from __future__ import annotations
 
@@ -12,6 +13,19 @@ from snakemake.utils import validate
 from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
 
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
+STRATEGIES, FRACTIONS = 3, 9
+# trainings of one seed: R + (L, RL) x (f1 + 3 strategies x 8 thinned) SSTMs; (L, RL) x 3 x 8 MSTM stages;
+# Table 2: per strategy L-..-f8 -> RL-f16 -> R (2) and RL-..-f16 -> R (1); the teachers are SSTMs already
+TRAININGS_PER_SEED = 1 + 2 * (1 + STRATEGIES * 8) + 2 * STRATEGIES * 8 + STRATEGIES * 3
+COMPARISONS_PER_DETECTOR = 2 * STRATEGIES * 8 + 2 * STRATEGIES  # Fig. 3 stages vs SSTM; Table 2 vs R^SSTM
+
+
+def train_job(dry_run: str, experiment: str) -> str:
+    """The dry-run text of the train job of `experiment` (seed 0)."""
+    blocks = dry_run.split("rule train:")[1:]
+    mine = [b for b in blocks if f"output: results/runs/pointpillars/{experiment}/seed0/weights.pt" in b]
+    assert len(mine) == 1, experiment
+    return mine[0].split("\n\n")[0]
 
 
 def test_default_config_equals_schema_defaults():
@@ -29,13 +43,62 @@ def test_paper_config_is_valid():
     assert paper["model"]["scale"] == "paper" and paper["seeds"] == [0, 1, 2]
 
 
-def test_default_dag_shape(tmp_path):
+def test_default_dag_plans_the_whole_study(tmp_path):
     write_config(tmp_path, {})
     jobs = planned_jobs(tmp_path)
-    assert jobs["synth"] == 1 and jobs["split"] == 1 and jobs["dedup"] == 1
-    assert jobs["thin"] == 3 * 8  # three strategies, fractions 1/2 ... 1/256
-    assert jobs["fig_thinout"] == 1
-    assert jobs["train_sstm"] == jobs["predict_sstm"] == jobs["evaluate_sstm"] == 3
+    assert TRAININGS_PER_SEED == 108
+    assert jobs["synth"] == jobs["split"] == jobs["dedup"] == 1
+    assert jobs["thin"] == STRATEGIES * 8  # fractions 1/2 ... 1/256
+    assert jobs["train"] == jobs["predict"] == jobs["evaluate"] == TRAININGS_PER_SEED
+    assert jobs["bootstrap"] == COMPARISONS_PER_DETECTOR
+    for rule in ("aggregate", "bootstrap_table", "tables", "fig_mstm_vs_sstm", "fig_qualitative", "fig_thinout",
+                 "experiment_manifest"):
+        assert jobs[rule] == 1, rule
+
+
+def test_paper_config_plans_three_seeds(tmp_path):
+    # the documented way to name a VoD root: the top-level `vod_root` key (dotted keys are refused)
+    write_config(tmp_path, yaml.safe_load((REPO / "config/paper.yaml").read_text()))
+    jobs = planned_jobs(tmp_path, "--config", f"vod_root={tmp_path / 'view_of_delft_PUBLIC'}")
+    assert jobs["link_vod"] == 1 and "synth" not in jobs
+    assert jobs["train"] == jobs["predict"] == jobs["evaluate"] == 3 * TRAININGS_PER_SEED
+    assert jobs["bootstrap"] == COMPARISONS_PER_DETECTOR  # each pools its seeds
+    assert jobs["anchor_heights"] == 1  # paper scale measures VoD's anchor heights on its train split
+    out = snakemake(tmp_path, "results/runs/pointpillars/sstm-R/seed0/weights.pt", "--dry-run", "--config",
+                    f"vod_root={tmp_path / 'view_of_delft_PUBLIC'}").stdout
+    assert "--model-config results/data/model/pointpillars.yaml --scale paper" in out
+
+
+def test_shared_stages_are_planned_once_and_chains_wired(tmp_path):
+    write_config(tmp_path, {})
+    out = snakemake(tmp_path, "--dry-run").stdout
+    trained = re.findall(r"output: (results/runs/pointpillars/[^/]+)/seed0/weights\.pt", out)
+    assert len(trained) == len(set(trained)) == TRAININGS_PER_SEED
+    assert trained.count("results/runs/pointpillars/sstm-L-f1") == 1  # SSTM, MSTM stage 1 and a teacher
+    # each MSTM stage starts from the previous stage's weights, with the refine schedule
+    job = train_job(out, "mstm-RL-voxel-f16")
+    assert "--stage refine --init results/runs/pointpillars/mstm-RL-voxel-f8/seed0/weights.pt" in job
+    assert "--thin results/data/thin/voxel/f16/indices.npz" in job and "--modality RL" in job
+    assert "--stage first" in train_job(out, "sstm-RL-voxel-f16") and "--init" not in train_job(out, "sstm-R")
+    assert "--init results/runs/pointpillars/sstm-RL-f1/seed0/weights.pt" in out  # stage 2 of the RL chains
+    assert "--init results/runs/pointpillars/mstm-L-knn-f8/seed0/weights.pt" in out  # L chain -> RL_1/16
+    assert "--init results/runs/pointpillars/mstm-L-knn-f8-RL-f16/seed0/weights.pt" in out  # -> R
+
+
+def test_one_stage_target_builds_only_its_chain(tmp_path):
+    # `snakemake <stage>` runs that stage and what it lacks: the RL voxel chain to 1/16, nothing else
+    write_config(tmp_path, {})
+    jobs = planned_jobs(tmp_path, "results/runs/pointpillars/mstm-RL-voxel-f16/seed0/test_metrics.json")
+    assert jobs["train"] == 5 and jobs["thin"] == 4  # RL-f1, then 1/2 ... 1/16
+    assert jobs["predict"] == jobs["evaluate"] == 1
+
+
+def test_stage_targets(tmp_path):
+    write_config(tmp_path, {})
+    # R, L-f1, RL-f1; per strategy L 1/2..1/8 -> RL 1/16 -> R and RL 1/2..1/16 -> R
+    assert planned_jobs(tmp_path, "mstm_to_radar")["train"] == 3 + STRATEGIES * (5 + 5)
+    assert planned_jobs(tmp_path, "teachers")["train"] == 2 + STRATEGIES
+    assert planned_jobs(tmp_path, "sstm_grid")["train"] == 1 + 2 * (1 + STRATEGIES * 8)
 
 
 def test_thinned_fractions_form_a_chain(tmp_path):
@@ -48,12 +111,26 @@ def test_thinned_fractions_form_a_chain(tmp_path):
     assert "--parent results/data/thin/voxel/f2/indices.npz" in out
 
 
-def test_only_configured_fractions_are_targets(tmp_path):
-    config = {"thinout": {"strategies": ["knn"], "denominators": [1, 4]}, "sstm": ["R"],
-              "figures": {"thinout_denominators": [1, 4]}}
+def test_families_select_experiments(tmp_path):
+    config = {"thinout": {"strategies": ["knn"], "denominators": [1, 4]}, "figures": {"thinout_denominators": [1, 4]},
+              "experiments": {"families": ["sstm"], "sstm": {"modalities": ["RL"]}}}
     write_config(tmp_path, config)
     jobs = planned_jobs(tmp_path)
     assert jobs["thin"] == 2  # 1/4 needs 1/2
+    assert jobs["train"] == 3  # R, RL-f1, RL-knn-f4
+    assert jobs["aggregate"] == 1  # no table or figure needs RL SSTMs alone: none is planned
+    assert not {"bootstrap", "tables", "fig_mstm_vs_sstm", "fig_qualitative"} & set(jobs)
+
+
+def test_config_overrides_on_the_command_line_are_typed(tmp_path):
+    # Snakemake parses these nested values as strings ('0', '1', '0.5'); they are typed against the schema
+    config = {"experiments": {"families": ["sstm"], "sstm": {"modalities": ["RL"]}},
+              "thinout": {"strategies": ["voxel"], "denominators": [1, 2]}, "figures": {"thinout_denominators": [1, 2]}}
+    write_config(tmp_path, config)
+    overrides = ["seeds=[0,1]", 'thinout={"seed": 1, "voxel_size": 0.5}', 'report={"bootstrap_resamples": 50}']
+    out = snakemake(tmp_path, "--dry-run", "--config", *overrides).stdout
+    assert len(re.findall(r"^rule train:", out, flags=re.MULTILINE)) == 3 * 2  # R, RL-f1, RL-voxel-f2 x 2 seeds
+    assert "--seed 1 --voxel-size 0.5" in out
 
 
 @pytest.mark.parametrize(
@@ -62,7 +139,8 @@ def test_only_configured_fractions_are_targets(tmp_path):
         ({"thinout": {"strategies": ["voxel", "layer"]}}, r"'layer' is not one of \['random', 'knn', 'voxel'\]"),
         ({"thinout": {"denominators": [1, 3]}}, r"3 is not one of \[1, 2, 4"),
         ({"thinout": {"fractions": [0.5]}}, r"Additional properties are not allowed \('fractions'"),
-        ({"sstm": ["RL-voxel-f3"]}, r"'RL-voxel-f3' does not match"),
+        ({"experiments": {"teachers": {"datasets": ["RL-voxel-f3"]}}}, r"'RL-voxel-f3' does not match"),
+        ({"experiments": {"families": ["kd"]}}, r"'kd' is not one of"),
         ({"data": {"source": "vod"}}, r"data\.vod_root: required when data\.source is 'vod'"),
     ],
 )
@@ -71,6 +149,12 @@ def test_bad_config_names_the_key(tmp_path, config, message):
     result = snakemake(tmp_path, "--dry-run", check=False)
     assert result.returncode != 0
     assert re.search(message, result.stdout + result.stderr), result.stderr[-2000:]
+
+
+def test_a_string_that_is_no_number_still_fails_validation(tmp_path):
+    write_config(tmp_path, {})
+    result = snakemake(tmp_path, "--dry-run", "--config", "seeds=[zero]", check=False)
+    assert result.returncode != 0 and "'zero' is not of type 'integer'" in result.stdout + result.stderr
 
 
 def test_schema_rejects_unknown_top_level_key():

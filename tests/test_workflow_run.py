@@ -1,85 +1,169 @@
-"""The workflow run for real on a tiny configuration: data stages, re-run triggers, one training."""
+"""The whole study run for real on a tiny configuration (24 frames, one strategy, fractions 1, 1/2, 1/4,
+one epoch): every artifact exists and holds the numbers of results/metrics.csv; re-run triggers."""
 
 from __future__ import annotations
 
 import json
+import math
+import shutil
 
 import numpy as np
+import pandas as pd
 import pytest
 import yaml
 
 from lerojd.data.indexsets import IndexSet
+from lerojd.report.paper import paper_table
 from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
 
-TINY_DATA = {
-    "data": {"synth": {"frames": 24, "seed": 0}},
-    "thinout": {"strategies": ["random", "voxel"], "denominators": [1, 2, 4]},
-    "figures": {"thinout_denominators": [1, 4]},
+RUNS = "results/runs/pointpillars"
+EXPERIMENTS = {  # the tiny study: every family, shared stages once
+    "sstm-R", "sstm-L-f1", "sstm-RL-f1", "sstm-L-voxel-f2", "sstm-L-voxel-f4", "sstm-RL-voxel-f2", "sstm-RL-voxel-f4",
+    "mstm-L-voxel-f2", "mstm-L-voxel-f4", "mstm-RL-voxel-f2", "mstm-RL-voxel-f4",
+    "mstm-L-voxel-f2-RL-f4", "mstm-L-voxel-f2-RL-f4-R", "mstm-RL-voxel-f4-R",
 }
+TABLES = ("table2_mstm_to_radar", "table3_teachers", "tableS_lidar_sstm_voxel")
+
+
+def tiny_config(directory):
+    train = yaml.safe_load((REPO / "config/train/small.yaml").read_text())
+    train.update(max_epochs_first=1, max_epochs_refine=1, min_epochs=1, patience=1)
+    (directory / "train.yaml").write_text(yaml.safe_dump(train))
+    return {
+        "data": {"synth": {"frames": 24, "seed": 1}},
+        "thinout": {"strategies": ["voxel"], "denominators": [1, 2, 4]},
+        "figures": {"thinout_denominators": [1, 4]},
+        "experiments": {"mstm_to_radar": {"denominator": 4}},
+        "report": {"bootstrap_resamples": 10},
+        "training": {"config": str(directory / "train.yaml")},
+    }
 
 
 @pytest.fixture(scope="module")
-def data_run(tmp_path_factory):
-    directory = tmp_path_factory.mktemp("workflow")
-    write_config(directory, TINY_DATA)
-    snakemake(directory, "thinned_datasets", "paper_figures")
+def study(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("study")
+    write_config(directory, tiny_config(directory))
+    snakemake(directory)  # rule all
     return directory
 
 
 @pytest.mark.slow
-def test_data_stage_outputs(data_run):
-    base = IndexSet.load(data_run / "results/data/base/indices.npz")
-    manifest = json.loads((data_run / "results/data/base/manifest.json").read_text())
-    assert manifest["totals"]["duplicates"] > 0 and len(base.frames) == 24
-    for strategy in ("random", "voxel"):
-        quarter = IndexSet.load(data_run / f"results/data/thin/{strategy}/f4/indices.npz")
-        half = IndexSet.load(data_run / f"results/data/thin/{strategy}/f2/indices.npz")
-        for frame in base.frames:
-            assert len(quarter[frame]) == len(base[frame]) // 4
-            assert np.isin(quarter[frame], half[frame]).all()
-    png = data_run / "results/paper/fig2_thinout_examples.png"
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert planned_jobs(data_run, "thinned_datasets", "paper_figures") == {}  # everything up to date
+def test_every_experiment_ran_once(study):
+    runs = pd.read_csv(study / "results/runs.csv")
+    assert set(runs["experiment"]) == EXPERIMENTS and len(runs) == len(EXPERIMENTS)
+    assert (runs["epochs_run"] == 1).all() and runs["wall_time_s"].gt(0).all()
+    chain = json.loads((study / f"{RUNS}/mstm-RL-voxel-f4-R/seed0/metrics.json").read_text())
+    assert chain["stage"] == "refine" and chain["init"].endswith("mstm-RL-voxel-f4/seed0/weights.pt")
+    assert planned_jobs(study) == {}  # a second run has nothing to do
 
 
 @pytest.mark.slow
-def test_changing_a_strategy_parameter_reruns_exactly_its_targets(data_run):
-    config = yaml.safe_load((data_run / "config.yaml").read_text())
-    config["thinout"]["voxel_size"] = 0.5
-    write_config(data_run, config)
+def test_thinned_sets_are_nested(study):
+    base = IndexSet.load(study / "results/data/base/indices.npz")
+    quarter = IndexSet.load(study / "results/data/thin/voxel/f4/indices.npz")
+    half = IndexSet.load(study / "results/data/thin/voxel/f2/indices.npz")
+    for frame in base.frames:
+        assert len(quarter[frame]) == len(base[frame]) // 4
+        assert np.isin(quarter[frame], half[frame]).all()
+
+
+@pytest.mark.slow
+def test_metrics_csv_holds_every_test_evaluation(study):
+    metrics = pd.read_csv(study / "results/metrics.csv", keep_default_na=False, na_values={"fraction": [""]})
+    assert set(metrics["split"]) == {"test", "val"} and set(metrics["kind"]) == {"3d", "bev"}
+    assert np.isfinite(metrics["AP"]).all() and metrics["AP"].between(0, 100).all()
+    for experiment in EXPERIMENTS:
+        evaluated = json.loads((study / f"{RUNS}/{experiment}/seed0/test_metrics.json").read_text())
+        rows = metrics[(metrics["experiment"] == experiment) & (metrics["split"] == "test")]
+        assert len(rows) == sum(len(kinds) for per_class in evaluated.values() for kinds in per_class.values())
+        for row in rows.to_dict("records"):
+            assert row["AP"] == pytest.approx(evaluated[row["region"]][row["class"]][row["kind"]])
+    radar = metrics[metrics["experiment"] == "mstm-RL-voxel-f4-R"]
+    assert set(radar["modality"]) == {"R"} and set(radar["stage"]) == {4} and set(radar["strategy"]) == {"voxel"}
+
+
+@pytest.mark.slow
+def test_tables_hold_metrics_csv_and_the_papers_numbers(study):
+    metrics = pd.read_csv(study / "results/metrics.csv", keep_default_na=False, na_values={"fraction": [""]})
+    test3d = metrics[(metrics["split"] == "test") & (metrics["kind"] == "3d")]
+    for name in TABLES:
+        for suffix in ("", "_vs_paper"):
+            for ext in ("md", "tex", "csv"):
+                assert (study / f"results/paper/{name}{suffix}.{ext}").stat().st_size > 0
+        table = pd.read_csv(study / f"results/paper/{name}.csv")
+        for row in table.itertuples(index=False):
+            ours = test3d[(test3d["experiment"] == row.experiment) & (test3d["class"] == "mAP")
+                          & (test3d["region"] == "sr")]["AP"].mean()
+            assert row.mAP_sr_mean == pytest.approx(ours, abs=1e-4)
+        tex = (study / f"results/paper/{name}.tex").read_text()
+        assert tex.count(r"\toprule") == 1 and r"\textbf{" in tex
+        companion = pd.read_csv(study / f"results/paper/{name}_vs_paper.csv")
+        paper = paper_table(name)
+        for row in companion.to_dict("records"):
+            published = paper.get(row["experiment"], {}).get((row["class"], row["region"]))
+            assert math.isnan(row["paper"]) if published is None else row["paper"] == published
+    # Table 2 carries the bootstrap CI of each chain's mAP difference to R^SSTM
+    table2 = pd.read_csv(study / "results/paper/table2_mstm_to_radar.csv")
+    chains = table2[table2["experiment"] != "sstm-R"]
+    assert (chains["delta_mAP_sr_ci_low"] <= chains["delta_mAP_sr"] + 1e-9).all()
+    assert np.isfinite(chains[["delta_mAP_sr", "delta_mAP_mr"]].to_numpy()).all()
+
+
+@pytest.mark.slow
+def test_figures_exist(study):
+    for name in ("fig2_thinout_examples", "example_frame", "fig3_mstm_vs_sstm", "qualitative_bev"):
+        assert (study / f"results/paper/{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert (study / f"results/paper/{name}.pdf").read_bytes()[:5] == b"%PDF-"
+    differences = (study / "results/paper/fig3_mstm_vs_sstm_differences.md").read_text()
+    assert "`mstm-RL-voxel-f4` | `sstm-RL-voxel-f4`" in differences
+
+
+@pytest.mark.slow
+def test_forcerun_of_a_stage_plans_it_and_its_consumers(study):
+    out = snakemake(study, "--dry-run", "--forcerun", f"{RUNS}/mstm-RL-voxel-f2/seed0/weights.pt").stdout
+    trained = set(_trained(out))
+    assert trained == {"mstm-RL-voxel-f2", "mstm-RL-voxel-f4", "mstm-RL-voxel-f4-R"}
+
+
+@pytest.mark.slow
+def test_changing_a_stage_input_reruns_that_stage_and_its_consumers(study):
+    # new weights of stage RL 1/2 (the input of stage RL 1/4): that stage and the one after it re-train
+    weights = study / f"{RUNS}/mstm-RL-voxel-f2/seed0/weights.pt"
+    kept = weights.read_bytes()
+    shutil.copyfile(study / f"{RUNS}/sstm-RL-voxel-f2/seed0/weights.pt", weights)
     try:
-        jobs = planned_jobs(data_run, "thinned_datasets", "paper_figures")
-        out = snakemake(data_run, "thinned_datasets", "--dry-run").stdout
+        out = snakemake(study, "--dry-run").stdout
     finally:
-        write_config(data_run, TINY_DATA)
-    # voxel 1/2 and 1/4, the figure that shows them, and the two stage targets asked for
-    assert jobs == {"thin": 2, "fig_thinout": 1, "thinned_datasets": 1, "paper_figures": 1}
-    assert "output: results/data/thin/voxel/f2" in out and "output: results/data/thin/random" not in out
+        weights.write_bytes(kept)
+    assert set(_trained(out)) == {"mstm-RL-voxel-f4", "mstm-RL-voxel-f4-R"}
+    assert f"output: {RUNS}/mstm-RL-voxel-f2/seed0/predictions/test" in out  # its own evaluation too
+    assert f"output: {RUNS}/sstm-R/seed0/predictions/test" not in out
 
 
 @pytest.mark.slow
-def test_one_training_end_to_end(tmp_path):
-    # the default DAG's training branch on a tiny mini-VoD: train -> predict -> evaluate, 2 epochs
-    train = yaml.safe_load((REPO / "config/train/small.yaml").read_text())
-    train.update(max_epochs_first=2, min_epochs=1, patience=1)
-    (tmp_path / "train.yaml").write_text(yaml.safe_dump(train))
-    config = {
-        "data": {"synth": {"frames": 24, "seed": 1}},
-        "thinout": {"strategies": ["voxel"], "denominators": [1, 2]},
-        "figures": {"thinout_denominators": [1, 2]},
-        "sstm": ["R", "RL-voxel-f2"],
-        "training": {"config": str(tmp_path / "train.yaml")},
-    }
-    write_config(tmp_path, config)
-    snakemake(tmp_path)  # rule all
-    for dataset in ("R", "RL-voxel-f2"):
-        run = tmp_path / f"results/runs/sstm/{dataset}/seed0"
-        metrics = json.loads((run / "metrics.json").read_text())
-        evaluated = json.loads((run / "test_metrics.json").read_text())
-        assert metrics["seed"] == 0 and metrics["epochs_run"] <= 2
-        assert set(evaluated) == {"entire", "corridor", "sr", "mr"}
-        # the evaluate rule on the written predictions agrees with the training's own test evaluation
-        for region in evaluated:
-            assert evaluated[region]["mAP"]["3d"] == pytest.approx(metrics["test"][region]["mAP"]["3d"], abs=1e-6)
-        assert any((run / "predictions/test").iterdir())
-    assert planned_jobs(tmp_path) == {}
+def test_changing_a_strategy_parameter_reruns_exactly_its_targets(study):
+    config = yaml.safe_load((study / "config.yaml").read_text())
+    config["thinout"]["voxel_size"] = 0.5
+    write_config(study, config)
+    try:
+        jobs = planned_jobs(study)
+        out = snakemake(study, "--dry-run").stdout
+    finally:
+        write_config(study, tiny_config(study))
+    assert jobs["thin"] == 2 and jobs["fig_thinout"] == 1
+    # every experiment that reads voxel data, or starts from one that does; not R, L-f1, RL-f1
+    assert set(_trained(out)) == EXPERIMENTS - {"sstm-R", "sstm-L-f1", "sstm-RL-f1"}
+
+
+def _trained(dry_run: str) -> list[str]:
+    return [block.split(f"output: {RUNS}/", 1)[1].split("/", 1)[0]
+            for block in dry_run.split("rule train:")[1:]]
+
+
+@pytest.mark.slow
+def test_report_gathers_figures_and_tables(study):
+    snakemake(study, "--report", "results/report.html")
+    html = (study / "results/report.html").read_text(errors="replace")
+    for name in ("fig3_mstm_vs_sstm.png", "fig2_thinout_examples.png", "qualitative_bev.png",
+                 "table2_mstm_to_radar.md", "metrics.csv"):
+        assert name in html, name

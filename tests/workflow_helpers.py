@@ -1,4 +1,4 @@
-"""Run the workflow from tests: a subprocess per call (the most robust way, reference/snakemake_practice.md)."""
+"""Run the workflow from tests: a subprocess per call (the most robust way, docs/snakemake.md, section 7)."""
 
 from __future__ import annotations
 

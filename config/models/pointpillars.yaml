@@ -1,21 +1,21 @@
 # PointPillars for lerojd (lerojd/models/config.py documents every key; unknown keys are errors).
 #
 # `base` is the paper scale: the View-of-Delft / OpenPCDet PointPillars configuration that the LEROjD
-# paper adopted (reference/pointpillars_eval_kd.md 1.4-1.6, lerojd_release_and_vod.md 6) with the paper's
-# hyper-parameter table (0.16 x 0.16 x 5 m pillars, 32 points per pillar, range x 0..51.2, y +-25.6,
-# z -3..2 m). `scales.<name>` overrides base keys; `small` is sized for a 2-core CPU (see its comment).
+# paper adopted (docs/pointpillars.md, section 4.1) with the paper's hyper-parameter table (0.16 x 0.16
+# x 5 m pillars, 32 points per pillar, range x 0..51.2, y +-25.6, z -3..2 m). `scales.<name>` overrides
+# base keys; `small` is sized for a 2-core CPU (see its comment).
 #
 # Anchor bottom heights (m, radar frame). VoD's config copied KITTI's lidar-frame values (Car -1.78,
-# Pedestrian and Cyclist -0.6), but lerojd moves every cloud and box into the RADAR frame (DESIGN.md,
-# "Common frame"), where the ground is much nearer: the radar sits behind the bumper, about 0.94 m below
-# VoD's lidar. The mini-VoD rig (lerojd/data/synth/sensors.py) mounts the lidar 1.8 m and the radar 0.86 m
-# above the ground, so the road is at z = -0.86 in the radar frame (a little lower far ahead: the radar
-# is pitched up 0.4 deg) and pavements about 0.15 m higher. The per-class medians of the ground-truth
-# bottom z, `lerojd.models.anchors.anchor_bottom_heights_from_boxes` over a 250-frame mini-VoD (seed 0),
-# are Car -0.82, Pedestrian -0.71, Cyclist -0.81 m; the values below are those, rounded to 0.05 m.
-# `tests/test_models_anchors.py` re-measures them on a freshly generated mini-VoD. On the real VoD,
-# measure them the same way over the train split before a paper-scale run (its rig is not known here).
-# Matching ignores z (nearest-BEV IoU), so the values only set the z regression reference.
+# Pedestrian and Cyclist -0.6), but lerojd moves every cloud and box into the RADAR frame
+# (docs/conventions.md, section 1), where the ground is much nearer: the radar sits behind the bumper,
+# about 0.94 m below VoD's lidar. The mini-VoD rig (lerojd/data/synth/sensors.py) mounts the lidar 1.8 m
+# and the radar 0.86 m above the ground, so the road is at z = -0.86 in the radar frame (a little lower
+# far ahead: the radar is pitched up 0.4 deg) and pavements about 0.15 m higher. The per-class medians of
+# the ground-truth bottom z, `lerojd.models.anchors.anchor_bottom_heights_from_boxes` over a 250-frame
+# mini-VoD (seed 0), are Car -0.82, Pedestrian -0.71, Cyclist -0.81 m; the values below are those, rounded
+# to 0.05 m. `tests/test_models_anchors.py` re-measures them on a freshly generated mini-VoD. On the real
+# VoD, measure them the same way over the train split before a paper-scale run (its rig is not known
+# here). Matching ignores z (nearest-BEV IoU), so the values only set the z regression reference.
 base:
   point_cloud_range: [0.0, -25.6, -3.0, 51.2, 25.6, 2.0]
   pillar_size: [0.16, 0.16, 5.0]

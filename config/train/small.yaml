@@ -17,6 +17,7 @@ drop_last: false
 cache_frames: true           # the mini-VoD fits in memory; saves re-reading every epoch
 num_workers: 0               # 2 cores: loading in the training process is fastest
 deterministic: true
+precision: auto              # bf16 autocast where the hardware has fast bf16 (AMX / AVX-512 BF16, bf16 CUDA), else fp32
 schedule:
   lr: 0.003
   div_factor: 10.0

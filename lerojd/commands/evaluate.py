@@ -15,7 +15,7 @@ from pathlib import Path
 from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import DataError
 from lerojd.evaluate import DEFAULT_REGIONS, evaluate, load_regions_file
-from lerojd.io import write_json
+from lerojd.io import verify_folder_manifest, write_json
 from lerojd.predictions import frame_files, read_prediction_file
 
 
@@ -36,6 +36,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 def load_frames(gt_dir: Path, pred_dir: Path, frames_file: Path | None = None):
     """(frames, ground truth, predictions, frames without a prediction file) of a CLI call."""
+    verify_folder_manifest(pred_dir)  # written by lerojd predict: no file changed, missing or added since
     pred_files = frame_files(pred_dir)
     frames = read_frame_ids(frames_file) if frames_file is not None else list(pred_files)
     gt_files = frame_files(gt_dir)

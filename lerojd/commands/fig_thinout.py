@@ -43,4 +43,4 @@ def main(args: argparse.Namespace) -> None:
     for strategy, denominator, path in map(parse_thin_arg, args.thin):
         kept[(strategy, denominator)] = IndexSet.load(path)[frame]
     render_thinout_examples(lidar, radar, kept, args.out_png, args.out_pdf,
-                            title=f"frame {frame}: lidar thinned per strategy (radar on top)")
+                            title=f"frame {frame}: lidar thinned per strategy (radar in grey)")

@@ -19,8 +19,10 @@ from lerojd import checkpoint
 from lerojd.data.vod import VodLayout, read_frame_ids
 from lerojd.datasets import MODALITIES, DetectionDataset, FrameAssembler, load_index_set, modality_sensors
 from lerojd.errors import ConfigError
+from lerojd.io import write_folder_manifest
 from lerojd.models import build_detector
 from lerojd.models.config import ModelConfig
+from lerojd.precision import resolve_precision
 from lerojd.predictions import write_prediction_file
 from lerojd.train import predict_labels
 from lerojd.train_config import TrainConfig
@@ -58,6 +60,8 @@ def predict(*, weights: Path, data_root: Path, split_dir: Path, split: str, out_
     dataset = DetectionDataset(assembler, frames, point_range=model_cfg.point_cloud_range)
     model = build_detector(model_cfg).to(dev)
     model.load_state_dict(ckpt["model"])
+    # the training's own precision, so that these detections are the ones its test evaluation scored
+    model.precision = ckpt["run"].get("precision") or resolve_precision(train_cfg.precision, dev)
     labels = predict_labels(model, dataset, dev, batch_size or train_cfg.eval_batch_size)
 
     out_dir = Path(out_dir)
@@ -66,6 +70,7 @@ def predict(*, weights: Path, data_root: Path, split_dir: Path, split: str, out_
     try:
         for frame in frames:
             write_prediction_file(tmp / f"{frame}.txt", labels[frame])
+        write_folder_manifest(tmp)  # `lerojd evaluate` checks the files against it
         if out_dir.exists():
             shutil.rmtree(out_dir)
         os.replace(tmp, out_dir)

@@ -7,6 +7,11 @@ with the same command continues from there (Snakemake deletes declared outputs b
 `--init W` starts from another run's weights with a fresh optimiser and one-cycle schedule (the paper's
 stages); `--continue-schedule` instead takes over W's Adam state and schedule position, as the release's
 MSTM driver did (`--ckpt`), and the stage then ends when the inherited schedule does, at the latest.
+
+`--kd-config F --teacher-weights T --teacher-modality M [--teacher-thin S] [--kd-variant V]` trains a
+distilled student (lerojd.kd): it starts from T's weights (unless `--init` names others), with the epoch
+limit and peak LR of F, and adds the KD terms of F's variant (or V) computed against the frozen teacher T
+on its own cloud (modality M, lidar thinned by S) of the same augmented frames.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from pathlib import Path
 
 from lerojd.datasets import MODALITIES
 from lerojd.errors import ConfigError
+from lerojd.kd import VARIANTS, KDSpec, load_kd_config, student_train_config
 from lerojd.models.config import load_model_config
 from lerojd.train import RunSpec, train
 from lerojd.train_config import STAGES, load_train_config
@@ -43,21 +49,50 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--keep-checkpoints", action="store_true", help="keep checkpoints after success")
     parser.add_argument("--device", help="torch device (default: cuda when available, else cpu)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    kd = parser.add_argument_group("knowledge distillation (a student of a frozen teacher)")
+    kd.add_argument("--kd-config", type=Path, help="e.g. config/kd/small.yaml: variant, weights, schedule")
+    kd.add_argument("--kd-variant", choices=VARIANTS, help="override the KD config's variant")
+    kd.add_argument("--teacher-weights", type=Path, help="the teacher's weights (.pt); also the default --init")
+    kd.add_argument("--teacher-modality", choices=MODALITIES, help="the teacher's modality: L or RL (or R)")
+    kd.add_argument("--teacher-thin", type=Path, help="the teacher's thinned lidar index set (omit for 1)")
 
 
 def main(args: argparse.Namespace) -> None:
     if args.continue_schedule and args.init is None:
         raise ConfigError("--continue-schedule needs --init (the run whose schedule to continue)")
+    train_config, kd, init = load_train_config(args.train_config), kd_spec(args), args.init
+    if kd is not None:
+        train_config = student_train_config(train_config, kd.config, args.stage)
+        init = init if init is not None else kd.teacher_weights  # a student starts from its teacher
     spec = RunSpec(
         data_root=args.data_root, split_dir=args.split_dir, modality=args.modality,
         model_config=load_model_config(args.model_config, args.scale),
-        train_config=load_train_config(args.train_config), weights_out=args.weights_out,
+        train_config=train_config, weights_out=args.weights_out,
         metrics_out=args.metrics_out, log=args.log, checkpoint_dir=args.checkpoint_dir, stage=args.stage,
-        base=args.base, thin=args.thin, init=args.init, continue_schedule=args.continue_schedule,
+        base=args.base, thin=args.thin, init=init, continue_schedule=args.continue_schedule,
         seed=args.seed,
-        progress=not args.no_progress, keep_checkpoints=args.keep_checkpoints, device=args.device,
+        progress=not args.no_progress, keep_checkpoints=args.keep_checkpoints, device=args.device, kd=kd,
     )
     metrics = train(spec)
     print(f"train {args.modality} ({args.stage}, seed {args.seed}): best epoch {metrics['best_epoch']} of "
           f"{metrics['epochs_run']}, test SR 3D mAP {metrics['test']['sr']['mAP']['3d']:.2f}, "
           f"{metrics['wall_time_s']:.0f} s")
+
+
+def kd_spec(args: argparse.Namespace) -> KDSpec | None:
+    """The KD part of the command line, or None; ConfigError for an incomplete or inconsistent one."""
+    kd_args = ("kd_variant", "teacher_weights", "teacher_modality", "teacher_thin")
+    if args.kd_config is None:
+        given = [f"--{a.replace('_', '-')}" for a in kd_args if getattr(args, a) is not None]
+        if given:
+            raise ConfigError(f"{', '.join(given)}: only with --kd-config")
+        return None
+    if args.teacher_weights is None or args.teacher_modality is None:
+        raise ConfigError("--kd-config needs --teacher-weights and --teacher-modality")
+    if args.continue_schedule:
+        raise ConfigError("a distilled student starts a fresh schedule; --continue-schedule does not apply")
+    config = load_kd_config(args.kd_config)
+    if args.kd_variant is not None:
+        config = config.with_variant(args.kd_variant)
+    return KDSpec(config=config, teacher_weights=args.teacher_weights, teacher_modality=args.teacher_modality,
+                  teacher_thin=args.teacher_thin)

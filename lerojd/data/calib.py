@@ -60,7 +60,7 @@ class FrameCalib:
 
     @property
     def T_radar_lidar(self) -> np.ndarray:
-        # lidar -> camera -> radar, as the devkit composes t_lidar_radar (reference section 10)
+        # lidar -> camera -> radar, as the devkit composes t_lidar_radar (docs/vod.md, section 3)
         return self.T_radar_cam @ self.T_cam_lidar
 
     @property

@@ -1,4 +1,4 @@
-"""The one point-feature layout shared by every modality (DESIGN.md, "Point features").
+"""The one point-feature layout shared by every modality (docs/conventions.md, section 2).
 
 Columns: x y z rcs v_r v_r_comp time intensity is_radar. Lidar points carry zeros in the radar
 columns and radar points a zero intensity; `is_radar` is an explicit flag, never inferred from zero

@@ -8,12 +8,13 @@ base set the indices point into the raw lidar `.bin`; for a thinned set, into th
 from __future__ import annotations
 
 import hashlib
+import json
 from pathlib import Path
 
 import numpy as np
 
 from lerojd.errors import DataError
-from lerojd.io import atomic_path
+from lerojd.io import atomic_path, verify_sha256
 
 
 class IndexSet:
@@ -55,6 +56,7 @@ class IndexSet:
         path = Path(path)
         if not path.is_file():
             raise DataError(f"{path}: index set is missing")
+        verify_against_manifest(path)
         try:
             with np.load(path, allow_pickle=False) as data:
                 frames, offsets, indices = list(data["frames"]), data["offsets"], data["indices"]
@@ -66,3 +68,16 @@ class IndexSet:
         if len(offsets) != len(frames) + 1 or offsets[-1] != len(indices):
             raise DataError(f"{path}: offsets do not match indices (corrupt index set)")
         return out
+
+
+def verify_against_manifest(path: Path) -> None:
+    """Refuse an index set whose bytes differ from the SHA-256 its stage recorded in the manifest beside it."""
+    manifest = path.with_name("manifest.json")
+    if not manifest.is_file():
+        return
+    try:
+        recorded = json.loads(manifest.read_text()).get("sha256")
+    except (ValueError, AttributeError) as err:
+        raise DataError(f"{manifest}: not a manifest ({err})") from None
+    if recorded:
+        verify_sha256(path, recorded, manifest)

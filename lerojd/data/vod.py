@@ -1,6 +1,6 @@
 """The View-of-Delft layout on disk: point clouds, KITTI labels, calib, poses and image sets.
 
-Layout under a VoD root (reference/lerojd_release_and_vod.md, section 10):
+Layout under a VoD root (docs/vod.md, section 1):
 
     <root>/lidar/        ImageSets/{train,val}.txt  training/{velodyne,calib,label_2,pose}/<frame>.*
     <root>/radar/        ImageSets/  training/{velodyne,calib,label_2}   single radar scan

@@ -1,6 +1,6 @@
 """`evaluate`: KITTI/VoD 3D and BEV AP per region and class, the numbers of the VoD devkit.
 
-The VoD protocol by default (reference/pointpillars_eval_kd.md 2.7): one difficulty level (ground
+The VoD protocol by default (docs/evaluation.md, section 8): one difficulty level (ground
 truth with 2D box height > 40 px, every occlusion level, truncation unused), BEV and 3D IoU Car 0.5 /
 Pedestrian 0.25 / Cyclist 0.25 with a strict `>`, the 41-point PR curve with KITTI's threshold
 sampling, AP over 11 recall points (recall 0 included); mAP is the plain mean over the classes.

@@ -1,5 +1,5 @@
 """KITTI/VoD matching and AP, vectorised: the devkit's `clean_data`, `compute_statistics_jit`,
-`get_thresholds` and `get_m_ap` (reference/pointpillars_eval_kd.md 2.2-2.4, 2.7).
+`get_thresholds` and `get_m_ap` (docs/evaluation.md, sections 2, 5 and 6).
 
 The devkit walks the ground truth of each frame in file order and lets every box take one free
 detection (greedy). Frames do not interact, so here step r handles the r-th ground-truth box (among

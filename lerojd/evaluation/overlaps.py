@@ -1,6 +1,6 @@
 """Ground truth and detections of many frames as flat arrays, and their BEV / 3D overlaps per frame.
 
-Overlaps follow the devkit's `calculate_iou_partly` (reference/pointpillars_eval_kd.md 2.6) in the
+Overlaps follow the devkit's `calculate_iou_partly` (docs/evaluation.md, section 4) in the
 camera frame: BEV boxes (x, z, l, w, ry) with 0.01 rad added to every *detection's* ry (the devkit
 adds it to its first argument, which `eval_class` makes the detections: it keeps KITTI's polygon
 clipping away from coincident boxes); the ground-truth box is the kernel's first box. BEV IoU is the

@@ -1,9 +1,9 @@
 """What the evaluator measures: regions of the camera frame and IoU thresholds per class.
 
-Regions (config key `evaluation.regions`, reference/lerojd_release_and_vod.md section 5 and
-reference/pointpillars_eval_kd.md 2.7). Each region bounds the camera-frame box centre `location`
-(x lateral, right; y down; z depth, forward) per axis; `null` is unbounded, an absent axis is not
-tested; bounds are half-open [lo, hi) unless `closed: true` makes them [lo, hi]:
+Regions (config key `evaluation.regions`; docs/evaluation.md, section 3). Each region bounds the
+camera-frame box centre `location` (x lateral, right; y down; z depth, forward) per axis; `null` is
+unbounded, an absent axis is not tested; bounds are half-open [lo, hi) unless `closed: true` makes
+them [lo, hi]:
 
     regions:
       entire: {}

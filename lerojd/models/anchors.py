@@ -1,6 +1,6 @@
 """Anchor generation (OpenPCDet AnchorGenerator, `align_center=False`) and anchor heights from data.
 
-Reference/pointpillars_eval_kd.md 1.4: anchor centres lie on linspace(min, max, W) of the feature map,
+docs/pointpillars.md, section 2.1: anchor centres lie on linspace(min, max, W) of the feature map,
 i.e. the range edges are included and anchors are not at cell centres; z = bottom height + h / 2.
 Flattened order: (y, x, class, rotation), matching the head's channel layout (A = classes x rotations).
 """
@@ -52,7 +52,7 @@ def anchor_bottom_heights_from_boxes(boxes: np.ndarray, labels: np.ndarray, num_
 
     boxes (N, 7) (x, y, z centre, l, w, h, yaw); labels (N,) int class ids. Returns (K,) float64,
     NaN for a class without boxes. Used to check the YAML's anchor bottom heights against the radar-frame
-    GT statistics (VoD's config copied KITTI's lidar-frame values, reference section 1.6).
+    GT statistics (VoD's config copied KITTI's lidar-frame values, docs/pointpillars.md, section 4.2).
     """
     boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 7)
     labels = np.asarray(labels).reshape(-1)

@@ -1,6 +1,6 @@
 """BaseBEVBackbone: strided conv blocks, each upsampled to a common stride and concatenated.
 
-Reference/pointpillars_eval_kd.md 1.3: block = [ZeroPad2d(1) +] Conv3x3(stride s, no bias) + BN + ReLU,
+docs/pointpillars.md, section 1.4: block = [ZeroPad2d(1) +] Conv3x3(stride s, no bias) + BN + ReLU,
 then `layer_num` x [Conv3x3 pad 1 + BN + ReLU]; deblock = ConvTranspose2d(k = s, stride = s, no bias)
 + BN + ReLU (also for stride 1). Paper scale: [3, 5, 5] layers, [64, 128, 256] filters, strides 2, 2, 2,
 upsampled by 1, 2, 4 to 128 channels each: 384 channels at stride 2.

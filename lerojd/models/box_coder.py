@@ -1,4 +1,4 @@
-"""ResidualCoder (OpenPCDet; reference/pointpillars_eval_kd.md 1.4): two pure, mutually inverse functions.
+"""ResidualCoder (OpenPCDet; docs/pointpillars.md, section 2.3): two pure, mutually inverse functions.
 
 With d = sqrt(l_a^2 + w_a^2): dx = (x_g - x_a) / d, dy = (y_g - y_a) / d, dz = (z_g - z_a) / h_a,
 dl = log(l_g / l_a), dw = log(w_g / w_a), dh = log(h_g / h_a), dyaw = yaw_g - yaw_a.

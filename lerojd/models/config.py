@@ -1,7 +1,7 @@
 """Typed PointPillars configuration and its loader (`config/models/pointpillars.yaml`, two scales).
 
 The YAML holds a `base` block (the paper scale: the VoD / OpenPCDet PointPillars configuration,
-reference/pointpillars_eval_kd.md section 1.6, and the LEROjD paper's Table "Parameters used for
+docs/pointpillars.md, section 4.1, and the LEROjD paper's Table "Parameters used for
 PointPillars") and a `scales` block whose entries override base keys (`paper: {}`, `small: {...}`).
 Unknown keys, unknown scales and inconsistent values stop with a `ConfigError` naming the key.
 """
@@ -44,7 +44,7 @@ DEFAULT_ANCHORS = (
 class ModelConfig:
     """Every hyper-parameter of the PointPillars detector; defaults are the `paper` scale."""
 
-    # --- pillarisation (reference section 1.1 / 1.6) ---
+    # --- pillarisation (docs/pointpillars.md, sections 1.1 and 4.1) ---
     point_cloud_range: tuple[float, ...] = (0.0, -25.6, -3.0, 51.2, 25.6, 2.0)  # xmin ymin zmin xmax ymax zmax (m)
     pillar_size: tuple[float, float, float] = (0.16, 0.16, 5.0)  # pillar (dx, dy, dz) in m; dz spans the z range
     max_points_per_pillar: int = 32  # points kept per pillar (paper table: 32; the release's radar student: 10)
@@ -77,7 +77,7 @@ class ModelConfig:
     cls_weight: float = 1.0  # weight of the classification loss
     loc_weight: float = 2.0  # weight of the box regression loss
     dir_weight: float = 0.2  # weight of the direction loss
-    # --- post-processing (reference section 1.5) ---
+    # --- post-processing (docs/pointpillars.md, section 3.2) ---
     score_thresh: float = 0.1  # keep anchors whose max class probability is at least this
     nms_pre_max: int = 4096  # top-k candidates before NMS
     nms_thresh: float = 0.01  # class-agnostic rotated BEV IoU above which a box is suppressed

@@ -1,4 +1,4 @@
-"""AnchorHeadSingle: three 1x1 convs on the BEV feature map (reference/pointpillars_eval_kd.md 1.4)."""
+"""AnchorHeadSingle: three 1x1 convs on the BEV feature map (docs/pointpillars.md, section 1.5)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Anchor-head losses (OpenPCDet AnchorHeadTemplate; reference/pointpillars_eval_kd.md 1.4), pure functions.
+"""Anchor-head losses (OpenPCDet AnchorHeadTemplate; docs/pointpillars.md, section 2.4), pure functions.
 
 Per sample, every term is normalised by that sample's number of positive anchors (clamped to >= 1),
 then summed over the batch and divided by the batch size. Classification: sigmoid focal loss over
@@ -30,6 +30,28 @@ def sigmoid_focal_loss(logits: Tensor, targets: Tensor, alpha: float, gamma: flo
     pt = torch.sigmoid(z)
     weight = pt * pt if gamma == 2.0 else pt.pow(gamma)
     return alpha_t * weight * F.softplus(z)
+
+
+def focal_loss_per_anchor(logits: Tensor, labels: Tensor, alpha: float, gamma: float) -> Tensor:
+    """`sigmoid_focal_loss` against the one-hot targets of `labels`, summed over the classes, in fewer passes.
+
+    logits (B, A, K), labels (B, A) int64 (1..K a class, 0 background, -1 ignored: counted as background,
+    the caller weighs it 0) -> (B, A). Every class column is first scored as a negative,
+    (1 - alpha) p^gamma softplus(x); the few positive entries (one per positive anchor) then swap their
+    negative term for the positive one, alpha (1 - p)^gamma softplus(-x). Over the anchor map this is a
+    sigmoid, a softplus and two products instead of `sigmoid_focal_loss`'s eight elementwise passes.
+    """
+    p = torch.sigmoid(logits)
+    s = F.softplus(logits)  # BCE against a 0 target
+    pg = p * p if gamma == 2.0 else p.pow(gamma)
+    loss = (pg * s).sum(dim=-1) * (1 - alpha)
+    b, a = (labels > 0).nonzero(as_tuple=True)
+    k = labels[b, a] - 1
+    x = logits[b, a, k]
+    q = 1 - p[b, a, k]
+    pos = alpha * (q * q if gamma == 2.0 else q.pow(gamma)) * F.softplus(-x)
+    neg = (1 - alpha) * pg[b, a, k] * s[b, a, k]
+    return loss.index_put((b, a), pos - neg, accumulate=True)
 
 
 def smooth_l1(diff: Tensor, beta: float) -> Tensor:
@@ -70,6 +92,8 @@ def detection_loss(cls_preds: Tensor, box_preds: Tensor, dir_preds: Tensor, labe
     Returns:
         scalar loss, {"cls", "loc", "dir"} scalar tensors (already weighted).
     """
+    if cls_preds.shape[-1] != num_classes:
+        raise ValueError(f"cls_preds has {cls_preds.shape[-1]} class columns, expected num_classes {num_classes}")
     batch = max(cls_preds.shape[0], 1)
     positives = labels > 0
     cared = labels >= 0
@@ -77,8 +101,7 @@ def detection_loss(cls_preds: Tensor, box_preds: Tensor, dir_preds: Tensor, labe
 
     # 1. classification: focal loss, weight 1 on positives and negatives, 0 on ignored anchors
     cls_w = cared.to(cls_preds.dtype) / normaliser
-    one_hot = F.one_hot(labels.clamp(min=0), num_classes + 1)[..., 1:].to(cls_preds.dtype)
-    cls_loss = (sigmoid_focal_loss(cls_preds, one_hot, focal_alpha, focal_gamma).sum(dim=-1) * cls_w).sum() / batch
+    cls_loss = (focal_loss_per_anchor(cls_preds, labels, focal_alpha, focal_gamma) * cls_w).sum() / batch
 
     # 2. box regression with the sin-difference, and 3. the direction classifier, both on positives only
     #    (every other anchor has weight 0, so gathering the positives first gives the same loss and gradient)
@@ -86,7 +109,8 @@ def detection_loss(cls_preds: Tensor, box_preds: Tensor, dir_preds: Tensor, labe
     reg_w = 1.0 / normaliser[b_idx, 0]
     tgt = box_targets[b_idx, a_idx]
     pred_s, tgt_s = add_sin_difference(box_preds[b_idx, a_idx], tgt)
-    loc = smooth_l1(pred_s - tgt_s, smooth_l1_beta) * code_weights
+    # the code weights scale the difference before the smooth-L1, as OpenPCDet's WeightedSmoothL1Loss does
+    loc = smooth_l1((pred_s - tgt_s) * code_weights, smooth_l1_beta)
     loc_loss = (loc.sum(dim=-1) * reg_w).sum() / batch
     dir_t = direction_targets(anchors[a_idx], tgt, dir_offset, num_dir_bins)
     ce = F.cross_entropy(dir_preds[b_idx, a_idx], dir_t, reduction="none")

@@ -1,6 +1,6 @@
 """Pillarisation in pure torch, with radar-prioritised sampling for mixed radar + lidar clouds.
 
-Semantics follow the spconv / second.pytorch voxeliser (reference/pointpillars_eval_kd.md 1.1): points
+Semantics follow the spconv / second.pytorch voxeliser (docs/pointpillars.md, section 1.1): points
 are taken in order, the first point in a new cell creates a pillar, new cells beyond `max_pillars` are
 dropped, and each pillar keeps its first `max_points` points. A point is dropped if floor((p - min) / size)
 falls outside the grid along any axis (x, y and z; the top edge is outside).
@@ -9,7 +9,7 @@ Radar priority (paper Sec. 3.2, after Nobis et al.): the processing order is all
 in input order, then all lidar points in input order, so radar points fill a pillar first and lidar
 points take the remaining slots. The sensor is read from the explicit `is_radar` column, and every point
 is placed at most once (the release inferred the sensor from zero columns and inserted current-scan radar
-points twice, lerojd_release_and_vod.md section 2). When a frame has more than `max_pillars` non-empty
+points twice, docs/deviations.md, section 1.3). When a frame has more than `max_pillars` non-empty
 pillars, the first ones to occur in that order are kept, so the pillars holding radar points survive.
 
 The result stays sparse (each kept point with its pillar and slot): the VFE computes on the Q kept points
@@ -76,18 +76,20 @@ def pillarize(points: Tensor, point_cloud_range: tuple[float, ...], pillar_size:
     grid = [int(round((point_cloud_range[i + 3] - point_cloud_range[i]) / pillar_size[i])) for i in range(3)]
     nx, ny, nz = grid
 
-    # 1. cell of each point; drop points outside the grid (x, y, z)
+    # 1. cell of each point; points outside the grid (x, y, z) are dropped
     n_in = points.shape[0]
     cell = torch.floor((feats[:, :3] - lo) / size).long()
     inside = ((cell >= 0) & (cell < torch.tensor(grid, device=device))).all(dim=1)
-    idx = torch.nonzero(inside, as_tuple=True)[0]
-    c = cell[idx]
-    key = ((points[idx, 0].long() * nz + c[:, 2]) * ny + c[:, 1]) * nx + c[:, 0]  # pillar key, sample-major
-    lidar = (feats[idx, COLUMN["is_radar"]] < 0.5).long() if radar_priority else torch.zeros_like(idx)
+    key = ((points[:, 0].long() * nz + cell[:, 2]) * ny + cell[:, 1]) * nx + cell[:, 0]  # pillar key, sample-major
+    lidar = (feats[:, COLUMN["is_radar"]] < 0.5).long() if radar_priority else torch.zeros_like(key)
 
-    # 2. one sort: by pillar, then radar before lidar, then input order (keys stay far below 2^63)
-    order = torch.sort((key * 2 + lidar) * n_in + idx).indices
-    idx, key = idx[order], key[order]
+    # 2. one sort: by pillar, then radar before lidar, then input order (keys stay far below 2^63). The sorted
+    #    values themselves hold key, sensor and input index, so nothing is gathered through the permutation.
+    position = torch.arange(n_in, device=device)
+    ordered = torch.sort(((key * 2 + lidar) * n_in + position)[inside]).values
+    idx = ordered % n_in
+    lidar = (ordered // n_in) % 2
+    key = ordered // (2 * n_in)
     pillar_key, counts = torch.unique_consecutive(key, return_counts=True)
     starts = torch.cumsum(counts, 0) - counts
     pid = torch.repeat_interleave(torch.arange(pillar_key.numel(), device=device), counts)
@@ -100,7 +102,7 @@ def pillarize(points: Tensor, point_cloud_range: tuple[float, ...], pillar_size:
     per_sample = torch.unique_consecutive(pillar_sample, return_counts=True)[1]  # pillar keys are sample-major
     if pillar_key.numel() and int(per_sample.max()) > max_pillars:
         first_idx = idx[starts]  # each pillar's first point in its own order: radar first, then input order
-        first = (pillar_sample * 2 + lidar[order][starts]) * n_in + first_idx  # its processing position
+        first = (pillar_sample * 2 + lidar[starts]) * n_in + first_idx  # its processing position
         by_first = torch.sort(first).indices  # sample-major, because the sample leads the position key
         rank_sorted = torch.arange(by_first.numel(), device=device) - torch.repeat_interleave(
             torch.cumsum(per_sample, 0) - per_sample, per_sample)

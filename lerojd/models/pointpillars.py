@@ -22,6 +22,7 @@ from lerojd.models.postprocess import decode_with_direction, select_detections
 from lerojd.models.scatter import PointPillarScatter
 from lerojd.models.targets import assign_targets
 from lerojd.models.vfe import PillarVFE
+from lerojd.precision import autocast
 
 
 class Detector(nn.Module):
@@ -53,17 +54,24 @@ class Detector(nn.Module):
         self.register_buffer("unmatched", torch.tensor([a.unmatched_threshold for a in cfg.anchors]),
                              persistent=False)
         self.register_buffer("code_weights", torch.tensor(cfg.code_weights), persistent=False)
+        # "fp32" or "bf16" (lerojd.precision): set by whoever runs the model, not part of the weights
+        self.precision = "fp32"
 
     def forward(self, batch: dict[str, Any]) -> dict[str, Tensor]:
         """batch["points"] (N, 10) [sample index, common layout], radar frame ->
         {"cls": (B, H, W, A*K), "box": (B, H, W, A*7), "dir": (B, H, W, A*bins), "bev_features": (B, C, H, W)}
-        with B = len(batch["frames"]); "bev_features" is in channels-last memory format."""
+        with B = len(batch["frames"]). The head maps are float32 whatever `self.precision`; "bev_features" is
+        in the compute dtype (bfloat16 under bf16) and channels-last memory format."""
         batch_size = len(batch["frames"])
         pillars = self.pillarizer(batch["points"])
-        features = self.vfe(pillars)
-        canvas = self.scatter(features, pillars.coords, batch_size)
-        bev = self.backbone(canvas)
-        return {**self.head(bev), "bev_features": bev}
+        features = self.vfe(pillars)  # float32: its 13-wide matmuls are slower in bf16 (lerojd.precision)
+        with autocast(self.precision, pillars.features.device):
+            canvas = self.scatter(features, pillars.coords, batch_size)
+            bev = self.backbone(canvas)
+            out = self.head(bev)
+        # float32 and contiguous: the losses and decoding reshape the maps (the head's are views of one matmul)
+        out = {k: v.to(torch.float32, memory_format=torch.contiguous_format) for k, v in out.items()}
+        return {**out, "bev_features": bev}
 
     def _flat(self, preds: dict[str, Tensor]) -> tuple[Tensor, Tensor, Tensor]:
         """Head maps -> (B, N_anchors, K), (B, N_anchors, 7), (B, N_anchors, bins) in the anchor order."""

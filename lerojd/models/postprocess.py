@@ -1,9 +1,10 @@
-"""Decoding and class-agnostic rotated NMS (OpenPCDet post_processing; reference/pointpillars_eval_kd.md 1.5).
+"""Decoding and class-agnostic rotated NMS (OpenPCDet post_processing; docs/pointpillars.md, section 3).
 
 Per frame: score = max sigmoid over classes, label = argmax; keep score >= `score_thresh`; top-k
 `nms_pre_max`; greedy NMS with the exact rotated BEV IoU (`lerojd.ops.rotated_iou.rotated_iou_bev`,
 z ignored), a box is suppressed if its IoU with a kept, higher-scoring box is > `nms_thresh`; keep at
-most `nms_post_max`. Axis-aligned NMS at 0.01 would over-suppress side-by-side pedestrians (section 4).
+most `nms_post_max`. Axis-aligned NMS at 0.01 would over-suppress side-by-side pedestrians
+(docs/pointpillars.md, section 3.2).
 """
 
 from __future__ import annotations

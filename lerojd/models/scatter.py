@@ -1,7 +1,8 @@
-"""PointPillarScatter: pillar features -> dense BEV canvas (reference/pointpillars_eval_kd.md 1.2)."""
+"""PointPillarScatter: pillar features -> dense BEV canvas (docs/pointpillars.md, section 1.3)."""
 
 from __future__ import annotations
 
+import torch
 from torch import Tensor, nn
 
 
@@ -18,7 +19,10 @@ class PointPillarScatter(nn.Module):
         The canvas is built channels-last, and returned in that memory format (a permuted view):
         CPU convolutions run faster on it, and the head's channel matmul needs no copy.
         """
-        c = features.shape[1]
-        canvas = features.new_zeros((batch_size, self.ny * self.nx, c))
-        canvas[coords[:, 0], coords[:, 1] * self.nx + coords[:, 2]] = features
+        c, device = features.shape[1], features.device
+        # under autocast the canvas is built in the compute dtype: the first convolution would otherwise cast
+        # the whole (mostly empty) map, and its gradient back, instead of the M pillar features
+        dtype = torch.get_autocast_dtype(device.type) if torch.is_autocast_enabled(device.type) else features.dtype
+        canvas = features.new_zeros((batch_size, self.ny * self.nx, c), dtype=dtype)
+        canvas[coords[:, 0], coords[:, 1] * self.nx + coords[:, 2]] = features.to(dtype)
         return canvas.view(batch_size, self.ny, self.nx, c).permute(0, 3, 1, 2)

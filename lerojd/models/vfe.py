@@ -1,4 +1,4 @@
-"""PillarVFE: per-point decoration and the pillar feature net (reference/pointpillars_eval_kd.md 1.2).
+"""PillarVFE: per-point decoration and the pillar feature net (docs/pointpillars.md, section 1.2).
 
 Each point of a pillar is decorated with [raw features (configurable columns), cluster offset (3),
 pillar-centre offset (3)]; padded slots are zero. One PFN layer (Linear without bias, BatchNorm1d,
@@ -93,7 +93,8 @@ class PillarVFE(nn.Module):
         point_out = torch.relu(y * scale + shift)  # (Q, C)
         pad_out = torch.relu(shift)  # ReLU(BN(0)): the value of every padded slot
         not_full = (pillars.num_points < p)[:, None].to(y.dtype)
-        init = pad_out[None, :] * not_full  # ReLU >= 0, so 0 is neutral for full pillars
-        index = pillars.pillar[:, None].expand(-1, point_out.shape[1])
-        return init.scatter_reduce(0, index, point_out, reduce="amax", include_self=True)
+        # kept points are ordered by pillar, so the max over each pillar's points is a segment reduction
+        # (several times cheaper than a scatter, forward and backward); every pillar holds >= 1 point
+        point_max = torch.segment_reduce(point_out, "max", lengths=pillars.num_points, unsafe=True)
+        return torch.maximum(point_max, pad_out[None, :] * not_full)  # ReLU >= 0: 0 is neutral for full pillars
 

@@ -3,7 +3,7 @@
 A BEV box is a row (cx, cy, l, w, angle) in m and rad. The corners are the local corners
 (-l/2, -w/2), (-l/2, w/2), (l/2, w/2), (l/2, -w/2) rotated by [[cos, sin], [-sin, cos]] (clockwise
 for a positive angle in an x-right, y-up plane) and shifted by the centre; this is
-`rbbox_to_corners` of `vod/evaluation/rotate_iou_cpu.py` (reference/pointpillars_eval_kd.md, 2.6).
+`rbbox_to_corners` of `vod/evaluation/rotate_iou_cpu.py` (docs/evaluation.md, section 4).
 
 Angle convention. The kernel turns corners clockwise (x right, y up), KITTI's convention for the
 camera-frame rows (x, z, l, w, ry) the evaluator passes: there the length axis follows the object's
@@ -22,7 +22,7 @@ default mode reproduces the failure bit for bit. `robust=True`, for NMS, widens 
 ROBUST_EPS and ignores near-parallel edge crossings, so that identical boxes give IoU 1; it agrees
 with the default to ~1e-5 elsewhere.
 
-Arithmetic (what makes the numbers the devkit's, reference 2.6): the boxes are cast to float32; the
+Arithmetic (what makes the numbers the devkit's, docs/evaluation.md, section 4): the boxes are cast to float32; the
 intersection polygon is found in float32 from the corners of each box inside the other (an inclusive
 projection test) and the 16 edge-edge intersections (strict orientation tests), in the devkit's
 candidate order; its vertices are sorted by the devkit's pseudo-angle around their mean (a stable
@@ -33,7 +33,8 @@ by default (`trig="float64"`, any device) they are float32(cos(float64)), which 
 by one ulp for ~1 % of angles, so overlaps can differ from the devkit's in the 7th significant digit.
 `trig="libm"` calls the C library's `cosf`/`sinf` per box (ctypes, on the host: ~0.5 us a box), the
 very functions numba calls, and then every overlap is bit-identical to the devkit's (the evaluator
-uses it; the tests check both).
+uses it; the tests check both). Where the C library cannot be loaded, "libm" warns (RuntimeWarning)
+and falls back to the float64 trig.
 
 Nothing loops over pairs: pairs are processed as tensors, in chunks of `chunk_pairs`, on the input's
 device (CPU or CUDA). Dense (N, M) calls first drop pairs whose circumscribed circles are apart
@@ -45,6 +46,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import functools
+import warnings
 
 import numpy as np
 import torch
@@ -97,6 +99,9 @@ def _cos_sin(angle: Tensor, trig: str) -> tuple[Tensor, Tensor]:
         return torch.from_numpy(cos).to(angle.device), torch.from_numpy(sin).to(angle.device)
     if trig not in ("float64", "libm"):
         raise ValueError(f"trig must be 'float64' or 'libm', got {trig!r}")
+    if trig == "libm":  # asked for the devkit's trig, but the C library's cosf / sinf could not be loaded
+        warnings.warn("rotated_iou: the C library's cosf/sinf are unavailable; using float64 trig, so overlaps "
+                      "may differ from the VoD devkit's in the 7th significant digit", RuntimeWarning, stacklevel=3)
     angle = angle.to(torch.float64)
     return torch.cos(angle).to(torch.float32), torch.sin(angle).to(torch.float32)
 

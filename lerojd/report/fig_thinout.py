@@ -1,8 +1,9 @@
 """Paper Figure 2 style thin-out examples: one frame, rows = strategies, columns = fractions, in BEV.
 
-As in the paper's figure: small points are lidar, large points radar, and colour is the distance from the
-ego vehicle (planar range sqrt(x^2 + y^2)). Rendered with matplotlib's `Figure` (Agg canvas; pyplot's
-global state is not touched), written atomically as PNG and PDF.
+The lidar is the subject: its points are coloured by the distance from the ego vehicle (planar range
+sqrt(x^2 + y^2)) and drawn on top, larger as the cloud thins; the radar is context, small grey dots below.
+Panels keep the data's aspect, so the figure's height follows the scene's extent. Rendered with
+matplotlib's `Figure` (Agg canvas; pyplot's global state is not touched), written atomically as PNG and PDF.
 """
 
 from __future__ import annotations
@@ -10,7 +11,6 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from matplotlib import colormaps
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
@@ -20,7 +20,7 @@ from lerojd.thinout import STRATEGIES, fraction_denominator
 
 STRATEGY_LABELS = {"random": "random", "knn": "k-nearest neighbour", "voxel": "voxel-based"}
 CMAP = "turbo"
-RADAR_SIZE = 14.0  # marker area [pt^2] of radar points; lidar markers grow as the cloud thins (see below)
+RADAR_SIZE = 2.0  # marker area [pt^2] of the (grey, underneath) radar points; lidar markers grow as it thins
 
 
 def render_thinout_examples(
@@ -56,8 +56,13 @@ def render_thinout_examples(
     norm = Normalize(vmin=0.0, vmax=max(float(np.concatenate([lidar_range, radar_range, [1.0]]).max()), 1.0))
     (x_lo, y_lo), (x_hi, y_hi) = all_xy.min(axis=0) - 1.0, all_xy.max(axis=0) + 1.0
 
+    # Panels at the data's aspect (BEV: y across, x up), no wasted bands: the figure's size follows it.
     n_rows, n_cols = len(strategies), len(denominators)
-    fig = Figure(figsize=(2.3 * n_cols + 1.0, 2.6 * n_rows + (0.4 if title else 0.0)), layout="constrained")
+    panel_w = 2.2
+    panel_h = panel_w * (x_hi - x_lo) / max(y_hi - y_lo, 1e-6)
+    fig = Figure(figsize=(panel_w * n_cols + 1.2, panel_h * n_rows + 0.5 + (0.3 if title else 0.0)),
+                 layout="constrained")
+    fig.get_layout_engine().set(w_pad=0.02, h_pad=0.02, wspace=0.01, hspace=0.01)
     axes = fig.subplots(n_rows, n_cols, squeeze=False, sharex=True, sharey=True)
     mappable = None
     for r, strategy in enumerate(strategies):
@@ -65,25 +70,24 @@ def render_thinout_examples(
             ax = axes[r, c]
             ax.set_xlim(y_hi, y_lo)  # y points left: larger y is drawn further left, as seen from above
             ax.set_ylim(x_lo, x_hi)
-            ax.set_aspect("equal")
+            ax.set_aspect("equal", adjustable="box")
             ax.tick_params(labelsize=6)
             if r == 0:
                 ax.set_title(f"1/{denominator}" if denominator > 1 else "full cloud", fontsize=9)
             if c == 0:
-                ax.set_ylabel(f"{STRATEGY_LABELS[strategy]}\nx [m]", fontsize=8)
+                ax.set_ylabel(f"{STRATEGY_LABELS.get(strategy, strategy)}\nx [m]", fontsize=8)
             if r == n_rows - 1:
                 ax.set_xlabel("y [m]", fontsize=8)
             index = cells.get((strategy, denominator))
             if index is None:
                 ax.text(0.5, 0.5, "not thinned", ha="center", va="center", transform=ax.transAxes, fontsize=7)
                 continue
-            # Marker area grows with the denominator so a 1/256 cloud stays visible (capped at radar's).
-            size = min(0.15 * np.sqrt(denominator), RADAR_SIZE / 3)
+            # The lidar is the subject: drawn on top, its markers growing as the cloud thins so that 1/256
+            # stays visible; the radar is context, small grey dots underneath.
+            ax.scatter(radar[:, 1], radar[:, 0], s=RADAR_SIZE, c="0.72", linewidths=0, zorder=1, rasterized=True)
+            size = min(0.2 * np.sqrt(denominator), 3.0)
             mappable = ax.scatter(lidar[index, 1], lidar[index, 0], c=lidar_range[index], s=size, cmap=CMAP,
-                                  norm=norm, linewidths=0, rasterized=True)
-            # hollow rings: the lidar points that knn keeps lie right under the radar points
-            ax.scatter(radar[:, 1], radar[:, 0], s=RADAR_SIZE, facecolors="none",
-                       edgecolors=colormaps[CMAP](norm(radar_range)), linewidths=0.8, zorder=3, rasterized=True)
+                                  norm=norm, linewidths=0, zorder=2, rasterized=True)
             ax.text(0.02, 0.98, f"{len(index)} pts", ha="left", va="top", transform=ax.transAxes, fontsize=6,
                     zorder=4, bbox={"facecolor": "white", "alpha": 0.8, "linewidth": 0, "pad": 1.0})
     if mappable is not None:

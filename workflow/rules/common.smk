@@ -4,6 +4,8 @@ import re
 import sys
 from pathlib import Path
 
+import yaml
+
 # Rules call `lerojd`: the one installed beside the Python that runs Snakemake (.venv/bin), even when
 # the environment is not activated.
 shell.prefix(f'export PATH="{Path(sys.executable).parent}:$PATH"; ')
@@ -40,7 +42,23 @@ TRAIN_CODE = READER_CODE + EVAL_CODE + MODEL_CODE + code(
     "lerojd/datasets.py",
     "lerojd/augment.py",
     "lerojd/schedule.py",
-)
+    "lerojd/evaluate.py",
+    "lerojd/io.py",
+) + [p for p in code("lerojd/precision.py") if Path(p).exists()]  # the engine's precision setting, when present
+
+
+# The code of the per-run rules, each behind one digest file (rule code_digest, workflow/rules/code.smk).
+RUN_CODE = {
+    "train": TRAIN_CODE + code("lerojd/commands/train.py"),
+    "predict": READER_CODE + MODEL_CODE + code("lerojd/predictions.py", "lerojd/datasets.py", "lerojd/train.py",
+                                               "lerojd/commands/predict.py"),
+    "evaluate": EVAL_CODE + code("lerojd/data/vod.py", "lerojd/commands/evaluate.py"),
+    "bootstrap": code_dirs("lerojd/report") + EVAL_CODE + code("lerojd/commands/bootstrap.py"),
+}
+
+
+def code_digest(name):
+    return f"results/code/{name}.sha256"
 
 
 DATA = "results/data"
@@ -49,7 +67,9 @@ PAPER = "results/paper"
 LOGS = "results/logs"
 BENCH = "results/benchmarks"
 
-STRATEGIES = ("random", "knn", "voxel")
+# The thin-out strategies the schema knows (its enum is the one list a new strategy is added to).
+STRATEGIES = tuple(yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
+    "thinout"]["properties"]["strategies"]["items"]["enum"])
 DENOMINATORS = tuple(2**k for k in range(9))  # fractions 2^-k, k = 0..8, written by their denominator
 MODALITIES = ("L", "RL", "R")
 # A thinned file exists for every D >= 2 a chain passes through, whatever the config lists.
@@ -67,7 +87,6 @@ DATASET_PATTERN = rf"R|(?:L|RL)-f1|(?:L|RL)-(?:{one_of(STRATEGIES)})-f(?:{one_of
 wildcard_constraints:
     strategy=one_of(STRATEGIES),
     den=one_of(THIN_DENOMINATORS),
-    dataset=DATASET_PATTERN,
     seed=r"\d+",
 
 
@@ -104,18 +123,6 @@ def thin_parent_arg(wildcards, input):
     return f"--parent {input.parent}" if "parent" in input.keys() else ""
 
 
-def dataset_thin(wildcards):
-    """The thinned index set a dataset reads (none for R and fraction 1)."""
-    modality, strategy, den = parse_dataset(wildcards.dataset)
-    return {"thin": thin_path(strategy, den)} if strategy else {}
-
-
-def dataset_args(wildcards, input):
-    modality, _, _ = parse_dataset(wildcards.dataset)
-    thin = f"--thin {input.thin}" if "thin" in input.keys() else ""
-    return f"--modality {modality} {thin}".strip()
-
-
 def fig2_inputs(wildcards):
     f = config["figures"]
     return [thin_path(s, d) for s in config["thinout"]["strategies"] for d in f["thinout_denominators"] if d > 1]
@@ -130,17 +137,251 @@ def split_files():
     return {name: f"{DATA}/split/{name}.txt" for name in ("train", "val", "test")}
 
 
-def run_dir(dataset, seed):
-    return f"{RUNS}/sstm/{dataset}/seed{seed}"
-
-
 def thinned_targets():
     t = config["thinout"]
     return [thin_path(s, d) for s in t["strategies"] for d in t["denominators"] if d > 1]
 
 
-def sstm_targets():
-    return [f"{run_dir(d, s)}/test_metrics.json" for d in config["sstm"] for s in config["seeds"]]
+def check_config():
+    """Cross-key checks the schema cannot express, each naming the config key."""
+    if config["data"]["source"] == "vod" and not config["data"]["vod_root"]:
+        raise ValueError("config data.vod_root: required when data.source is 'vod' "
+                         "(on the command line: --config vod_root=/path/to/view_of_delft_PUBLIC)")
+    if config["split"]["method"] == "ranges" and not config["split"]["ranges"]:
+        raise ValueError("config split.ranges: required when split.method is 'ranges'")
+
+
+check_config()
+
+
+# ---------------------------------------------------------------------------------------------------
+# The experiments (paper Sec. 4; ids in README "Experiment ids"). An experiment is a chain of training
+# stages, each on one dataset, each but the first initialised from the previous stage's weights. Its id
+# is `<method>-<first stage's dataset or the chain's last same-modality dataset>` plus `-<dataset>` for each
+# step onto another modality, e.g.
+#   sstm-R                    R^SSTM                       one stage on radar
+#   sstm-RL-knn-f4            RL^SSTM_{1/4/knn}            one stage on radar + 1/4 knn lidar
+#   mstm-L-voxel-f8           L^MSTM_{1-1/8/vox}           L-f1 -> L-voxel-f2 -> L-voxel-f4 -> L-voxel-f8
+#   mstm-RL-voxel-f16-R       RL^MSTM_{1-1/16/vox} -> R    RL-f1 -> ... -> RL-voxel-f16 -> R
+#   mstm-L-voxel-f8-RL-f16-R  L^MSTM_{1-1/16/vox} -> R     L-f1 -> ... -> L-voxel-f8 -> RL-voxel-f16 -> R
+# Stage k of a chain is the experiment of the chain's first k stages, so shared prefixes (L-f1 is SSTM,
+# MSTM stage 1 and a teacher) are one target, trained once: the first stage of every chain is `sstm-*-f1`.
+
+
+class Experiment:
+    """One training target: its dataset, the experiment it is initialised from, and its chain."""
+
+    def __init__(self, id, chain, method, init=None):
+        self.id = id
+        self.chain = tuple(chain)  # dataset ids of every stage, first to last
+        self.method = method  # "sstm" or "mstm"
+        self.init = init  # experiment id of the previous stage, None for a first stage
+        self.dataset = self.chain[-1]
+        self.families = []
+
+    @property
+    def stage(self):
+        return "first" if self.init is None else "refine"
+
+    def record(self):
+        modality, strategy, den = parse_dataset(self.dataset)
+        strategies = {parse_dataset(d)[1] for d in self.chain} - {None}
+        return {"id": self.id, "method": self.method, "chain": list(self.chain), "init": self.init,
+                "families": self.families, "stage": len(self.chain), "modality": modality,
+                "strategy": next(iter(strategies)) if strategies else None,
+                "fraction": den if modality != "R" else None}
+
+
+def dataset_id(modality, strategy, den):
+    if modality == "R":
+        return "R"
+    return f"{modality}-f1" if den == 1 else f"{modality}-{strategy}-f{den}"
+
+
+def chain_denominators(last):
+    """1, 2, 4, ..., last: the fractions an MSTM chain passes through."""
+    return [2**k for k in range(last.bit_length()) if 2**k <= last]
+
+
+def build_experiments(cfg):
+    """{id: Experiment} of the configured families, shared stages once; families listed per experiment."""
+    exps = {}
+    families = cfg["experiments"]["families"]
+    strategies = cfg["thinout"]["strategies"]
+    dens = sorted(cfg["thinout"]["denominators"])
+
+    def add(exp, family):
+        exp = exps.setdefault(exp.id, exp)
+        if family not in exp.families:
+            exp.families.append(family)
+        return exp
+
+    def sstm(dataset, family):
+        return add(Experiment(f"sstm-{dataset}", [dataset], "sstm"), family)
+
+    def mstm_chain(modality, strategy, last, family):
+        """The chain's stages 1 .. last (each added); returns the last stage."""
+        exp = sstm(dataset_id(modality, strategy, 1), family)
+        for den in chain_denominators(last)[1:]:
+            dataset = dataset_id(modality, strategy, den)
+            exp = add(Experiment(f"mstm-{dataset}", exp.chain + (dataset,), "mstm", init=exp.id), family)
+        return exp
+
+    def step(exp, dataset, family):
+        """The chain of `exp` plus one stage on another modality's `dataset` (RL-<s>-f<D> or R)."""
+        modality, _, den = parse_dataset(dataset)
+        suffix = "R" if modality == "R" else f"{modality}-f{den}"
+        return add(Experiment(f"{exp.id}-{suffix}", exp.chain + (dataset,), "mstm", init=exp.id), family)
+
+    if "sstm" in families:
+        sstm("R", "sstm")
+        for modality in cfg["experiments"]["sstm"]["modalities"]:
+            for strategy in strategies:
+                for den in dens:
+                    sstm(dataset_id(modality, strategy, den), "sstm")
+    if "mstm" in families:
+        for modality in cfg["experiments"]["mstm"]["modalities"]:
+            for strategy in strategies:
+                mstm_chain(modality, strategy, max(dens), "mstm")
+    if "mstm_to_radar" in families:
+        last = cfg["experiments"]["mstm_to_radar"]["denominator"]
+        sstm("R", "mstm_to_radar")  # the baseline of Table 2
+        for modality in cfg["experiments"]["mstm_to_radar"]["modalities"]:
+            for strategy in strategies:
+                if modality == "RL":
+                    exp = mstm_chain("RL", strategy, last, "mstm_to_radar")
+                else:  # L_1 ... L_1/(D/2), then RL_1/D
+                    exp = mstm_chain("L", strategy, last // 2, "mstm_to_radar")
+                    exp = step(exp, dataset_id("RL", strategy, last), "mstm_to_radar")
+                step(exp, "R", "mstm_to_radar")
+    if "teachers" in families:
+        for template in cfg["experiments"]["teachers"]["datasets"]:
+            for strategy in strategies if "{strategy}" in template else [None]:
+                sstm(template.replace("{strategy}", strategy or ""), "teachers")
+    return exps
+
+
+EXPERIMENTS = build_experiments(config)
+DETECTORS = config["detectors"]
+SEEDS = config["seeds"]
+
+
+wildcard_constraints:
+    detector=one_of(DETECTORS),
+    experiment=one_of(sorted(EXPERIMENTS, key=len, reverse=True)),
+
+
+def comparisons():
+    """{experiment: (comparison, baseline)} of the differences the tables report with bootstrap CIs:
+    table2, every MSTM chain ending on radar against R^SSTM; fig3, every MSTM stage below fraction 1 against
+    the SSTM on the same data."""
+    out = {}
+    for exp in EXPERIMENTS.values():
+        if exp.method != "mstm":
+            continue
+        if "mstm_to_radar" in exp.families and exp.dataset == "R" and "sstm-R" in EXPERIMENTS:
+            out[exp.id] = ("table2", "sstm-R")
+        elif "mstm" in exp.families and exp.dataset != "R" and f"sstm-{exp.dataset}" in EXPERIMENTS:
+            out[exp.id] = ("fig3", f"sstm-{exp.dataset}")
+    return out
+
+
+COMPARISONS = comparisons()
+
+
+def run_dir(detector, experiment, seed):
+    return f"{RUNS}/{detector}/{experiment}/seed{seed}"
+
+
+def experiment_of(wildcards):
+    return EXPERIMENTS[wildcards.experiment]
+
+
+def train_data(wildcards):
+    """The thinned index set the experiment's last stage reads (none for R and fraction 1), and the
+    weights of the stage before it."""
+    exp = experiment_of(wildcards)
+    modality, strategy, den = parse_dataset(exp.dataset)
+    inputs = {"thin": thin_path(strategy, den)} if strategy else {}
+    if exp.init is not None:
+        inputs["init"] = f"{run_dir(wildcards.detector, exp.init, wildcards.seed)}/weights.pt"
+    return inputs
+
+
+def dataset_args(wildcards, input):
+    modality, _, _ = parse_dataset(experiment_of(wildcards).dataset)
+    thin = f"--thin {input.thin}" if "thin" in input.keys() else ""
+    return f"--modality {modality} {thin}".strip()
+
+
+def init_args(wildcards, input):
+    if "init" not in input.keys():
+        return "--stage first"
+    hand_over = " --continue-schedule" if config["experiments"]["mstm"]["continue_schedule"] else ""
+    return f"--stage refine --init {input.init}{hand_over}"
+
+
+MEASURED_MODEL_CONFIG = f"{DATA}/model/pointpillars.yaml"
+
+
+def model_config(wildcards):
+    """The detector's configuration file (one detector today; the others add theirs here): the configured
+    file, or its copy with anchor heights measured on the train split (`model.anchor_heights: measure`)."""
+    if config["model"]["anchor_heights"] == "measure":
+        return MEASURED_MODEL_CONFIG
+    return repo_path(config["model"]["config"])
+
+
+def family_targets(family, name="test_metrics.json"):
+    return [f"{run_dir(d, e.id, s)}/{name}" for e in EXPERIMENTS.values() if family in e.families
+            for d in DETECTORS for s in SEEDS]
+
+
+def experiment_table():
+    """What the aggregation needs to know of every run: the manifest written by `experiment_manifest`."""
+    return [{**e.record(), "detector": d, "seed": s, "dir": run_dir(d, e.id, s)}
+            for e in EXPERIMENTS.values() for d in DETECTORS for s in SEEDS]
+
+
+def all_runs(name):
+    return [f"{r['dir']}/{name}" for r in experiment_table()]
+
+
+PAPER_TABLES = ("table2_mstm_to_radar", "table3_teachers", "tableS_lidar_sstm_knn", "tableS_lidar_sstm_random",
+                "tableS_lidar_sstm_voxel")
+
+
+def paper_tables():
+    """Tables whose experiments the configured families provide, each as md/tex/csv and its _vs_paper."""
+    families = config["experiments"]["families"]
+    names = []
+    if "mstm_to_radar" in families:
+        names.append("table2_mstm_to_radar")
+    if "teachers" in families:
+        names.append("table3_teachers")
+    if "sstm" in families and "L" in config["experiments"]["sstm"]["modalities"]:
+        names += [f"tableS_lidar_sstm_{s}" for s in config["thinout"]["strategies"]]
+    return [f"{PAPER}/{n}{suffix}.{ext}" for n in names for suffix in ("", "_vs_paper") for ext in ("md", "tex", "csv")]
+
+
+def result_figures():
+    families = config["experiments"]["families"]
+    names = []
+    if "sstm" in families and "mstm" in families:
+        names.append("fig3_mstm_vs_sstm")
+    if qualitative_experiments():
+        names.append("qualitative_bev")
+    return [f"{PAPER}/{n}.{ext}" for n in names for ext in ("png", "pdf")]
+
+
+def qualitative_experiments():
+    """R^SSTM and RL^MSTM_{1-1/D/<strategy>} -> R, when the configured families have them."""
+    strategy = config["report"]["qualitative_strategy"]
+    if strategy not in config["thinout"]["strategies"]:
+        strategy = config["thinout"]["strategies"][0]
+    last = config["experiments"]["mstm_to_radar"]["denominator"]
+    wanted = ["sstm-R", f"mstm-{dataset_id('RL', strategy, last)}-R"]
+    return wanted if all(w in EXPERIMENTS for w in wanted) else []
 
 
 def paper_figures():
@@ -153,16 +394,8 @@ def all_targets():
         [f"{DATA}/base/indices.npz"]
         + thinned_targets()
         + paper_figures()
-        + sstm_targets()
+        + all_runs("test_metrics.json")
+        + ["results/metrics.csv", "results/runs.csv"]
+        + paper_tables()
+        + result_figures()
     )
-
-
-def check_config():
-    """Cross-key checks the schema cannot express, each naming the config key."""
-    if config["data"]["source"] == "vod" and not config["data"]["vod_root"]:
-        raise ValueError("config data.vod_root: required when data.source is 'vod'")
-    if config["split"]["method"] == "ranges" and not config["split"]["ranges"]:
-        raise ValueError("config split.ranges: required when split.method is 'ranges'")
-
-
-check_config()

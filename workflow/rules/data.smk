@@ -4,12 +4,17 @@
 if config["data"]["source"] == "synth":
 
     rule synth:
+        input:
+            code=code_dirs("lerojd/data/synth") + code("lerojd/commands/synth.py"),
         output:
             root=directory(f"{DATA}/vod"),
             summary=f"{DATA}/vod.json",
         params:
             frames=config["data"]["synth"]["frames"],
             seed=config["data"]["synth"]["seed"],
+        threads: 1
+        resources:
+            mem_mb=4000,
         log:
             f"{LOGS}/synth.log",
         benchmark:
@@ -21,12 +26,19 @@ if config["data"]["source"] == "synth":
 else:
 
     rule link_vod:
+        input:
+            code=code("lerojd/commands/link_vod.py"),
         output:
             root=directory(f"{DATA}/vod"),
         params:
             vod_root=config["data"]["vod_root"],
+        threads: 1
+        resources:
+            mem_mb=500,
         log:
             f"{LOGS}/link_vod.log",
+        benchmark:
+            f"{BENCH}/link_vod.tsv"
         shell:
             "lerojd link-vod --vod-root {params.vod_root:q} --out {output.root} > {log} 2>&1"
 
@@ -34,6 +46,7 @@ else:
 rule split:
     input:
         root=f"{DATA}/vod",
+        code=code("lerojd/data/split.py", "lerojd/commands/split.py"),
     output:
         **split_files(),
         record=f"{DATA}/split/split.json",
@@ -45,8 +58,13 @@ rule split:
             else f"--method sequences --val-fraction {config['split']['val_fraction']}"
             f" --seed {config['split']['seed']} --max-step {config['split']['max_step']}"
         ),
+    threads: 1
+    resources:
+        mem_mb=1000,
     log:
         f"{LOGS}/split.log",
+    benchmark:
+        f"{BENCH}/split.tsv"
     shell:
         "lerojd split --data-root {input.root} {params.args} --out-dir $(dirname {output.record}) > {log} 2>&1"
 
@@ -55,7 +73,7 @@ rule dedup:
     input:
         unpack(lambda wc: split_files()),
         root=f"{DATA}/vod",
-        code=code("lerojd/data/dedup.py"),
+        code=code("lerojd/data/dedup.py", "lerojd/commands/dedup.py"),
     output:
         base=f"{DATA}/base/indices.npz",
         manifest=f"{DATA}/base/manifest.json",
@@ -64,6 +82,8 @@ rule dedup:
             "--no-crop" if config["dedup"]["crop"] is None else "--crop " + " ".join(map(str, config["dedup"]["crop"]))
         ),
     threads: 2
+    resources:
+        mem_mb=8000,
     log:
         f"{LOGS}/dedup.log",
     benchmark:
@@ -78,7 +98,7 @@ rule thin:
         unpack(thin_parent),
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
-        code=code("lerojd/thinout.py", "lerojd/data/thinned.py"),
+        code=code("lerojd/thinout.py", "lerojd/data/thinned.py", "lerojd/commands/thin.py"),
     output:
         indices=thin_path("{strategy}", "{den}"),
         manifest=thin_path("{strategy}", "{den}", "manifest.json"),
@@ -86,6 +106,8 @@ rule thin:
         strategy_args=thin_params,
         parent=thin_parent_arg,
     threads: 2
+    resources:
+        mem_mb=8000,
     log:
         f"{LOGS}/thin/{{strategy}}_f{{den}}.log",
     benchmark:
@@ -102,6 +124,7 @@ rule fig_thinout:
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
         test=f"{DATA}/split/test.txt",
+        code=code("lerojd/report/fig_thinout.py", "lerojd/commands/fig_thinout.py"),
     output:
         png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst"),
         pdf=f"{PAPER}/fig2_thinout_examples.pdf",
@@ -111,8 +134,13 @@ rule fig_thinout:
         ),
         strategies=" ".join(config["thinout"]["strategies"]),
         frame=example_frame,
+    threads: 1
+    resources:
+        mem_mb=2000,
     log:
         f"{LOGS}/fig_thinout.log",
+    benchmark:
+        f"{BENCH}/fig_thinout.tsv"
     shell:
         "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} --frame {params.frame}"
         " --strategies {params.strategies} --out-png {output.png} --out-pdf {output.pdf} > {log} 2>&1"
@@ -122,12 +150,18 @@ rule fig_frame:
     input:
         root=f"{DATA}/vod",
         test=f"{DATA}/split/test.txt",
+        code=code("lerojd/report/fig_frame.py", "lerojd/commands/fig_frame.py"),
     output:
         png=report(f"{PAPER}/example_frame.png", category="Figures", caption="../report/example_frame.rst"),
         pdf=f"{PAPER}/example_frame.pdf",
     params:
         frame=example_frame,
+    threads: 1
+    resources:
+        mem_mb=2000,
     log:
         f"{LOGS}/fig_frame.log",
+    benchmark:
+        f"{BENCH}/fig_frame.tsv"
     shell:
         "lerojd fig-frame --root {input.root} --frame {params.frame} --out {output.png} --pdf {output.pdf} > {log} 2>&1"

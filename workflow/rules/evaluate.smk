@@ -1,4 +1,7 @@
-# Predictions of a trained model on the test split, and their KITTI/VoD evaluation per region.
+# Predictions of a trained model on the test split of its own data configuration, and their KITTI/VoD
+# evaluation per region. These `test_metrics.json` files are the test AP of every table and figure (the
+# training's own test evaluation in metrics.json is not used: it scores unrounded boxes with the
+# evaluator's default regions, while these score the prediction files with `evaluation.*`).
 
 
 rule evaluation_regions:
@@ -6,45 +9,62 @@ rule evaluation_regions:
         f"{DATA}/evaluation_regions.json",
     params:
         regions=json.dumps(config["evaluation"]["regions"]),
+    threads: 1
+    resources:
+        mem_mb=500,
     log:
         f"{LOGS}/evaluation_regions.log",
+    benchmark:
+        f"{BENCH}/evaluation_regions.tsv"
     shell:
         "printf '%s\\n' {params.regions:q} > {output} 2> {log}"
 
 
-rule predict_sstm:
+rule predict:
     input:
-        unpack(dataset_thin),
+        unpack(train_data),
         unpack(lambda wc: split_files()),
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
-        weights=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/weights.pt",
-        code=READER_CODE + MODEL_CODE + code("lerojd/predictions.py", "lerojd/datasets.py"),
+        weights=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/weights.pt",
+        code=code_digest("predict"),
     output:
-        predictions=directory(f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predictions/test"),
+        predictions=directory(f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/predictions/test"),
     params:
         dataset=dataset_args,
     threads: 1
+    resources:
+        gpu=1,
+        mem_mb=4000,
     log:
-        f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predict.log",
+        f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/predict.log",
+    benchmark:
+        f"{BENCH}/predict/{{detector}}_{{experiment}}_seed{{seed}}.tsv"
     shell:
         "OMP_NUM_THREADS={threads} lerojd predict --weights {input.weights} --data-root {input.root}"
         " --split-dir $(dirname {input.train}) --split test --base {input.base} {params.dataset}"
         " --out-dir {output.predictions} > {log} 2>&1"
 
 
-rule evaluate_sstm:
+rule evaluate:
     input:
-        predictions=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/predictions/test",
+        predictions=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/predictions/test",
         root=f"{DATA}/vod",
         regions=f"{DATA}/evaluation_regions.json",
-        code=EVAL_CODE + code("lerojd/data/vod.py"),
+        test=f"{DATA}/split/test.txt",
+        code=code_digest("evaluate"),
     output:
-        metrics=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/test_metrics.json",
+        metrics=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/test_metrics.json",
     params:
         recall_points=config["evaluation"]["recall_points"],
+    threads: 1
+    resources:
+        mem_mb=2000,
     log:
-        f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/evaluate.log",
+        f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/evaluate.log",
+    benchmark:
+        f"{BENCH}/evaluate/{{detector}}_{{experiment}}_seed{{seed}}.tsv"
     shell:
         "lerojd evaluate --gt-dir {input.root}/lidar/training/label_2 --pred-dir {input.predictions}"
-        " --regions-file {input.regions} --recall-points {params.recall_points} --out {output.metrics} > {log} 2>&1"
+        " --frames {input.test} --regions-file {input.regions} --recall-points {params.recall_points}"
+        " --out {output.metrics} > {log} 2>&1"

@@ -1,37 +1,65 @@
-# Trainings. Only the final weights and metrics are declared outputs: epoch checkpoints live in a
-# sibling folder passed through params, so a killed job resumes instead of starting over (Snakemake
-# deletes declared outputs before a rerun).
+# Trainings: one rule instance per (detector, experiment, seed). A first stage (SSTM, a chain's stage 1)
+# starts from scratch; every later stage of a chain (MSTM) is initialised from the previous stage's weights,
+# which are its input, so `snakemake <stage>` builds only what that stage lacks and `--forcerun` of a stage
+# re-runs it and the stages after it. Only the final weights and metrics are declared outputs: epoch
+# checkpoints live in a sibling folder passed through params, so a killed job resumes instead of starting
+# over (Snakemake deletes declared outputs before a rerun).
 
-rule train_sstm:
+
+if config["model"]["anchor_heights"] == "measure":
+
+    rule anchor_heights:
+        input:
+            root=f"{DATA}/vod",
+            train=f"{DATA}/split/train.txt",
+            model_config=repo_path(config["model"]["config"]),
+            code=code("lerojd/commands/anchor_heights.py", "lerojd/models/anchors.py", "lerojd/boxes.py"),
+        output:
+            MEASURED_MODEL_CONFIG,
+        threads: 1
+        resources:
+            mem_mb=1000,
+        log:
+            f"{LOGS}/anchor_heights.log",
+        benchmark:
+            f"{BENCH}/anchor_heights.tsv"
+        shell:
+            "lerojd anchor-heights --data-root {input.root} --frames {input.train}"
+            " --model-config {input.model_config} --out {output} > {log} 2>&1"
+
+
+rule train:
     input:
-        unpack(dataset_thin),
+        unpack(train_data),
         unpack(lambda wc: split_files()),
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
-        model_config=repo_path(config["model"]["config"]),
+        model_config=model_config,
         train_config=repo_path(config["training"]["config"]),
-        code=TRAIN_CODE,
+        code=code_digest("train"),
     output:
-        weights=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/weights.pt",
-        metrics=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/metrics.json",
+        weights=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/weights.pt",
+        metrics=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/metrics.json",
     params:
         dataset=dataset_args,
+        init=init_args,
         scale=config["model"]["scale"],
-        checkpoints=lambda wc: f"{RUNS}/sstm/{wc.dataset}/seed{wc.seed}/checkpoints",
+        checkpoints=lambda wc: f"{run_dir(wc.detector, wc.experiment, wc.seed)}/checkpoints",
     # One torch thread per training, trainings in parallel: measured faster on a 2-core CPU than two
     # threads per training (benchmarks/model_step.py). SLURM runs set more (workflow/profiles/slurm).
     threads: 1
     resources:
         gpu=1,
+        mem_mb=4000,
     log:
-        train=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/train.log",  # per-epoch log written by lerojd train
-        progress=f"{RUNS}/sstm/{{dataset}}/seed{{seed}}/train.progress.log",  # progress bars, warnings
+        train=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/train.log",  # per-epoch log of lerojd train
+        progress=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/train.progress.log",  # progress, warnings
     benchmark:
-        f"{BENCH}/train/sstm_{{dataset}}_seed{{seed}}.tsv"
+        f"{BENCH}/train/{{detector}}_{{experiment}}_seed{{seed}}.tsv"
     shell:
         "OMP_NUM_THREADS={threads} lerojd train --data-root {input.root} --split-dir $(dirname {input.train})"
-        " --base {input.base} {params.dataset}"
+        " --base {input.base} {params.dataset} {params.init}"
         " --model-config {input.model_config} --scale {params.scale} --train-config {input.train_config}"
-        " --stage first --seed {wildcards.seed}"
+        " --seed {wildcards.seed} --no-progress"
         " --weights-out {output.weights} --metrics-out {output.metrics} --log {log.train}"
         " --checkpoint-dir {params.checkpoints} > {log.progress} 2>&1"

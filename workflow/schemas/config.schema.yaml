@@ -4,6 +4,10 @@ description: >
 type: object
 additionalProperties: false
 properties:
+  vod_root:
+    description: "path to view_of_delft_PUBLIC; sets data.vod_root (use --config vod_root=/path on the command line)"
+    type: [string, "null"]
+    default: null
   data:
     type: object
     additionalProperties: false
@@ -103,6 +107,12 @@ properties:
     properties:
       config: {type: string, default: config/models/pointpillars.yaml, description: "detector configuration file"}
       scale: {enum: [small, paper], default: small}
+      anchor_heights:
+        description: >
+          config: the model config's anchor bottom heights (measured on the mini-VoD); measure: the per-class
+          median bottom z of the train split's ground truth, radar frame (lerojd anchor-heights)
+        enum: [config, measure]
+        default: config
   training:
     type: object
     additionalProperties: false
@@ -118,12 +128,86 @@ properties:
     minItems: 1
     uniqueItems: true
     default: [0]
-  sstm:
-    description: "single-stage trainings: R, L-f1, RL-f1, L-<strategy>-f<D>, RL-<strategy>-f<D>"
+  detectors:
+    description: "detectors the study trains (a path dimension: results/runs/<detector>/...)"
     type: array
-    items: {type: string, pattern: "^(R|(L|RL)-f1|(L|RL)-(random|knn|voxel)-f(2|4|8|16|32|64|128|256))$"}
+    items: {enum: [pointpillars]}
+    minItems: 1
     uniqueItems: true
-    default: [L-f1, RL-f1, R]
+    default: [pointpillars]
+  experiments:
+    description: >
+      experiment families of the study (paper Sec. 4); every family runs for every seed, detector and
+      thin-out strategy; a training that several families share (e.g. L-f1) runs once
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      families:
+        type: array
+        items: {enum: [sstm, mstm, mstm_to_radar, teachers]}
+        uniqueItems: true
+        default: [sstm, mstm, mstm_to_radar, teachers]
+      sstm:
+        description: "single-stage trainings: R, and each modality at every strategy and fraction (Fig. 3 SSTM)"
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          modalities: {type: array, items: {enum: [L, RL]}, uniqueItems: true, default: [L, RL]}
+      mstm:
+        description: "multi-stage chains 1 -> 1/2 -> ... per modality and strategy, each stage from the previous one"
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          modalities: {type: array, items: {enum: [L, RL]}, uniqueItems: true, default: [L, RL]}
+          continue_schedule:
+            description: "false: each stage starts a fresh refine-length schedule (paper); true: the release's hand-over"
+            type: boolean
+            default: false
+      mstm_to_radar:
+        description: >
+          Table 2: L_1 ... L_1/(D/2) -> RL_1/D -> R and RL_1 ... RL_1/D -> R for every strategy
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          modalities: {type: array, items: {enum: [L, RL]}, uniqueItems: true, default: [L, RL]}
+          denominator: {enum: [2, 4, 8, 16, 32, 64, 128, 256], default: 16, description: "the last lidar fraction 1/D"}
+      teachers:
+        description: "Table 3: dataset ids; {strategy} expands over thinout.strategies"
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          datasets:
+            type: array
+            items: {type: string, pattern: "^((L|RL)-f1|(L|RL)-(\\{strategy\\}|random|knn|voxel)-f(2|4|8|16|32|64|128|256))$"}
+            uniqueItems: true
+            default: [L-f1, RL-f1, "RL-{strategy}-f4"]
+  report:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      bootstrap_resamples:
+        description: "paired bootstrap over test frames (and seeds) for the 95 % CI of differences to a baseline"
+        type: integer
+        minimum: 10
+        default: 100
+      bootstrap_seed: {type: integer, minimum: 0, default: 0}
+      qualitative_frames:
+        description: "two 5-digit test frame ids for the qualitative BEV figure; null: chosen from the test split"
+        type: [array, "null"]
+        items: {type: string, pattern: "^[0-9]{5}$"}
+        minItems: 1
+        maxItems: 4
+        default: null
+      qualitative_strategy:
+        description: "thin-out strategy of the RL^MSTM -> R chain shown in the qualitative figure"
+        enum: [random, knn, voxel]
+        default: voxel
   evaluation:
     type: object
     additionalProperties: false

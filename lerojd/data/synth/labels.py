@@ -2,7 +2,7 @@
 
 An actor is labelled when its box centre lies within 50 m of the lidar (planar), projects into the camera
 image in front of the camera, and the lidar sees it (at least one ray hits it first): VoD annotates
-objects within 50 m inside the camera's field of view (reference/lerojd_release_and_vod.md, section 10).
+objects within 50 m inside the camera's field of view (docs/vod.md, section 4).
 The 2D box is the projection of the label's 3D corners through P2, clipped to the image; far and small
 objects get boxes lower than the 40 px the evaluation requires, as in VoD. Occlusion follows the lidar:
 the share of the rays that would hit the actor alone that hit it first (>= 0.7: 0, >= 0.3: 1, else 2).

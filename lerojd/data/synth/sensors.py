@@ -1,7 +1,7 @@
 """The mini-VoD sensor rig: mounting poses, camera intrinsics, the 64-beam lidar and the imaging radar.
 
 Ego frame: x forward, y left, z up, origin on the ground straight below the lidar. The rig copies the
-VoD vehicle (reference/lerojd_release_and_vod.md, section 10): a roof lidar 1.8 m above the ground, the
+VoD vehicle (docs/vod.md, section 3): a roof lidar 1.8 m above the ground, the
 radar behind the front bumper about 2.5 m ahead of the lidar and 0.94 m lower (the release's hard-coded
 lidar-radar shift is x +2.5065, y +0.2025, z -0.9356), a camera behind the windscreen with VoD's
 intrinsics (fx = fy = 1495.47 px, cx = 961.27 px, cy = 624.90 px, 1936 x 1216 image, R0 = identity).

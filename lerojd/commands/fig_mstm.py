@@ -1,0 +1,36 @@
+"""`lerojd fig-mstm`: paper Fig. 3 (MSTM vs SSTM over the lidar fractions) from results/metrics.csv, and
+a table of the MSTM - SSTM differences with paired-bootstrap 95 % CIs."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pandas as pd
+
+from lerojd.errors import DataError
+from lerojd.io import write_text
+from lerojd.report.aggregate import load_manifest, read_metrics
+from lerojd.report.fig_mstm import curves, differences_markdown, render
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--manifest", type=Path, required=True, help="results/experiments.json")
+    parser.add_argument("--metrics", type=Path, required=True, help="results/metrics.csv")
+    parser.add_argument("--bootstrap", type=Path, required=True, help="results/bootstrap.csv")
+    parser.add_argument("--detector", default="pointpillars")
+    parser.add_argument("--out-png", type=Path, required=True)
+    parser.add_argument("--out-pdf", type=Path, required=True)
+    parser.add_argument("--out-differences", type=Path, required=True, help="markdown table of MSTM - SSTM")
+
+
+def main(args: argparse.Namespace) -> None:
+    manifest = load_manifest(args.manifest)
+    strategies = sorted({e["strategy"] for e in manifest["experiments"] if e["strategy"]})
+    dens = sorted({e["fraction"] for e in manifest["experiments"] if e["fraction"]})
+    data = curves(read_metrics(args.metrics), strategies, dens, detector=args.detector)
+    if data.empty:
+        raise DataError(f"{args.metrics}: no test mAP of the MSTM / SSTM experiments to plot")
+    render(data, args.out_png, args.out_pdf)
+    write_text(args.out_differences, differences_markdown(pd.read_csv(args.bootstrap), detector=args.detector))
+    print(f"fig-mstm: {len(data)} points -> {args.out_png}")

@@ -1,0 +1,79 @@
+"""`lerojd fig-qualitative`: ground truth and detections of radar-only models on radar points (BEV), for
+a few test frames (default: the busiest test frame of each half of the test list)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from lerojd.boxes import camera_to_sensor
+from lerojd.data.vod import DETECTION_CLASSES, VodLayout, read_frame_ids, read_labels, read_radar
+from lerojd.errors import ConfigError, DataError
+from lerojd.predictions import read_prediction_dir
+from lerojd.report.aggregate import load_manifest
+from lerojd.report.fig_qualitative import render_detections
+from lerojd.report.notation import notation
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
+    parser.add_argument("--test", type=Path, required=True, help="test image set")
+    parser.add_argument("--manifest", type=Path, required=True, help="results/experiments.json (model names)")
+    parser.add_argument("--models", nargs="+", required=True, metavar="EXPERIMENT=PRED_DIR",
+                        help="experiment id and its test prediction folder, one per column")
+    parser.add_argument("--frames", nargs="*", default=[], help="frame ids (default: two chosen from the test set)")
+    parser.add_argument("--score-threshold", type=float, default=0.3, help="detections drawn from this score up")
+    parser.add_argument("--out-png", type=Path, required=True)
+    parser.add_argument("--out-pdf", type=Path, required=True)
+
+
+def busiest_frames(layout: VodLayout, frames: list[str], n: int = 2) -> list[str]:
+    """The frame with the most Car / Pedestrian / Cyclist labels in each of n contiguous parts of the test
+    list (so that the frames come from different stretches of driving; ties: the earlier frame)."""
+    counts = [int(np.isin(read_labels(layout.label(f)).name, DETECTION_CLASSES).sum()) for f in frames]
+    parts = np.array_split(np.arange(len(frames)), min(n, len(frames)))
+    return [frames[int(max(part, key=lambda i: (counts[i], -i)))] for part in parts if len(part)]
+
+
+def main(args: argparse.Namespace) -> None:
+    models = []
+    for item in args.models:
+        name, sep, folder = item.partition("=")
+        if not sep:
+            raise ConfigError(f"--models expects EXPERIMENT=PRED_DIR, got {item!r}")
+        models.append((name, Path(folder)))
+    layout = VodLayout(args.data_root, radar_scans=5)
+    test = read_frame_ids(args.test)
+    frames = args.frames or busiest_frames(layout, test)
+    for frame in frames:
+        if frame not in test:
+            raise DataError(f"{args.test}: frame {frame} is not a test frame")
+    predictions = [read_prediction_dir(folder, frames) for _, folder in models]
+    panels = []
+    for frame in frames:
+        calib = layout.calib(frame)
+        labels = read_labels(layout.label(frame))
+        keep = np.isin(labels.name, DETECTION_CLASSES)
+        gt = camera_to_sensor(labels.loc[keep], labels.dims_hwl[keep], labels.ry[keep], calib.T_radar_cam)
+        radar = read_radar(layout.radar_bin(frame))[:, :3]
+        row = []
+        for pred in predictions:
+            det = pred.get(frame)
+            if det is None or len(det) == 0:
+                boxes, names = np.zeros((0, 7)), []
+            else:
+                det = det.select(np.asarray(det.score) >= args.score_threshold)
+                boxes = camera_to_sensor(det.loc, det.dims_hwl, det.ry, calib.T_radar_cam)
+                names = list(det.name)
+            row.append({"radar": radar, "gt": gt, "boxes": boxes, "names": names})
+        panels.append(row)
+    by_id = {e["id"]: e for e in load_manifest(args.manifest)["experiments"]}
+    missing = [n for n, _ in models if n not in by_id]
+    if missing:
+        raise ConfigError(f"{args.manifest}: no experiment {missing[0]!r}")
+    titles = [notation(by_id[n]["chain"], by_id[n]["method"]) for n, _ in models]
+    render_detections(panels, [f"frame {f}" for f in frames], titles,
+                      args.out_png, args.out_pdf)
+    print(f"fig-qualitative: frames {', '.join(frames)} x {len(models)} models -> {args.out_png}")

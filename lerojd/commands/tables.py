@@ -1,0 +1,52 @@
+"""`lerojd tables`: the paper's tables from results/metrics.csv, each as .md / .tex / .csv, and each with
+a `_vs_paper` companion (.md / .tex / .csv) beside the paper's published numbers."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pandas as pd
+
+from lerojd.io import atomic_path, write_text
+from lerojd.report.aggregate import load_manifest, read_metrics
+from lerojd.report.tables import (
+    build,
+    table_specs,
+    to_csv_frame,
+    to_latex,
+    to_markdown,
+    vs_paper_frame,
+    vs_paper_latex,
+    vs_paper_markdown,
+)
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--manifest", type=Path, required=True, help="results/experiments.json")
+    parser.add_argument("--metrics", type=Path, required=True, help="results/metrics.csv")
+    parser.add_argument("--bootstrap", type=Path, help="results/bootstrap.csv (CIs of differences)")
+    parser.add_argument("--detector", default="pointpillars")
+    parser.add_argument("--out-dir", type=Path, required=True, help="results/paper")
+
+
+def _csv(path: Path, frame: pd.DataFrame) -> None:
+    with atomic_path(path) as tmp:
+        frame.to_csv(tmp, index=False, float_format="%.4f")
+
+
+def main(args: argparse.Namespace) -> None:
+    manifest = load_manifest(args.manifest)
+    metrics = read_metrics(args.metrics)
+    bootstrap = pd.read_csv(args.bootstrap) if args.bootstrap else None
+    for spec in table_specs(manifest):
+        built = build(spec, manifest, metrics, bootstrap, detector=args.detector)
+        base = args.out_dir / spec.name
+        write_text(base.with_suffix(".md"), to_markdown(built))
+        write_text(base.with_suffix(".tex"), to_latex(built))
+        _csv(base.with_suffix(".csv"), to_csv_frame(built))
+        companion = args.out_dir / f"{spec.name}_vs_paper"
+        write_text(companion.with_suffix(".md"), vs_paper_markdown(built))
+        write_text(companion.with_suffix(".tex"), vs_paper_latex(built))
+        _csv(companion.with_suffix(".csv"), vs_paper_frame(built))
+        print(f"tables: {spec.name} ({len(spec.rows)} rows)")

@@ -1,0 +1,149 @@
+"""The KD loss terms as pure functions (paper Sec. 3.1 and supplementary "Derivation of KD-losses";
+what the paper, the release and SparseKD do: docs/distillation.md, sections 2-4).
+
+Head maps are the detector's raw outputs: cls (B, H, W, A*K) logits, box (B, H, W, A*7) encodings
+(ResidualCoder, relative to the anchors), A anchors per location, K classes, channels in the anchors'
+(y, x, class, rotation) order. Boxes are (x, y, z, l, w, h, yaw), radar frame, m and rad.
+
+- logit-KD regression `logit_reg_loss`: the detector's box-regression loss with the teacher's encodings as
+  targets, smooth-L1 (beta of the model) on the sin-difference encodings, code weights applied to the
+  difference before the smooth-L1 (OpenPCDet's WeightedSmoothL1Loss), on the anchors where the teacher's
+  max class probability is >= a threshold; per sample normalised by its number of such anchors (>= 1),
+  summed over the batch and divided by B, as the detector normalises by its positive anchors.
+- logit-KD classification `logit_cls_loss`: mean squared difference of the sigmoid class probabilities
+  over every anchor, class and location (no mask: the paper names none, the release's masks were off);
+  a student map of another size is first resized bilinearly to the teacher's (the paper's kappa).
+- feature-KD `feature_loss`: mean squared difference between the rotated-RoI-aligned (G x G) features of
+  the student's last BEV map, resized to the teacher's if needed and passed through the adapter (paper:
+  psi(phi(kappa(f_s)))), and those of the teacher's map, on the ground-truth boxes; mean over boxes,
+  channels and bins (SparseKD's MSE), 0 for a batch without boxes.
+- label-KD `merge_teacher_boxes`: the ground-truth set extended by the teacher's detections above the
+  per-class thresholds tau, less those that duplicate a GT box (rotated BEV IoU); it replaces the GT set
+  of the detection loss.
+
+The paper writes L2 norms under an expectation; like SparseKD (its source) these are mean squared errors.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import Tensor, nn
+
+from lerojd.kd.roi_align import rotated_roi_align
+from lerojd.models.losses import add_sin_difference, smooth_l1
+from lerojd.ops.rotated_iou import bev_from_sensor_boxes, rotated_iou_bev
+
+
+def _check_same_shape(a: Tensor, b: Tensor, what: str) -> None:
+    if a.shape != b.shape:
+        raise ValueError(f"{what}: student {tuple(a.shape)} and teacher {tuple(b.shape)} maps differ")
+
+
+def confident_anchors(teacher_cls: Tensor, num_classes: int, score_thresh: float) -> Tensor:
+    """Bool (B, N_anchors): the teacher's max sigmoid class probability of the anchor is >= score_thresh."""
+    b = teacher_cls.shape[0]
+    return torch.sigmoid(teacher_cls.reshape(b, -1, num_classes)).max(dim=-1).values >= score_thresh
+
+
+def logit_reg_loss(student_box: Tensor, teacher_box: Tensor, teacher_cls: Tensor, *, num_classes: int,
+                   score_thresh: float, beta: float, code_weights: Tensor) -> Tensor:
+    """L_l-reg (supplementary eq. A1), unweighted scalar.
+
+    student_box, teacher_box (B, H, W, A*7) encodings of the same anchors; teacher_cls (B, H, W, A*K)
+    logits; code_weights (7,). Anchors chosen by `confident_anchors`.
+    """
+    _check_same_shape(student_box, teacher_box, "logit-KD regression (it needs the same anchor grid)")
+    b = student_box.shape[0]
+    mask = confident_anchors(teacher_cls, num_classes, score_thresh)
+    normaliser = mask.sum(dim=1).clamp(min=1).to(student_box.dtype)  # (B,)
+    b_idx, a_idx = mask.nonzero(as_tuple=True)
+    pred, target = add_sin_difference(student_box.reshape(b, -1, 7)[b_idx, a_idx],
+                                      teacher_box.reshape(b, -1, 7)[b_idx, a_idx].to(student_box.dtype))
+    per_anchor = smooth_l1((pred - target) * code_weights, beta).sum(dim=-1)
+    return (per_anchor / normaliser[b_idx]).sum() / max(b, 1)
+
+
+def _resize_like(x: Tensor, size: tuple[int, int], channels_last: bool) -> Tensor:
+    """Bilinear resize of a map to (H, W) = size; `channels_last`: x is (B, H, W, C), else (B, C, H, W)."""
+    if channels_last:
+        x = x.permute(0, 3, 1, 2)
+    x = F.interpolate(x, size=size, mode="bilinear", align_corners=False)
+    return x.permute(0, 2, 3, 1) if channels_last else x
+
+
+def logit_cls_loss(student_cls: Tensor, teacher_cls: Tensor) -> Tensor:
+    """L_l-cls (supplementary eq. A2), unweighted scalar: mean of (kappa(sigmoid(s)) - sigmoid(t))^2.
+
+    student_cls (B, Hs, Ws, A*K), teacher_cls (B, Ht, Wt, A*K) logits; the student's probabilities are
+    resized to (Ht, Wt) when the sizes differ.
+    """
+    if student_cls.shape[0] != teacher_cls.shape[0] or student_cls.shape[3] != teacher_cls.shape[3]:
+        raise ValueError(f"logit-KD classification: student {tuple(student_cls.shape)} and teacher "
+                         f"{tuple(teacher_cls.shape)} need the same batch and anchors x classes")
+    p_s = torch.sigmoid(student_cls)
+    if p_s.shape[1:3] != teacher_cls.shape[1:3]:
+        p_s = _resize_like(p_s, tuple(teacher_cls.shape[1:3]), channels_last=True)
+    return F.mse_loss(p_s, torch.sigmoid(teacher_cls).to(p_s.dtype))
+
+
+def gt_rois(gt_boxes: Tensor) -> tuple[Tensor, Tensor]:
+    """Batch ground truth (B, G, 8) (box + class 1..K, 0 = padding) -> boxes (N, 7), sample index (N,)."""
+    valid = gt_boxes[..., 7] > 0
+    b_idx, g_idx = valid.nonzero(as_tuple=True)
+    return gt_boxes[b_idx, g_idx, :7], b_idx
+
+
+def feature_loss(student_features: Tensor, teacher_features: Tensor, gt_boxes: Tensor, adapter: nn.Module,
+                 point_cloud_range: tuple[float, ...], grid: int) -> Tensor:
+    """L_feat (supplementary eq. A3), unweighted scalar.
+
+    student_features (B, Cs, Hs, Ws) and teacher_features (B, Ct, Ht, Wt): last BEV maps (any float dtype;
+    the loss is computed in float32), both covering `point_cloud_range`; adapter: (B, Cs, Ht, Wt) ->
+    (B, Ct, Ht, Wt); gt_boxes (B, G, 8) radar frame.
+    """
+    f_s, teacher_features = student_features.float(), teacher_features.float()  # bf16 maps: the loss in fp32
+    if f_s.shape[2:] != teacher_features.shape[2:]:
+        f_s = _resize_like(f_s, tuple(teacher_features.shape[2:]), channels_last=False)
+    f_s = adapter(f_s)
+    _check_same_shape(f_s, teacher_features, "feature-KD (adapter output vs teacher features)")
+    boxes, b_idx = gt_rois(gt_boxes)
+    if boxes.shape[0] == 0:
+        return f_s.sum() * 0.0  # no boxes: nothing to mimic, but the graph (and the adapter) stays attached
+    pooled_s = rotated_roi_align(f_s, boxes, b_idx, point_cloud_range, grid)
+    pooled_t = rotated_roi_align(teacher_features, boxes, b_idx, point_cloud_range, grid)
+    return F.mse_loss(pooled_s, pooled_t)
+
+
+def merge_teacher_boxes(gt_boxes: Tensor, detections: list[dict[str, Tensor]], tau: Tensor,
+                        duplicate_iou: float) -> Tensor:
+    """Label-KD's adapted ground truth (paper Sec. 3.1, "Label-KD"): GT plus the teacher's confident boxes.
+
+    Args:
+        gt_boxes: (B, G, 8) (box, class id + 1; zero rows pad), radar frame.
+        detections: B dicts {"boxes": (D, 7), "scores": (D,), "labels": (D,) 0..K-1} of the teacher
+            (after its post-processing: score threshold and NMS).
+        tau: (K,) per-class thresholds; a detection is kept if its score > tau[label] ...
+        duplicate_iou: ... and its robust rotated BEV IoU with every GT box of the frame is <= this.
+    Returns:
+        (B, G', 8) in the same layout: each frame's GT rows first (so GT wins assignment ties), then its
+        kept teacher boxes, zero rows padding.
+    """
+    if len(detections) != gt_boxes.shape[0]:
+        raise ValueError(f"{len(detections)} teacher detection sets for a batch of {gt_boxes.shape[0]}")
+    tau = tau.to(gt_boxes.device)
+    frames = []
+    for sample, det in zip(gt_boxes, detections, strict=True):
+        gt = sample[sample[:, 7] > 0]
+        boxes = det["boxes"].to(gt_boxes.dtype)
+        labels = det["labels"].long()
+        keep = det["scores"] > tau[labels]
+        if keep.any() and gt.shape[0]:
+            iou = rotated_iou_bev(bev_from_sensor_boxes(boxes), bev_from_sensor_boxes(gt[:, :7]), robust=True)
+            keep &= (iou <= duplicate_iou).all(dim=1)
+        extra = torch.cat([boxes[keep], (labels[keep] + 1).to(gt_boxes.dtype)[:, None]], dim=1)
+        frames.append(torch.cat([gt, extra], dim=0))
+    out = gt_boxes.new_zeros((gt_boxes.shape[0], max((len(f) for f in frames), default=0), 8))
+    for i, f in enumerate(frames):
+        out[i, : len(f)] = f
+    return out

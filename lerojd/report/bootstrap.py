@@ -1,0 +1,72 @@
+"""Paired bootstrap of AP differences between two experiments over test frames (and seeds).
+
+The paper reports no error bars. For a comparison "experiment A against baseline B" we resample the test
+frames with replacement (the same frames for A and B: paired) and, with several seeds, the seeds of each
+experiment with replacement; each resample's statistic is mean-over-seeds AP(A) - mean-over-seeds AP(B)
+on the resampled frames, evaluated by the same KITTI/VoD evaluator as every table. The point estimate is
+that difference on the original frames; the interval is the 2.5 / 97.5 percentiles of the resamples.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from lerojd.data.vod import Labels
+from lerojd.evaluate import evaluate
+
+
+def _resampled(frames: Sequence[str], picks: np.ndarray, labels: Mapping[str, Labels]) -> dict[str, Labels]:
+    """Frame labels under new keys `<frame>#<i>`, so a frame drawn twice counts twice."""
+    empty = Labels()
+    return {f"{frames[j]}#{i}": labels.get(frames[j], empty) for i, j in enumerate(picks)}
+
+
+def _ap_table(metrics: dict, regions: Sequence[str]) -> dict[tuple[str, str, str], float]:
+    return {(r, c, k): float(v) for r in regions for c, kinds in metrics[r].items() for k, v in kinds.items()}
+
+
+def _mean_ap(gt, runs: Sequence[Mapping[str, Labels]], frames, picks, seed_picks, regions, evaluate_kw):
+    """{(region, class, kind): mean over the picked seeds of AP on the picked frames}."""
+    gt_r = _resampled(frames, picks, gt)
+    keys = list(gt_r)
+    tables = [_ap_table(evaluate(gt_r, _resampled(frames, picks, runs[s]), frames=keys, **evaluate_kw), regions)
+              for s in seed_picks]
+    return {key: float(np.mean([t[key] for t in tables])) for key in tables[0]}
+
+
+def paired_bootstrap(gt: Mapping[str, Labels], runs_a: Sequence[Mapping[str, Labels]],
+                     runs_b: Sequence[Mapping[str, Labels]], frames: Sequence[str], *, resamples: int = 200,
+                     seed: int = 0, regions: Sequence[str] = ("entire", "sr", "mr"),
+                     evaluate_kw: Mapping | None = None) -> dict[tuple[str, str, str], dict[str, float]]:
+    """{(region, class, kind): {"diff", "ci_low", "ci_high"}} of AP(A) - AP(B) in percentage points.
+
+    gt: frame -> ground-truth Labels; runs_a / runs_b: per seed, frame -> predicted Labels (a frame
+    without predictions counts as no detections); frames: the test frames; evaluate_kw: passed to
+    `lerojd.evaluate.evaluate` (regions mapping, recall_points, iou); `regions` names those reported.
+    """
+    if not runs_a or not runs_b:
+        raise ValueError("paired_bootstrap needs at least one run (seed) of each experiment")
+    if resamples < 1:
+        raise ValueError(f"resamples must be >= 1, got {resamples}")
+    kw = dict(evaluate_kw or {})
+    if isinstance(kw.get("regions"), Mapping):  # score only the reported regions (the matching dominates)
+        kw["regions"] = {name: region for name, region in kw["regions"].items() if name in regions}
+    frames = list(frames)
+    n = len(frames)
+    everything = np.arange(n)
+    point_a = _mean_ap(gt, runs_a, frames, everything, range(len(runs_a)), regions, kw)
+    point_b = _mean_ap(gt, runs_b, frames, everything, range(len(runs_b)), regions, kw)
+    rng = np.random.default_rng(seed)
+    draws = {key: np.empty(resamples) for key in point_a}
+    for i in range(resamples):
+        picks = rng.integers(0, n, size=n)
+        seeds_a = rng.integers(0, len(runs_a), size=len(runs_a))
+        seeds_b = rng.integers(0, len(runs_b), size=len(runs_b))
+        a = _mean_ap(gt, runs_a, frames, picks, seeds_a, regions, kw)
+        b = _mean_ap(gt, runs_b, frames, picks, seeds_b, regions, kw)
+        for key in draws:
+            draws[key][i] = a[key] - b[key]
+    return {key: {"diff": point_a[key] - point_b[key], "ci_low": float(np.percentile(draws[key], 2.5)),
+                  "ci_high": float(np.percentile(draws[key], 97.5))} for key in draws}

@@ -1,0 +1,131 @@
+"""Paper Fig. 3: MSTM against SSTM over the lidar fractions, per thin-out strategy (from metrics.csv).
+
+Columns: strategies (knn, random, voxel, as the paper); rows: regions (entire, which is what the
+paper's figure plots, then SR and MR). Four curves per panel: L / RL (dashed / solid) x MSTM / SSTM
+(blue / red), the mean over seeds with a band of +- one std when there are several seeds; the paper's
+published curves are thin dotted lines in the same colours (Fig. 3 for entire; its supplementary
+per-fraction tables give L^SSTM at SR and MR for knn and random). A fraction-1 point is the shared
+first stage (`sstm-<M>-f1`), the same run for both methods.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from lerojd.io import atomic_path
+from lerojd.report.paper import paper_curves, paper_table
+
+STRATEGY_TITLES = {"knn": "k-nearest neighbour", "random": "random", "voxel": "voxel-based"}
+PANEL_ORDER = ("knn", "random", "voxel")
+ROWS = ("entire", "sr", "mr")
+ROW_LABELS = {"entire": "entire area", "sr": "SR (0-30 m)", "mr": "MR (30-50 m)"}
+COLOURS = {"mstm": "tab:blue", "sstm": "tab:red"}
+STYLES = {"L": "--", "RL": "-"}
+PAPER_MARKERS = {"L": "x", "RL": "^"}  # the paper's curves are all dotted; a marker tells L from RL
+
+
+def curve_experiment(modality: str, method: str, strategy: str, den: int) -> str:
+    if den == 1:
+        return f"sstm-{modality}-f1"
+    return f"{method}-{modality}-{strategy}-f{den}"
+
+
+def curves(metrics: pd.DataFrame, strategies, dens, detector: str = "pointpillars") -> pd.DataFrame:
+    """Tidy (region, strategy, modality, method, fraction, mean, std, seeds) of test 3D mAP."""
+    sel = metrics[(metrics["split"] == "test") & (metrics["kind"] == "3d") & (metrics["class"] == "mAP")
+                  & (metrics["detector"] == detector)]
+    stats = sel.groupby(["experiment", "region"])["AP"].agg(["mean", "std", "count"])
+    records = []
+    for region in ROWS:
+        for strategy in strategies:
+            for modality in ("L", "RL"):
+                for method in ("mstm", "sstm"):
+                    for den in dens:
+                        key = (curve_experiment(modality, method, strategy, den), region)
+                        if key in stats.index:
+                            row = stats.loc[key]
+                            records.append({"region": region, "strategy": strategy, "modality": modality,
+                                            "method": method, "fraction": den, "mean": row["mean"],
+                                            "std": row["std"], "seeds": int(row["count"])})
+    return pd.DataFrame(records, columns=["region", "strategy", "modality", "method", "fraction", "mean", "std",
+                                          "seeds"])
+
+
+def _paper_lines(region: str, strategy: str) -> list[tuple[str, str, list[int], list[float]]]:
+    """(modality, method, fractions, values) of the paper's curves for one panel."""
+    fig = paper_curves()
+    out = []
+    if region == fig["region"] and strategy in fig["curves"]:
+        for name, values in fig["curves"][strategy].items():
+            modality, method = name.split("-")
+            out.append((modality, method, fig["fractions"], values))
+    elif region in ("sr", "mr"):
+        table = paper_table(f"tableS_lidar_sstm_{strategy}")
+        if table:
+            dens = [1] + [2**k for k in range(1, 9)]
+            values = [table.get(curve_experiment("L", "sstm", strategy, d), {}).get(("mAP", region)) for d in dens]
+            pairs = [(d, v) for d, v in zip(dens, values, strict=True) if v is not None]
+            if pairs:
+                out.append(("L", "sstm", [d for d, _ in pairs], [v for _, v in pairs]))
+    return out
+
+
+def render(data: pd.DataFrame, out_png: str | os.PathLike, out_pdf: str | os.PathLike) -> None:
+    strategies = [s for s in PANEL_ORDER if s in set(data["strategy"])] + sorted(
+        set(data["strategy"]) - set(PANEL_ORDER))
+    fig = Figure(figsize=(4.0 * len(strategies) + 0.6, 3.1 * len(ROWS) + 0.6), layout="constrained")
+    axes = fig.subplots(len(ROWS), len(strategies), squeeze=False, sharex=True, sharey="row")
+    dens = [2**k for k in range(9)]
+    for r, region in enumerate(ROWS):
+        for c, strategy in enumerate(strategies):
+            ax = axes[r, c]
+            for modality, method, fractions, values in _paper_lines(region, strategy):
+                ax.plot(np.log2(fractions), values, color=COLOURS[method], ls=":", lw=0.9, alpha=0.9,
+                        marker=PAPER_MARKERS[modality], ms=3, mew=0.6, mfc="none")
+            panel = data[(data["region"] == region) & (data["strategy"] == strategy)]
+            for (modality, method), line in panel.groupby(["modality", "method"]):
+                line = line.sort_values("fraction")
+                x = np.log2(line["fraction"].to_numpy(dtype=float))
+                mean, std = line["mean"].to_numpy(dtype=float), line["std"].to_numpy(dtype=float)
+                ax.plot(x, mean, color=COLOURS[method], ls=STYLES[modality], lw=1.6, marker="o", ms=3,
+                        label=f"{modality}$^{{{method.upper()}}}$")
+                if np.isfinite(std).any():
+                    ax.fill_between(x, mean - np.nan_to_num(std), mean + np.nan_to_num(std), color=COLOURS[method],
+                                    alpha=0.12, linewidth=0)
+            ax.set_xticks(np.log2(dens), ["1"] + [f"1/{d}" for d in dens[1:]], fontsize=7)
+            ax.grid(alpha=0.3)
+            ax.set_ylim(bottom=0)
+            if r == 0:
+                ax.set_title(STRATEGY_TITLES.get(strategy, strategy), fontsize=10)
+            if c == 0:
+                ax.set_ylabel(f"{ROW_LABELS[region]}\n3D mAP [%]", fontsize=9)
+            if r == len(ROWS) - 1:
+                ax.set_xlabel("fraction of the lidar point cloud (log2)", fontsize=8)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    for modality, marker in PAPER_MARKERS.items():
+        handles.append(Line2D([], [], color="0.3", ls=":", lw=0.9, marker=marker, ms=3, mfc="none"))
+        labels.append(f"paper {modality} (dotted; colour = method)")
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8, frameon=False)
+    with atomic_path(out_png) as tmp_png, atomic_path(out_pdf) as tmp_pdf:
+        fig.savefig(tmp_png, format="png", dpi=150)
+        fig.savefig(tmp_pdf, format="pdf")
+
+
+def differences_markdown(bootstrap: pd.DataFrame, detector: str = "pointpillars") -> str:
+    """MSTM - SSTM mAP per stage with paired-bootstrap 95 % CIs; * marks intervals that exclude 0."""
+    sel = bootstrap[(bootstrap["comparison"] == "fig3") & (bootstrap["class"] == "mAP") & (bootstrap["kind"] == "3d")
+                    & (bootstrap["detector"] == detector)]
+    lines = ["| MSTM stage | SSTM baseline | region | MSTM - SSTM [95% CI] |", "|---|---|---|---|"]
+    for _, r in sel.sort_values(["experiment", "region"]).iterrows():
+        star = " *" if r["ci_low"] > 0 or r["ci_high"] < 0 else ""
+        lines.append(f"| `{r['experiment']}` | `{r['baseline']}` | {r['region']} | "
+                     f"{r['diff']:+.1f} [{r['ci_low']:+.1f}, {r['ci_high']:+.1f}]{star} |")
+    n = int(sel["resamples"].iloc[0]) if len(sel) else 0
+    return (f"**Fig. 3 differences**: test 3D mAP of each MSTM stage minus the SSTM on the same data; paired "
+            f"bootstrap over test frames (and seeds), {n} resamples; * = the interval excludes 0.\n\n"
+            + "\n".join(lines) + "\n")

@@ -1,0 +1,66 @@
+"""Qualitative BEV figure (the paper's supplementary Figs. 4-5): radar points, ground truth and the
+detections of selected radar-only models, one row per test frame and one column per model.
+
+As in the paper: radar points (5 scans) in grey, ground-truth boxes in orange, detections outlined by class
+(Car blue, Cyclist red, Pedestrian green). Everything in the radar frame, x forward (up), y left.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from lerojd.boxes import box_corners
+from lerojd.io import atomic_path
+
+GT_COLOUR = "tab:orange"
+DET_COLOURS = {"Car": "tab:blue", "Cyclist": "tab:red", "Pedestrian": "tab:green"}
+EXTENT = (0.0, 51.2, -25.6, 25.6)  # x_min, x_max, y_min, y_max [m]: the detection range (radar frame)
+
+
+def _outline(ax, boxes: np.ndarray, colours, lw: float, ls: str = "-") -> None:
+    for box, colour in zip(boxes, colours, strict=True):
+        corners = box_corners(box[None])[0, [0, 1, 2, 3, 0], :2]
+        ax.plot(corners[:, 1], corners[:, 0], color=colour, lw=lw, ls=ls)
+
+
+def render_detections(panels: list[list[dict]], row_titles: list[str], column_titles: list[str],
+                      out_png: str | os.PathLike, out_pdf: str | os.PathLike) -> None:
+    """panels[row][col] = {"radar": (M, 3), "gt": (G, 7), "boxes": (K, 7), "names": (K,)} in the radar
+    frame (boxes x, y, z, l, w, h, yaw [m, rad]); rows are frames, columns models."""
+    x_min, x_max, y_min, y_max = EXTENT
+    n_rows, n_cols = len(panels), len(column_titles)
+    width = 3.6
+    fig = Figure(figsize=(width * n_cols + 0.4, width * (x_max - x_min) / (y_max - y_min) * n_rows + 0.8),
+                 layout="constrained")
+    axes = fig.subplots(n_rows, n_cols, squeeze=False, sharex=True, sharey=True)
+    for r, row in enumerate(panels):
+        for c, panel in enumerate(row):
+            ax = axes[r, c]
+            ax.set_facecolor("0.1")
+            ax.set_xlim(y_max, y_min)
+            ax.set_ylim(x_min, x_max)
+            ax.set_aspect("equal")
+            ax.tick_params(labelsize=6)
+            radar = np.asarray(panel["radar"]).reshape(-1, 3)
+            ax.scatter(radar[:, 1], radar[:, 0], s=2.0, c="white", linewidths=0, rasterized=True)
+            _outline(ax, np.asarray(panel["gt"]).reshape(-1, 7), [GT_COLOUR] * len(panel["gt"]), lw=1.4)
+            boxes = np.asarray(panel["boxes"]).reshape(-1, 7)
+            _outline(ax, boxes, [DET_COLOURS.get(n, "0.7") for n in panel["names"]], lw=0.9)
+            ax.text(0.02, 0.98, f"{len(boxes)} detections", transform=ax.transAxes, va="top", fontsize=6,
+                    color="white")
+            if r == 0:
+                ax.set_title(column_titles[c], fontsize=9)
+            if c == 0:
+                ax.set_ylabel(f"{row_titles[r]}\nx [m]", fontsize=8)
+            if r == n_rows - 1:
+                ax.set_xlabel("y [m]", fontsize=8)
+    handles = [Line2D([], [], color=GT_COLOUR, lw=1.4, label="ground truth")]
+    handles += [Line2D([], [], color=c, label=n) for n, c in DET_COLOURS.items()]
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
+    with atomic_path(out_png) as tmp_png, atomic_path(out_pdf) as tmp_pdf:
+        fig.savefig(tmp_png, format="png", dpi=150)
+        fig.savefig(tmp_pdf, format="pdf")

@@ -1,0 +1,74 @@
+"""The paper's notation for an experiment (its Table 1): T^{TM}_{LS / TO} -> T, from the stage chain.
+
+A chain is the list of dataset ids its stages train on, first to last: `R`, `L-f1`, `RL-f1`,
+`L-<strategy>-f<D>`, `RL-<strategy>-f<D>` (lidar thinned to 1/D). Examples (paper Table 1):
+['RL-f1'] -> RL^SSTM_1; ['L-f1', 'L-voxel-f2', 'L-voxel-f4'] -> L^MSTM_{1-1/4/vox};
+['RL-f1', ..., 'RL-voxel-f16', 'R'] -> RL^MSTM_{1-1/16/vox} -> R;
+['L-f1', ..., 'L-voxel-f8', 'RL-voxel-f16', 'R'] -> L^MSTM_{1-1/16/vox} -> R (the paper counts the
+RL_{1/16} step in the lidar range).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+SHORT = {"random": "rand", "knn": "knn", "voxel": "vox"}  # the paper's thin-out abbreviations
+
+
+@dataclass(frozen=True)
+class Dataset:
+    modality: str  # "L", "RL" or "R"
+    strategy: str | None  # None for R and the full cloud
+    den: int  # lidar fraction 1/den (1 for R and the full cloud)
+
+
+def parse_dataset(dataset: str) -> Dataset:
+    """'RL-voxel-f4' -> Dataset('RL', 'voxel', 4); 'L-f1' -> ('L', None, 1); 'R' -> ('R', None, 1)."""
+    parts = dataset.split("-")
+    if parts == ["R"]:
+        return Dataset("R", None, 1)
+    if len(parts) == 2 and parts[0] in ("L", "RL") and parts[1] == "f1":
+        return Dataset(parts[0], None, 1)
+    if len(parts) == 3 and parts[0] in ("L", "RL") and parts[2].startswith("f") and parts[2][1:].isdigit():
+        return Dataset(parts[0], parts[1], int(parts[2][1:]))
+    raise ValueError(f"not a dataset id: {dataset!r} (R, L-f1, RL-f1, L-<strategy>-f<D>, RL-<strategy>-f<D>)")
+
+
+def _fraction(den: int, style: str) -> str:
+    if den == 1:
+        return "1"
+    return rf"\sfrac{{1}}{{{den}}}" if style == "tex" else f"1/{den}"
+
+
+def notation(chain: list[str], method: str, style: str = "text") -> str:
+    """The paper's name of the experiment whose stages train on `chain` (style "text", "md" or "tex")."""
+    stages = [parse_dataset(d) for d in chain]
+    first, last = stages[0], stages[-1]
+    strategy = next((s.strategy for s in stages if s.strategy), None)
+    same = [s for s in stages if s.modality == first.modality]
+    if last.modality == "R" and first.modality != "R":
+        lidar_dens = [s.den for s in stages if s.modality != "R"]
+    else:
+        lidar_dens = [s.den for s in same]
+    top = method.upper()
+    if first.modality == "R":
+        share = ""
+    elif method == "mstm":
+        share = f"1-{_fraction(max(lidar_dens), style)}"
+    else:
+        share = _fraction(first.den, style)
+    if share and strategy and max(lidar_dens) > 1:
+        share += f" / {SHORT.get(strategy, strategy)}"
+    tail = ""
+    if last.modality != first.modality:
+        tail = last.modality if last.modality == "R" else f"{last.modality}_{_fraction(last.den, 'text')}"
+    if style == "tex":
+        head = rf"$\text{{{first.modality}}}^{{\text{{{top}}}}}" + (rf"_{{\text{{{share}}}}}" if share else "")
+        if tail and last.modality != "R":
+            tail = rf"{last.modality}}}_{{\text{{{_fraction(last.den, 'tex')}}}"
+        return head + (rf"\rightarrow\text{{{tail}}}$" if tail else "$")
+    if style == "md":
+        head = f"{first.modality}<sup>{top}</sup>" + (f"<sub>{share}</sub>" if share else "")
+        return head + (f" → {tail}" if tail else "")
+    head = f"{first.modality}^{top}" + (f"_{{{share}}}" if share else "")
+    return head + (f" -> {tail}" if tail else "")

@@ -1,0 +1,89 @@
+# The LEROjD paper's published numbers (Palmer et al., "LEROjD: Lidar Extended Radar-Only Object Detection"),
+# transcribed once from its LaTeX source; `label` names the table or figure each block comes from.
+# tests/test_workflow_paper_numbers.py checks every number against the verbatim excerpt of that source in
+# tests/data/lerojd_paper_excerpt.tex. Values are 3D AP in percent on the VoD test split (the official val
+# set), VoD IoU 0.5 / 0.25 / 0.25; SR = 0-30 m, MR = 30-50 m; each the mean over 3 random initialisations.
+# Rows are keyed by lerojd experiment ids (README, "Experiment ids").
+
+# The column order of every table: [class, region] pairs; mAP is the mean over the three classes.
+columns: [[mAP, sr], [mAP, mr], [Car, sr], [Car, mr], [Pedestrian, sr], [Pedestrian, mr], [Cyclist, sr], [Cyclist, mr]]
+
+tables:
+  table2_mstm_to_radar:
+    label: tab:MSRadar
+    caption: MSTM with a last radar-only step (L^MSTM_{1-1/16} -> R, RL^MSTM_{1-1/16} -> R) against R^SSTM
+    rows:
+      sstm-R: [36.7, 11.9, 45.2, 18.1, 17.1, 7.4, 47.7, 10.2]
+      mstm-L-random-f8-RL-f16-R: [36.4, 16.1, 44.9, 20.0, 17.5, 9.8, 46.8, 18.9]
+      mstm-L-knn-f8-RL-f16-R: [35.7, 14.0, 45.6, 23.2, 16.7, 7.1, 44.8, 11.7]
+      mstm-L-voxel-f8-RL-f16-R: [34.1, 14.3, 47.0, 23.0, 15.3, 9.1, 40.0, 10.7]
+      mstm-RL-random-f16-R: [35.6, 14.9, 44.1, 20.2, 17.8, 7.2, 44.9, 17.3]
+      mstm-RL-knn-f16-R: [38.2, 14.7, 45.5, 23.9, 18.8, 8.2, 50.3, 11.9]
+      mstm-RL-voxel-f16-R: [39.7, 15.4, 45.9, 22.5, 18.4, 9.7, 54.7, 13.9]
+  table3_teachers:
+    label: tab:PretrainingKD
+    caption: the KD teachers, each evaluated on the test set of its own data configuration
+    rows:
+      sstm-L-f1: [56.5, 30.0, 60.7, 42.4, 40.1, 19.5, 68.5, 28.1]
+      sstm-RL-f1: [61.6, 45.1, 61.9, 46.5, 44.4, 34.0, 78.5, 54.8]
+      sstm-RL-random-f4: [56.9, 31.1, 57.2, 32.4, 37.2, 21.3, 76.4, 39.5]
+      sstm-RL-knn-f4: [58.9, 36.9, 54.4, 31.9, 43.0, 30.9, 79.5, 47.9]
+      sstm-RL-voxel-f4: [56.1, 39.3, 60.1, 41.6, 32.8, 28.8, 75.5, 47.5]
+  tableS_lidar_sstm_knn:
+    label: tab:MSTM1
+    caption: lidar-only SSTM at every thin-out step of knn sampling (supplementary)
+    rows:
+      sstm-L-f1: [56.3, 34.0, 59.8, 46.3, 42.2, 17.5, 66.7, 38.3]
+      sstm-L-knn-f2: [55.5, 32.3, 59.5, 39.9, 40.4, 23.1, 66.7, 35.7]
+      sstm-L-knn-f4: [53.9, 31.9, 54.4, 40.0, 36.7, 23.7, 70.5, 32.1]
+      sstm-L-knn-f8: [51.1, 23.3, 53.6, 29.9, 35.1, 13.3, 64.5, 26.8]
+      sstm-L-knn-f16: [42.9, 13.0, 50.0, 19.7, 28.4, 7.0, 50.2, 12.2]
+      sstm-L-knn-f32: [35.4, 9.0, 43.6, 14.8, 24.3, 3.0, 38.4, 9.1]
+      sstm-L-knn-f64: [27.7, 3.8, 32.9, 9.1, 20.6, 2.3, 29.7, 0.1]
+      sstm-L-knn-f128: [26.2, 4.9, 39.0, 10.2, 15.0, 4.5, 24.5, 0.0]
+      sstm-L-knn-f256: [21.9, 3.6, 33.2, 9.1, 14.9, 0.6, 17.6, 1.0]
+  tableS_lidar_sstm_random:
+    label: tab:MSTM3
+    caption: lidar-only SSTM at every thin-out step of random sampling (supplementary)
+    rows:
+      sstm-L-f1: [56.3, 34.0, 59.8, 46.3, 42.2, 17.5, 66.7, 38.3]
+      sstm-L-random-f2: [46.2, 21.2, 50.8, 35.4, 34.1, 9.8, 53.7, 18.3]
+      sstm-L-random-f4: [44.5, 18.4, 53.5, 31.7, 32.5, 10.2, 47.5, 13.1]
+      sstm-L-random-f8: [37.1, 12.2, 48.7, 17.0, 24.3, 9.1, 38.3, 10.5]
+      sstm-L-random-f16: [28.0, 3.1, 38.6, 4.5, 21.0, 1.1, 24.3, 3.7]
+      sstm-L-random-f32: [19.7, 3.8, 33.4, 9.1, 10.0, 1.5, 15.5, 0.7]
+      sstm-L-random-f64: [12.2, 1.1, 21.1, 3.0, 3.7, 0.1, 11.7, 0.1]
+      sstm-L-random-f128: [11.2, 1.3, 19.4, 3.0, 4.9, 0.1, 9.5, 0.8]
+      sstm-L-random-f256: [10.8, 1.6, 14.1, 4.5, 9.1, 0.0, 9.1, 0.2]
+  tableS_lidar_sstm_voxel:
+    label: null
+    caption: lidar-only SSTM at every thin-out step of voxel sampling (supplementary)
+    # The source's supplementary text announces Tables MSTM1 to MSTM3 but holds only knn (tab:MSTM1) and
+    # random (tab:MSTM3); no voxel table exists there, so this companion has no published numbers.
+    rows: {}
+
+figures:
+  fig3_mstm_vs_sstm:
+    label: fig:MultistageLidarRadar
+    # "mAP (3D IoU)"; the paper does not name the region. Its L_1 value (49.0) lies between the SR (56.3)
+    # and MR (34.0) of the supplementary tables, as the entire annotated area would; we draw it as `entire`.
+    region: entire
+    fractions: [1, 2, 4, 8, 16, 32, 64, 128, 256]
+    # panels in the paper's order (knn, random, voxel); curves as drawn: blue dashed L^MSTM, red dashed
+    # L^SSTM, blue solid RL^MSTM, red solid RL^SSTM
+    curves:
+      knn:
+        L-mstm: [49.0152341518965, 48.5626125418712, 47.428648856401, 41.7267483589583, 31.8778123613383, 25.6593493527414, 20.31754411805, 18.1547613027856, 15.7287748381563]
+        L-sstm: [49.0961233864269, 48.7353802374612, 45.5892684769488, 39.7814737835273, 33.2137585869023, 24.4675295843483, 21.3394763822324, 19.1445935535033, 13.973620019562]
+        RL-mstm: [55.4115953353942, 53.8628141454491, 52.4575695353653, 48.980713470532, 43.2204931616751, 38.5069914460731, 35.4208624682231, 34.3450749768566, 31.9534891077711]
+        RL-sstm: [55.4115953353942, 53.2657746372965, 50.7167432537052, 44.5977392487042, 40.9496949268843, 33.9680119989935, 30.0628130013616, 32.02241631968, 26.0399276852317]
+      random:
+        L-mstm: [49.0152341518965, 44.5771763188908, 33.2730132117119, 29.3202511422097, 21.5882376187349, 11.9168258150581, 12.9506105079289, 7.61924751067394, 9.09090909090909]
+        L-sstm: [49.0152341518965, 38.9260483920233, 36.9627046154857, 27.2383192515014, 20.4222267789977, 13.862702950432, 9.16129940520188, 8.76080771249415, 9.27865718660698]
+        RL-mstm: [55.4115953353942, 53.1093168649834, 50.7138818210022, 45.8808316464705, 43.0996500655043, 41.5150497535399, 39.1565700403941, 31.9544555914788, 31.7345079824083]
+        RL-sstm: [55.4115953353942, 50.8902748902342, 50.2832179707, 45.9811323077411, 41.5793861243018, 36.8473509515172, 34.3311580664081, 33.9391644237016, 28.3159401358828]
+      voxel:
+        L-mstm: [49.0152341518965, 39.1311201191968, 38.1556646523994, 34.7898643889949, 34.1674499324709, 25.538152788466, 22.2817667623503, 14.8899669071067, 12.436646143097]
+        L-sstm: [49.0152341518965, 41.9279531520783, 40.5459672621394, 36.4826657438761, 36.4826657438761, 28.4523479949822, 20.7058280572939, 15.869609306491, 10.1427253911505]
+        RL-mstm: [55.4115953353942, 51.5240803419798, 51.620142506343, 50.1439078280698, 49.9258863638712, 48.4438068356283, 45.0005802984301, 40.7370833260943, 39.9606863189168]
+        RL-sstm: [55.4115953353942, 50.5009873250004, 50.2689210222329, 49.5508661535463, 49.5508661535463, 47.0400379567974, 40.4438738386649, 36.3437913209506, 36.7258257948929]

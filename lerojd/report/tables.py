@@ -1,0 +1,244 @@
+"""The paper's tables from results/metrics.csv: Table 2 (MSTM -> R), Table 3 (teachers) and the
+supplementary lidar-SSTM tables per strategy, each with a companion beside the paper's numbers.
+
+Every cell is the mean over seeds of the test 3D AP (from `lerojd evaluate` on the prediction files),
+with the standard deviation over seeds when there are several; the best and second best mean of each
+column are marked (bold, underlined), as in the paper. Table 2 adds the difference of mAP to R^SSTM
+with its paired-bootstrap 95 % CI (lerojd.report.bootstrap).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from lerojd.report.notation import notation
+from lerojd.report.paper import paper_label, paper_table
+
+COLUMNS = [("mAP", "sr"), ("mAP", "mr"), ("Car", "sr"), ("Car", "mr"), ("Pedestrian", "sr"),
+           ("Pedestrian", "mr"), ("Cyclist", "sr"), ("Cyclist", "mr")]
+REGION_NAMES = {"sr": "SR", "mr": "MR", "entire": "entire"}
+STRATEGY_ORDER = ("random", "knn", "voxel")
+
+
+@dataclass(frozen=True)
+class Table:
+    name: str
+    title: str
+    rows: list[str]  # experiment ids, in order
+    group_breaks: list[int]  # row indices before which a rule is drawn
+    baseline: str | None = None  # experiment the differences are taken against
+
+
+def _strategy_key(exp: dict) -> int:
+    return STRATEGY_ORDER.index(exp["strategy"]) if exp["strategy"] in STRATEGY_ORDER else len(STRATEGY_ORDER)
+
+
+def table_specs(manifest: dict) -> list[Table]:
+    """The tables the manifest's families provide (rows in the paper's order)."""
+    exps = manifest["experiments"]
+    ids = {e["id"] for e in exps}
+    out = []
+    finals = [e for e in exps if "mstm_to_radar" in e["families"] and e["modality"] == "R" and e["method"] == "mstm"]
+    if finals and "sstm-R" in ids:
+        lidar = sorted((e for e in finals if e["chain"][0].startswith("L-")), key=_strategy_key)
+        mixed = sorted((e for e in finals if e["chain"][0].startswith("RL-")), key=_strategy_key)
+        rows = ["sstm-R"] + [e["id"] for e in lidar + mixed]
+        out.append(Table("table2_mstm_to_radar", "MSTM with a last radar-only step (test split, radar)", rows,
+                         [1, 1 + len(lidar)], baseline="sstm-R"))
+    teachers = [e["id"] for e in exps if "teachers" in e["families"]]
+    if teachers:
+        out.append(Table("table3_teachers", "Teachers, each on the test set of its own data", teachers, []))
+    strategies = sorted({e["strategy"] for e in exps if e["strategy"]},
+                        key=lambda s: STRATEGY_ORDER.index(s) if s in STRATEGY_ORDER else 99)
+    for strategy in strategies:
+        steps = sorted((e for e in exps if "sstm" in e["families"] and e["method"] == "sstm"
+                        and e["modality"] == "L" and e["strategy"] == strategy), key=lambda e: e["fraction"])
+        rows = (["sstm-L-f1"] if "sstm-L-f1" in ids else []) + [e["id"] for e in steps]
+        if steps:
+            out.append(Table(f"tableS_lidar_sstm_{strategy}", f"Lidar-only SSTM at every thin-out step of {strategy}",
+                             rows, [1] if rows[0] == "sstm-L-f1" else []))
+    return out
+
+
+def cell_stats(metrics: pd.DataFrame, detector: str, rows: list[str]) -> pd.DataFrame:
+    """Mean, std (ddof 1; NaN for one seed) and seed count of test 3D AP per (experiment, class, region)."""
+    sel = metrics[(metrics["split"] == "test") & (metrics["kind"] == "3d") & (metrics["detector"] == detector)
+                  & metrics["experiment"].isin(rows)]
+    grouped = sel.groupby(["experiment", "class", "region"])["AP"]
+    return pd.DataFrame({"mean": grouped.mean(), "std": grouped.std(ddof=1), "seeds": grouped.count()})
+
+
+def _ranks(values: list[float]) -> list[int]:
+    """0 for the best, 1 for the second best (distinct values), 2 otherwise; NaN never ranks."""
+    distinct = sorted({v for v in values if np.isfinite(v)}, reverse=True)
+    best = distinct[0] if distinct else None
+    second = distinct[1] if len(distinct) > 1 else None
+    return [0 if v == best else 1 if v == second else 2 for v in values]
+
+
+def _fmt(mean: float, std: float) -> str:
+    if not np.isfinite(mean):
+        return "-"
+    return f"{mean:.1f}" if not np.isfinite(std) else f"{mean:.1f} ± {std:.1f}"
+
+
+def build(table: Table, manifest: dict, metrics: pd.DataFrame, bootstrap: pd.DataFrame | None,
+          detector: str = "pointpillars") -> dict:
+    """Cells of a table: {"rows": [...], "cells": {(exp, col): (mean, std)}, "deltas": {...}, "paper": {...}}."""
+    by_id = {e["id"]: e for e in manifest["experiments"]}
+    stats = cell_stats(metrics, detector, table.rows)
+    cells = {}
+    for exp in table.rows:
+        for col in COLUMNS:
+            key = (exp, col[0], col[1])
+            row = stats.loc[key] if key in stats.index else None
+            cells[(exp, col)] = (float(row["mean"]), float(row["std"])) if row is not None else (np.nan, np.nan)
+    deltas = {}
+    if table.baseline and bootstrap is not None and len(bootstrap):
+        sel = bootstrap[(bootstrap["baseline"] == table.baseline) & (bootstrap["kind"] == "3d")
+                        & (bootstrap["class"] == "mAP") & (bootstrap["detector"] == detector)]
+        for _, r in sel.iterrows():
+            deltas[(r["experiment"], r["region"])] = (float(r["diff"]), float(r["ci_low"]), float(r["ci_high"]))
+    def names(style):
+        return {e: notation(by_id[e]["chain"], by_id[e]["method"], style) for e in table.rows}
+
+    return {"table": table, "notation": names("text"), "tex_notation": names("tex"),
+            "cells": cells, "deltas": deltas, "paper": paper_table(table.name), "label": paper_label(table.name)}
+
+
+# ---- rendering -------------------------------------------------------------------------------------
+
+def _marked(built: dict, style: str) -> dict:
+    """{(exp, col): text} with best / second best of each column marked in `style` (md or tex)."""
+    table, cells = built["table"], built["cells"]
+    out = {}
+    for col in COLUMNS:
+        means = [cells[(e, col)][0] for e in table.rows]
+        for exp, rank in zip(table.rows, _ranks(means), strict=True):
+            text = _fmt(*cells[(exp, col)])
+            if style == "tex":
+                text = text.replace("±", r"$\pm$")
+            if rank == 0 and text != "-":
+                text = f"**{text}**" if style == "md" else rf"\textbf{{{text}}}"
+            elif rank == 1 and text != "-":
+                text = f"<u>{text}</u>" if style == "md" else rf"\underline{{{text}}}"
+            out[(exp, col)] = text
+    return out
+
+
+def _delta_text(delta, style: str) -> str:
+    if delta is None:
+        return ""
+    diff, lo, hi = delta
+    text = f"{diff:+.1f} [{lo:+.1f}, {hi:+.1f}]"
+    return text.replace("+", r"$+$").replace("-", r"$-$") if style == "tex" else text
+
+
+def _header(built: dict) -> list[str]:
+    header = [f"{cls} {REGION_NAMES[r]}" for cls, r in COLUMNS]
+    if built["table"].baseline:
+        header += [f"Δ mAP {REGION_NAMES[r]} vs {built['notation'][built['table'].baseline]} [95% CI]"
+                   for r in ("sr", "mr")]
+    return header
+
+
+def to_markdown(built: dict) -> str:
+    table, marked = built["table"], _marked(built, "md")
+    lines = ["| training | " + " | ".join(_header(built)) + " |", "|---" * (1 + len(_header(built))) + "|"]
+    for exp in table.rows:
+        cells = [marked[(exp, col)] for col in COLUMNS]
+        if table.baseline:
+            cells += [_delta_text(built["deltas"].get((exp, r)), "md") if exp != table.baseline else "baseline"
+                      for r in ("sr", "mr")]
+        lines.append(f"| {built['notation'][exp]} (`{exp}`) | " + " | ".join(cells) + " |")
+    return f"**{table.title}** (test 3D AP, mean ± std over seeds)\n\n" + "\n".join(lines) + "\n"
+
+
+def to_latex(built: dict) -> str:
+    table, marked = built["table"], _marked(built, "tex")
+    n_delta = 2 if table.baseline else 0
+    spec = "l" + "rr" * 4 + ("rr" if n_delta else "")
+    head1 = " & " + " & ".join(rf"\multicolumn{{2}}{{c}}{{{c}}}" for c in ("mAP", "Car", "Pedestrian", "Cyclist"))
+    rules = " ".join(rf"\cmidrule(lr){{{2 + 2 * i}-{3 + 2 * i}}}" for i in range(4))
+    if n_delta:
+        head1 += r" & \multicolumn{2}{c}{$\Delta$ mAP [95\,\% CI]}"
+        rules += r" \cmidrule(lr){10-11}"
+    head2 = "Training method & " + " & ".join(["SR & MR"] * (4 + (1 if n_delta else 0)))
+    lines = [rf"\begin{{tabular}}{{{spec}}}", r"\toprule", head1 + r" \\", rules, head2 + r" \\", r"\midrule"]
+    for i, exp in enumerate(table.rows):
+        if i in table.group_breaks and i > 0:
+            lines.append(r"\midrule")
+        cells = [marked[(exp, col)] for col in COLUMNS]
+        if n_delta:
+            cells += [_delta_text(built["deltas"].get((exp, r)), "tex") if exp != table.baseline else "--"
+                      for r in ("sr", "mr")]
+        lines.append(built["tex_notation"][exp] + " & " + " & ".join(cells) + r" \\")
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    return "\n".join(lines) + "\n"
+
+
+def to_csv_frame(built: dict) -> pd.DataFrame:
+    records = []
+    for exp in built["table"].rows:
+        rec = {"experiment": exp, "notation": built["notation"][exp]}
+        for col in COLUMNS:
+            mean, std = built["cells"][(exp, col)]
+            rec[f"{col[0]}_{col[1]}_mean"], rec[f"{col[0]}_{col[1]}_std"] = mean, std
+        for r in ("sr", "mr"):
+            delta = built["deltas"].get((exp, r))
+            if built["table"].baseline:
+                rec[f"delta_mAP_{r}"], rec[f"delta_mAP_{r}_ci_low"], rec[f"delta_mAP_{r}_ci_high"] = (
+                    delta if delta else (np.nan, np.nan, np.nan))
+        records.append(rec)
+    return pd.DataFrame(records)
+
+
+# ---- the companion beside the paper ------------------------------------------------------------------
+
+def vs_paper_frame(built: dict) -> pd.DataFrame:
+    """One row per (experiment, class, region): ours (mean, std, seeds) and the paper's number."""
+    records = []
+    for exp in built["table"].rows:
+        paper = built["paper"].get(exp, {})
+        for col in COLUMNS:
+            mean, std = built["cells"][(exp, col)]
+            published = paper.get(col, np.nan)
+            records.append({"experiment": exp, "notation": built["notation"][exp], "class": col[0],
+                            "region": col[1], "ours_mean": mean, "ours_std": std, "paper": published,
+                            "ours_minus_paper": mean - published, "paper_label": built["label"] or ""})
+    return pd.DataFrame(records)
+
+
+def _source(built: dict) -> str:
+    label = built["label"]
+    return f"paper numbers from the source's `{label}`" if label else "the paper publishes no such table"
+
+
+def vs_paper_markdown(built: dict) -> str:
+    frame = vs_paper_frame(built)
+    lines = ["| training | " + " | ".join(f"{c} {REGION_NAMES[r]}" for c, r in COLUMNS) + " |",
+             "|---" * (1 + len(COLUMNS)) + "|"]
+    for exp in built["table"].rows:
+        sub = frame[frame["experiment"] == exp]
+        cells = [f"{_fmt(m, s)} ({'-' if not np.isfinite(p) else f'{p:.1f}'})"
+                 for m, s, p in zip(sub["ours_mean"], sub["ours_std"], sub["paper"], strict=True)]
+        lines.append(f"| {built['notation'][exp]} | " + " | ".join(cells) + " |")
+    return (f"**{built['table'].title}: ours (paper)**; {_source(built)}\n\n" + "\n".join(lines) + "\n")
+
+
+def vs_paper_latex(built: dict) -> str:
+    frame = vs_paper_frame(built)
+    lines = [r"\begin{tabular}{l" + "rr" * len(COLUMNS) + "}", r"\toprule",
+             " & " + " & ".join(rf"\multicolumn{{2}}{{c}}{{{c} {REGION_NAMES[r]}}}" for c, r in COLUMNS) + r" \\",
+             "Training method & " + " & ".join(["ours & paper"] * len(COLUMNS)) + r" \\", r"\midrule"]
+    for exp in built["table"].rows:
+        sub = frame[frame["experiment"] == exp]
+        cells = []
+        for m, s, p in zip(sub["ours_mean"], sub["ours_std"], sub["paper"], strict=True):
+            cells += [_fmt(m, s).replace("±", r"$\pm$"), "--" if not np.isfinite(p) else f"{p:.1f}"]
+        lines.append(built["tex_notation"][exp] + " & " + " & ".join(cells) + r" \\")
+    lines += [r"\bottomrule", r"\end{tabular}", f"% {_source(built)}"]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,58 @@
+"""The paper's published numbers: lerojd/report/paper_numbers.yaml against the paper's LaTeX source.
+
+tests/data/lerojd_paper_excerpt.tex holds the source's Fig. 3 and tables verbatim; tests/paper_tex.py
+parses them independently of the data file. With LEROJD_PAPER_TEX naming the whole paper source, the
+excerpt is also checked to be a verbatim part of it.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from lerojd.report.paper import paper_curves, paper_numbers, paper_table
+from tests.paper_tex import figure_curves, table_rows
+
+EXCERPT = Path(__file__).with_name("data") / "lerojd_paper_excerpt.tex"
+TABLES = ["table2_mstm_to_radar", "table3_teachers", "tableS_lidar_sstm_knn", "tableS_lidar_sstm_random"]
+
+
+@pytest.fixture(scope="module")
+def tex() -> str:
+    return EXCERPT.read_text()
+
+
+@pytest.mark.parametrize("name", TABLES)
+def test_table_numbers_are_the_sources(tex, name):
+    block = paper_numbers()["tables"][name]
+    rows = table_rows(tex, block["label"])
+    assert [list(v) for v in block["rows"].values()] == rows  # every row, in the source's order, exactly
+
+
+def test_the_voxel_table_is_absent_from_the_source(tex):
+    assert paper_numbers()["tables"]["tableS_lidar_sstm_voxel"]["label"] is None
+    assert "tab:MSTM2" not in tex and paper_table("tableS_lidar_sstm_voxel") == {}
+
+
+def test_fig3_curves_are_the_sources(tex):
+    fig = paper_curves()
+    panels = figure_curves(tex, "fig:MultistageLidarRadar")
+    assert [list(c.values()) for c in fig["curves"].values()] == panels
+    assert list(fig["curves"]) == ["knn", "random", "voxel"] and len(fig["fractions"]) == 9
+
+
+def test_table_rows_name_lerojd_experiments():
+    table2 = paper_table("table2_mstm_to_radar")
+    assert table2["mstm-RL-voxel-f16-R"][("mAP", "sr")] == 39.7  # the paper's headline result
+    assert table2["sstm-R"][("mAP", "mr")] == 11.9
+
+
+@pytest.mark.skipif(not os.environ.get("LEROJD_PAPER_TEX"), reason="LEROJD_PAPER_TEX (the whole paper source) "
+                    "is not set; the excerpt in tests/data is checked on its own")
+def test_excerpt_is_verbatim_from_the_paper(tex):
+    paper = Path(os.environ["LEROJD_PAPER_TEX"]).read_text()
+    body = [line for line in tex.splitlines() if not line.startswith("% ")]
+    for line in body:
+        assert line in paper

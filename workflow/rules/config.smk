@@ -1,0 +1,75 @@
+# Configuration before validation: `--config` values typed against the schema, and the top-level
+# `vod_root` shortcut. Included by the Snakefile before `validate`.
+#
+# Snakemake parses nested `--config` values with YAML's BaseLoader, so `--config seeds=[0,1,2]` or
+# `--config 'thinout={"seed": 1}'` arrive as strings ('0', '1'); a dotted key (`data.vod_root=...`) is
+# refused outright. `coerce_to_schema` converts such strings where the schema asks for an integer, a
+# number, a boolean or null, and leaves everything else to the validator (which then names the key).
+from pathlib import Path
+
+import yaml
+
+_BOOLEANS = {"true": True, "false": False}
+_NULLS = {"null", "~", "none", ""}
+
+
+def _types(schema):
+    kind = schema.get("type", [])
+    return set(kind) if isinstance(kind, list) else {kind}
+
+
+def _coerce_scalar(value, schema):
+    """A string -> the first schema type it parses as (integer, number, boolean, null); else unchanged."""
+    if not isinstance(value, str):
+        return value
+    types = _types(schema)
+    enum = schema.get("enum")
+    if enum is not None:  # an enum of numbers (e.g. denominators) takes the number the string spells
+        for option in enum:
+            if not isinstance(option, str) and str(option) == value:
+                return option
+        return value
+    text = value.strip()
+    if "integer" in types:
+        try:
+            return int(text)
+        except ValueError:
+            pass
+    if "number" in types:
+        try:
+            return float(text)
+        except ValueError:
+            pass
+    if "boolean" in types and text.lower() in _BOOLEANS:
+        return _BOOLEANS[text.lower()]
+    if "null" in types and text.lower() in _NULLS:
+        return None
+    return value
+
+
+def coerce_to_schema(value, schema):
+    """`value` with strings typed where `schema` (a JSON-schema node) wants numbers, booleans or null."""
+    if isinstance(value, dict):
+        props = schema.get("properties", {})
+        extra = schema.get("additionalProperties")
+        out = {}
+        for key, item in value.items():
+            sub = props.get(key, extra if isinstance(extra, dict) else {})
+            out[key] = coerce_to_schema(item, sub)
+        return out
+    if isinstance(value, list):
+        items = schema.get("items", {})
+        return [coerce_to_schema(v, items if isinstance(items, dict) else {}) for v in value]
+    return _coerce_scalar(value, schema)
+
+
+def prepare_config(config, schema_path):
+    """Type `--config` strings, then apply the top-level `vod_root` (the way to name a VoD root on the
+    command line: `--config vod_root=/path`)."""
+    schema = yaml.safe_load(Path(schema_path).read_text())
+    typed = coerce_to_schema(dict(config), schema)
+    config.clear()
+    config.update(typed)
+    if config.get("vod_root") is not None:
+        config.setdefault("data", {})
+        config["data"]["vod_root"] = config["vod_root"]

@@ -1,0 +1,169 @@
+# From runs to the paper: the experiment manifest, every test evaluation -> results/metrics.csv (tidy),
+# paired-bootstrap CIs of the differences the tables report, then the tables and figures under
+# results/paper/. Tables and figures read only the CSVs (and the manifest, for names and chains).
+
+REPORT_CODE = code_dirs("lerojd/report")
+
+
+rule experiment_manifest:
+    output:
+        "results/experiments.json",
+    params:
+        manifest=lambda wc: json.dumps({"runs_dir": RUNS, "detectors": DETECTORS, "seeds": SEEDS,
+                                        "experiments": [e.record() for e in EXPERIMENTS.values()]}),
+    threads: 1
+    resources:
+        mem_mb=500,
+    log:
+        f"{LOGS}/experiment_manifest.log",
+    benchmark:
+        f"{BENCH}/experiment_manifest.tsv"
+    shell:
+        "printf '%s\\n' {params.manifest:q} > {output} 2> {log}"
+
+
+rule aggregate:
+    input:
+        manifest="results/experiments.json",
+        test=all_runs("test_metrics.json"),
+        train=all_runs("metrics.json"),
+        code=REPORT_CODE + code("lerojd/commands/aggregate.py"),
+    output:
+        metrics=report("results/metrics.csv", category="Data", caption="../report/metrics.rst"),
+        runs="results/runs.csv",
+    threads: 1
+    resources:
+        mem_mb=1000,
+    log:
+        f"{LOGS}/aggregate.log",
+    benchmark:
+        f"{BENCH}/aggregate.tsv"
+    shell:
+        "lerojd aggregate --manifest {input.manifest} --metrics-out {output.metrics} --runs-out {output.runs}"
+        " > {log} 2>&1"
+
+
+rule bootstrap:
+    input:
+        runs=lambda wc: [f"{run_dir(wc.detector, wc.experiment, s)}/predictions/test" for s in SEEDS],
+        baseline_runs=lambda wc: [f"{run_dir(wc.detector, COMPARISONS[wc.experiment][1], s)}/predictions/test"
+                                  for s in SEEDS],
+        root=f"{DATA}/vod",
+        test=f"{DATA}/split/test.txt",
+        regions=f"{DATA}/evaluation_regions.json",
+        code=code_digest("bootstrap"),
+    output:
+        "results/bootstrap/{detector}/{experiment}.csv",
+    params:
+        comparison=lambda wc: COMPARISONS[wc.experiment][0],
+        baseline=lambda wc: COMPARISONS[wc.experiment][1],
+        resamples=config["report"]["bootstrap_resamples"],
+        seed=config["report"]["bootstrap_seed"],
+        recall_points=config["evaluation"]["recall_points"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+    log:
+        f"{LOGS}/bootstrap/{{detector}}_{{experiment}}.log",
+    benchmark:
+        f"{BENCH}/bootstrap/{{detector}}_{{experiment}}.tsv"
+    shell:
+        "lerojd bootstrap --comparison {params.comparison} --detector {wildcards.detector}"
+        " --experiment {wildcards.experiment} --baseline {params.baseline}"
+        " --runs {input.runs} --baseline-runs {input.baseline_runs} --gt-dir {input.root}/lidar/training/label_2"
+        " --frames {input.test} --regions-file {input.regions} --recall-points {params.recall_points}"
+        " --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"
+
+
+rule bootstrap_table:
+    input:
+        parts=[f"results/bootstrap/{d}/{e}.csv" for d in DETECTORS for e in COMPARISONS],
+        code=code("lerojd/commands/bootstrap.py"),
+    output:
+        "results/bootstrap.csv",
+    threads: 1
+    resources:
+        mem_mb=500,
+    log:
+        f"{LOGS}/bootstrap_table.log",
+    benchmark:
+        f"{BENCH}/bootstrap_table.tsv"
+    shell:
+        "lerojd bootstrap --gather {input.parts} --out {output} > {log} 2>&1"
+
+
+if paper_tables():
+
+    rule tables:
+        input:
+            manifest="results/experiments.json",
+            metrics="results/metrics.csv",
+            bootstrap="results/bootstrap.csv",
+            code=REPORT_CODE + code("lerojd/commands/tables.py"),
+        output:
+            [report(p, category="Tables", caption="../report/tables.rst") if p.endswith(".md") else p
+             for p in paper_tables()],
+        params:
+            out_dir=lambda wc, output: Path(output[0]).parent,
+        threads: 1
+        resources:
+            mem_mb=1000,
+        log:
+            f"{LOGS}/tables.log",
+        benchmark:
+            f"{BENCH}/tables.tsv"
+        shell:
+            "lerojd tables --manifest {input.manifest} --metrics {input.metrics} --bootstrap {input.bootstrap}"
+            " --out-dir {params.out_dir} > {log} 2>&1"
+
+
+if "fig3_mstm_vs_sstm" in " ".join(result_figures()):
+
+    rule fig_mstm_vs_sstm:
+        input:
+            manifest="results/experiments.json",
+            metrics="results/metrics.csv",
+            bootstrap="results/bootstrap.csv",
+            code=REPORT_CODE + code("lerojd/commands/fig_mstm.py"),
+        output:
+            png=report(f"{PAPER}/fig3_mstm_vs_sstm.png", category="Figures", caption="../report/fig3.rst"),
+            pdf=f"{PAPER}/fig3_mstm_vs_sstm.pdf",
+            diff=f"{PAPER}/fig3_mstm_vs_sstm_differences.md",
+        threads: 1
+        resources:
+            mem_mb=1000,
+        log:
+            f"{LOGS}/fig_mstm_vs_sstm.log",
+        benchmark:
+            f"{BENCH}/fig_mstm_vs_sstm.tsv"
+        shell:
+            "lerojd fig-mstm --manifest {input.manifest} --metrics {input.metrics} --bootstrap {input.bootstrap}"
+            " --out-png {output.png} --out-pdf {output.pdf} --out-differences {output.diff} > {log} 2>&1"
+
+
+if qualitative_experiments():
+
+    rule fig_qualitative:
+        input:
+            predictions=[f"{run_dir(d, e, SEEDS[0])}/predictions/test" for d in DETECTORS[:1]
+                         for e in qualitative_experiments()],
+            manifest="results/experiments.json",
+            root=f"{DATA}/vod",
+            test=f"{DATA}/split/test.txt",
+            code=REPORT_CODE + code("lerojd/commands/fig_qualitative.py"),
+        output:
+            png=report(f"{PAPER}/qualitative_bev.png", category="Figures", caption="../report/qualitative.rst"),
+            pdf=f"{PAPER}/qualitative_bev.pdf",
+        params:
+            frames=lambda wc: " ".join(config["report"]["qualitative_frames"] or []),
+            models=lambda wc, input: " ".join(f"{e}={p}" for e, p in zip(qualitative_experiments(), input.predictions)),
+        threads: 1
+        resources:
+            mem_mb=1000,
+        log:
+            f"{LOGS}/fig_qualitative.log",
+        benchmark:
+            f"{BENCH}/fig_qualitative.tsv"
+        shell:
+            "lerojd fig-qualitative --data-root {input.root} --test {input.test} --manifest {input.manifest} --models {params.models}"
+            " --frames {params.frames} --out-png {output.png} --out-pdf {output.pdf} > {log} 2>&1"
