@@ -36,4 +36,5 @@ test: $(STAMP) lint slurm-packages
 	$(BIN)/pytest
 
 clean-results:
-	rm -rf results/data results/runs results/paper results/logs results/benchmarks results/metrics.csv
+	rm -rf results/data results/runs results/paper results/logs results/benchmarks results/code results/metrics.csv \
+		results/runs.csv results/bootstrap* results/experiments.json results/report.html

@@ -79,13 +79,13 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], where: str = "train config") -> TrainConfig:
-        return _build(cls, data, where)
+        return build_dataclass(cls, data, where)
 
 
 def _coerce(value: Any, kind: Any, key: str) -> Any:
     origin = typing.get_origin(kind)
     if dataclasses.is_dataclass(kind):
-        return _build(kind, value, key)
+        return build_dataclass(kind, value, key)
     if origin is tuple:
         if not isinstance(value, list | tuple):
             raise ConfigError(f"{key}: expected a list, got {value!r}")
@@ -106,7 +106,7 @@ def _coerce(value: Any, kind: Any, key: str) -> Any:
     return value
 
 
-def _build(cls, data: Any, where: str):
+def build_dataclass(cls, data: Any, where: str):
     """Dict -> dataclass `cls`, recursing into nested dataclass fields; unknown keys are errors."""
     if data is None:
         data = {}
@@ -125,14 +125,17 @@ def _build(cls, data: Any, where: str):
         raise ConfigError(f"{where}: {err}") from None
 
 
+def read_config_yaml(path: str | Path, what: str) -> Any:
+    """The parsed YAML document of a config file (`yaml.safe_load`); unreadable files are a ConfigError."""
+    try:
+        return yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError(f"{path}: cannot read the {what}: {err}") from None
+
+
 def load_train_config(path: str | Path) -> TrainConfig:
     """Read a train config YAML (a mapping of TrainConfig keys) into a validated TrainConfig."""
-    path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(f"{path}: cannot read the train config: {err}") from None
-    return TrainConfig.from_dict(doc, where=str(path))
+    return TrainConfig.from_dict(read_config_yaml(path, "train config"), where=str(path))
 
 
 def digest(obj: Any) -> str:

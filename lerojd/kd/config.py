@@ -14,11 +14,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from lerojd.errors import ConfigError
 from lerojd.io import plain
-from lerojd.train_config import STAGES, TrainConfig, _build
+from lerojd.train_config import STAGES, TrainConfig, build_dataclass, read_config_yaml
 
 # "init": the student starts from the teacher's weights and trains with the detection loss alone (paper
 # Table 4, "Init only"); the other variants add their KD terms (paper Sec. 3.1, eq. 1).
@@ -97,17 +95,12 @@ class KDConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any], where: str = "kd config") -> KDConfig:
-        return _build(cls, data, where)
+        return build_dataclass(cls, data, where)
 
 
 def load_kd_config(path: str | Path) -> KDConfig:
     """Read a KD config YAML (a mapping of KDConfig keys) into a validated KDConfig."""
-    path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(f"{path}: cannot read the KD config: {err}") from None
-    return KDConfig.from_dict(doc, where=str(path))
+    return KDConfig.from_dict(read_config_yaml(path, "KD config"), where=str(path))
 
 
 def student_train_config(train: TrainConfig, kd: KDConfig, stage: str = "first") -> TrainConfig:
