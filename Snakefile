@@ -63,6 +63,11 @@ rule teachers:
         family_targets("teachers"),
 
 
+rule kd_students:
+    input:
+        family_targets("kd"),
+
+
 rule paper_tables:
     input:
         paper_tables(),

@@ -11,12 +11,19 @@ after warm-up steps, then one val pass (forward, decoding + NMS) over the same f
   backward) over the step time, as a share of the peak of the step's precision measured in the same run:
   dense matmul (2048^3) and a 3x3 convolution 64 -> 64 on 128 x 128, batch 4, channels-last, in fp32 and bf16.
 
+`--kd VARIANT ...` adds, per scale and variant, a KD student's training step (radar student, frozen teacher
+on the `--modality` cloud of the same augmented frames: teacher forward, the variant's KD terms, e.g. the
+rotated RoI align of feature-KD; the feature adapter in the optimiser) timed interleaved with a plain radar
+step on the same batches, and reports the ratio; the teacher has random weights (its cost does not depend on
+them, except label-KD's detections). Revisions without lerojd.kd skip these rows.
+
 `--baseline REV` checks REV out into a temporary git worktree and runs this same script there (its own
 configs, its own `lerojd`), on the same data, right after this revision's run, and prints the ratios: a
 speed-up from one run on one machine. Timings on a shared machine are noisy; steps are medians.
 
     .venv/bin/python benchmarks/train.py                    # generates a 24-frame mini-VoD in a temp dir
     .venv/bin/python benchmarks/train.py --data-root results/data/vod --baseline 302b1d6 --threads 1
+    .venv/bin/python benchmarks/train.py --scales small --steps 6 --kd feature joint
 """
 
 from __future__ import annotations
@@ -143,6 +150,68 @@ def bench_scale(scale: str, root: Path, frames: list[str], modality: str, steps:
             "gflop_per_step": flops / 1e9, "achieved_gflop_per_s": flops / step_s / 1e9}
 
 
+def bench_kd(scale: str, root: Path, frames: list[str], teacher_modality: str, variant: str, steps: int,
+             warmup: int, precision: str | None) -> dict | None:
+    """Median KD student step against a plain radar step on the same batches (None without lerojd.kd)."""
+    try:
+        from lerojd.kd import Distiller, Teacher, collate_with_teacher, load_kd_config
+    except ImportError:  # revisions before knowledge distillation
+        return None
+    model_cfg = load_model_config(REPO / "config/models/pointpillars.yaml", scale)
+    train_cfg = load_train_config(REPO / f"config/train/{scale}.yaml")
+    if precision is not None and hasattr(train_cfg, "precision"):
+        train_cfg = type(train_cfg).from_dict({**train_cfg.to_dict(), "precision": precision})
+    kd_cfg = load_kd_config(REPO / f"config/kd/{scale}.yaml").with_variant(variant)
+    layout = VodLayout(root)
+    base = IndexSet(frames, [base_indices(read_lidar(layout.lidar_bin(f)), DEDUP_CROP)[0] for f in frames])
+    student_data = FrameAssembler(layout, "R", config=train_cfg.data)
+    teacher_data = FrameAssembler(layout, teacher_modality, base=base if "L" in teacher_modality else None,
+                                  config=train_cfg.data)
+    dataset = DetectionDataset(student_data, frames, augment_config=train_cfg.augment,
+                               point_range=model_cfg.point_cloud_range, training=True, teacher=teacher_data)
+    bs = train_cfg.batch_size
+    samples = [dataset[(0, i % len(frames))] for i in range(bs * (steps + warmup))]
+    batches = [batch_to(collate_with_teacher(samples[i * bs:(i + 1) * bs]), "cpu") for i in range(steps + warmup)]
+
+    torch.manual_seed(0)
+    plain = build_detector(model_cfg).train()
+    plain_opt, used = engine_parts(plain, train_cfg)
+    torch.manual_seed(0)
+    student = build_detector(model_cfg).train()
+    teacher = Teacher(build_detector(model_cfg), bn_eval=kd_cfg.teacher_bn_eval)
+    teacher.model.precision = used
+    distiller = Distiller(kd_cfg, model_cfg, teacher if kd_cfg.needs_teacher else None)
+    kd_opt, _ = engine_parts(torch.nn.ModuleList([student, distiller]), train_cfg)
+    student.precision = used
+
+    def kd_step(batch):
+        loss, _ = distiller.loss(student, batch)
+        kd_opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(list(student.parameters()) + list(distiller.parameters()), train_cfg.grad_clip)
+        kd_opt.step()
+
+    plain_times, kd_times, teacher_times = [], [], []
+    for i, batch in enumerate(batches):  # interleaved: both see the same machine load
+        t0 = time.perf_counter()
+        training_step(plain, plain_opt, batch, train_cfg.grad_clip)
+        t1 = time.perf_counter()
+        kd_step(batch)
+        t2 = time.perf_counter()
+        if kd_cfg.needs_teacher:
+            teacher(batch)
+        t3 = time.perf_counter()
+        if i >= warmup:
+            plain_times.append(t1 - t0)
+            kd_times.append(t2 - t1)
+            teacher_times.append(t3 - t2)
+    plain_s, kd_s = statistics.median(plain_times), statistics.median(kd_times)
+    return {"scale": scale, "variant": variant, "teacher_modality": teacher_modality, "precision": used,
+            "steps_timed": steps, "plain_step_s_median": plain_s, "kd_step_s_median": kd_s,
+            "teacher_forward_s_median": statistics.median(teacher_times) if kd_cfg.needs_teacher else 0.0,
+            "kd_over_plain": kd_s / plain_s}
+
+
 def run(args) -> dict:
     torch.set_num_threads(args.threads)
     with tempfile.TemporaryDirectory() as tmp:
@@ -157,6 +226,9 @@ def run(args) -> dict:
         before = peaks()
         runs = [bench_scale(scale, root, frames, args.modality, steps, args.warmup, args.precision)
                 for scale, steps in zip(args.scales, args.steps, strict=True)]
+        kd_runs = [r for scale, steps in zip(args.scales, args.steps, strict=True) for variant in args.kd
+                   if (r := bench_kd(scale, root, frames, args.modality, variant, steps, args.warmup,
+                                     args.precision)) is not None]
         after = peaks()  # the better of two measurements, before and after the steps (a shared machine)
     peak = {k: max(before[k], after[k]) for k in before}
     n_train, n_val = args.epoch_frames
@@ -167,7 +239,7 @@ def run(args) -> dict:
         p = r["precision"]
         r["share_of_conv_peak"] = r["achieved_gflop_per_s"] / peak[f"conv_{p}"]
         r["share_of_matmul_peak"] = r["achieved_gflop_per_s"] / peak[f"matmul_{p}"]
-    return {"threads": args.threads, "peaks_gflop_per_s": peak, "scales": runs}
+    return {"threads": args.threads, "peaks_gflop_per_s": peak, "scales": runs, "kd": kd_runs}
 
 
 def report(result: dict, title: str) -> None:
@@ -181,6 +253,11 @@ def report(result: dict, title: str) -> None:
               f"{r['gflop_per_step']:.1f} GFLOP/step -> {r['achieved_gflop_per_s']:.1f} GFLOP/s = "
               f"{100 * r['share_of_conv_peak']:.1f}% of the {r['precision']} conv peak, "
               f"{100 * r['share_of_matmul_peak']:.1f}% of its matmul peak")
+    for r in result.get("kd", []):
+        print(f"  {r['scale']:>6} KD {r['variant']} (teacher {r['teacher_modality']}, student R): step "
+              f"{1e3 * r['kd_step_s_median']:.0f} ms = {r['kd_over_plain']:.2f}x a plain R step "
+              f"({1e3 * r['plain_step_s_median']:.0f} ms); teacher forward "
+              f"{1e3 * r['teacher_forward_s_median']:.0f} ms")
 
 
 def run_baseline(rev: str, args) -> dict:
@@ -202,7 +279,7 @@ def run_baseline(rev: str, args) -> dict:
 def child_args(args) -> list[str]:
     out = ["--frames", str(args.frames), "--modality", args.modality, "--threads", str(args.threads),
            "--warmup", str(args.warmup), "--scales", *args.scales, "--steps", *map(str, args.steps),
-           "--epoch-frames", *map(str, args.epoch_frames)]
+           "--epoch-frames", *map(str, args.epoch_frames)] + (["--kd", *args.kd] if args.kd else [])
     return out + (["--data-root", str(args.data_root)] if args.data_root else [])
 
 
@@ -218,6 +295,9 @@ def main() -> None:
     parser.add_argument("--precision", choices=("auto", "bf16", "fp32"), help="override the configs' precision")
     parser.add_argument("--epoch-frames", type=int, nargs=2, default=[213, 36], metavar=("TRAIN", "VAL"),
                         help="train / val frames of the epoch that frames/s incl. the val pass refers to")
+    parser.add_argument("--kd", nargs="+", default=[], metavar="VARIANT",
+                        choices=("init", "logit", "feature", "label", "joint"),
+                        help="also time a KD student's step of each variant against a plain radar step")
     parser.add_argument("--baseline", metavar="REV", help="also run this script on git revision REV, side by side")
     parser.add_argument("--json", type=Path, help="also write the results here")
     args = parser.parse_args()
@@ -230,6 +310,12 @@ def main() -> None:
         for new, old in zip(result["scales"], base["scales"], strict=True):
             print(f"  speed-up {new['scale']}: train {new['train_frames_per_s'] / old['train_frames_per_s']:.2f}x, "
                   f"epoch incl. val {new['epoch_frames_per_s'] / old['epoch_frames_per_s']:.2f}x")
+        old_kd = {(r["scale"], r["variant"]): r for r in base.get("kd", [])}
+        for new in result["kd"]:
+            old = old_kd.get((new["scale"], new["variant"]))
+            if old is not None:  # a baseline without lerojd.kd has no KD rows
+                print(f"  speed-up {new['scale']} KD {new['variant']} step: "
+                      f"{old['kd_step_s_median'] / new['kd_step_s_median']:.2f}x")
     if args.json:
         args.json.write_text(json.dumps(result, indent=2) + "\n")
 

@@ -15,10 +15,12 @@ split:
   seed: 0
 
 dedup:
-  crop: [0.0, -25.6, 52.2, 25.6]   # lidar frame x_min y_min x_max y_max, the release's radar view
+  crop: [0.0, -25.6, 51.2, 25.6]   # x_min y_min x_max y_max in crop_frame: the detection range
+  crop_frame: radar                # radar, or lidar with [0.0, -25.6, 52.2, 25.6] for the release's crop
 
 thinout:
-  strategies: [random, knn, voxel]
+  strategies: [random, knn, voxel]   # registered in lerojd/thinout.py (or by a plugins file)
+  plugins: []                        # Python files that register more strategies (docs/conventions.md)
   denominators: [1, 2, 4, 8, 16, 32, 64, 128, 256]
   seed: 0
   voxel_size: 1.0
@@ -43,11 +45,15 @@ seeds: [0]
 detectors: [pointpillars]
 
 experiments:
-  families: [sstm, mstm, mstm_to_radar, teachers]   # Fig. 3 SSTM, Fig. 3 MSTM, Table 2, Table 3
+  families: [sstm, mstm, mstm_to_radar, teachers, kd]   # Fig. 3 SSTM, Fig. 3 MSTM, Table 2, Tables 3, 4
   sstm: {modalities: [L, RL]}                        # plus R^SSTM; every strategy x thinout.denominators
   mstm: {modalities: [L, RL], continue_schedule: false}   # chains 1 -> 1/2 -> ... -> the last denominator
   mstm_to_radar: {modalities: [L, RL], denominator: 16}   # L_1..L_1/8 -> RL_1/16 -> R; RL_1..RL_1/16 -> R
   teachers: {datasets: [L-f1, RL-f1, "RL-{strategy}-f4"]}
+  kd:                                                # Table 4: a radar student per teacher x variant
+    teachers: [L-f1, RL-f1, "RL-{strategy}-f4"]     # fraction-1 teachers once: 5 teachers, 25 students
+    variants: [init, logit, feature, label, joint]
+    config: config/kd/small.yaml
 
 report:
   bootstrap_resamples: 100   # paired bootstrap over test frames (and seeds) for the CIs of differences

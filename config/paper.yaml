@@ -15,10 +15,12 @@ split:
     val: [[1312, 1802], [3277, 3574], [4387, 4651]]
 
 dedup:
-  crop: [0.0, -25.6, 52.2, 25.6]
+  crop: [0.0, -25.6, 51.2, 25.6]
+  crop_frame: radar
 
 thinout:
   strategies: [random, knn, voxel]
+  plugins: []
   denominators: [1, 2, 4, 8, 16, 32, 64, 128, 256]
   seed: 0
   voxel_size: 1.0
@@ -37,11 +39,15 @@ seeds: [0, 1, 2]
 
 # The whole PointPillars study (paper Sec. 4): 108 trainings per seed.
 experiments:
-  families: [sstm, mstm, mstm_to_radar, teachers]
+  families: [sstm, mstm, mstm_to_radar, teachers, kd]
   sstm: {modalities: [L, RL]}
   mstm: {modalities: [L, RL], continue_schedule: false}
   mstm_to_radar: {modalities: [L, RL], denominator: 16}
   teachers: {datasets: [L-f1, RL-f1, "RL-{strategy}-f4"]}
+  kd:                                                # Table 4: a radar student per teacher x variant
+    teachers: [L-f1, RL-f1, "RL-{strategy}-f4"]     # fraction-1 teachers once: 5 teachers, 25 students
+    variants: [init, logit, feature, label, joint]
+    config: config/kd/paper.yaml
 
 report:
   bootstrap_resamples: 1000

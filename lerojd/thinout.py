@@ -19,7 +19,11 @@ derives a per-frame seed and passes it in; `seed` may be a tuple of non-negative
 (no collisions between frames, no arithmetic on seeds). The release's random thin-out was unseeded
 (docs/deviations.md, section 1.2).
 
-Strategies (details in the functions below):
+Strategies are registered: `@register("name")` on a function that takes a `Halving` (the cloud kept so
+far, this step's random generator, the options) and returns the floor(N / 2) kept indices; `thin` and
+`halve` dispatch through the registry and check that contract on every result. A new strategy is one such
+function, here or in a plugin file that `load_plugin` imports (the workflow's `thinout.plugins`); the
+built-in ones (details in the functions below):
 
 - random: floor(N / 2) points drawn uniformly without replacement per halving.
 - knn (Algorithm 1): rank points by distance to the nearest radar point (ties by index) and keep a
@@ -36,20 +40,99 @@ in the same frame, moved there by the calibrated radar -> lidar transform; that 
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
 import math
 import numbers
+import re
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-from lerojd.errors import ConfigError, DataError
+from lerojd.errors import ConfigError, DataError, LerojdError
 
-STRATEGIES = ("random", "knn", "voxel")
 MAX_EXPONENT = 8  # fractions 1, 1/2, ..., 1/256 (paper Sec. 4.2: below 1/256 lidar is sparser than radar)
 EMPTY_RADAR_POLICIES = ("random", "error")
 # Algorithm 2: p_min is chosen so that "at least 0.75 N points are in voxels with more than p_min points".
 VOXEL_DENSE_SHARE = Fraction(3, 4)
+
+
+# -------------------------------------------------------------------------------------------- registry
+
+
+@dataclass(frozen=True)
+class Halving:
+    """What one halving step of a strategy is given (validated by `thin` / `halve`)."""
+
+    lidar: np.ndarray  # (N, 3) float64 x, y, z [m], lidar frame: the cloud kept at the previous fraction
+    radar: np.ndarray | None  # (M, 3) float64 [m], lidar frame; only for strategies registered needs_radar
+    rng: np.random.Generator  # this step's own stream, step_rng(seed, step): a strategy's only randomness
+    voxel_size: float  # m, the voxel strategy's cube edge
+    empty_radar: str  # knn: what a frame without radar points does ("random" or "error")
+
+
+@dataclass(frozen=True)
+class Strategy:
+    name: str
+    halve: Callable[[Halving], np.ndarray]  # -> (floor(N / 2),) ascending int64 indices into Halving.lidar
+    needs_radar: bool = False  # the materialiser reads the frame's radar (moved into the lidar frame)
+
+
+REGISTRY: dict[str, Strategy] = {}
+STRATEGY_NAME = re.compile(r"[a-z][a-z0-9_]*")  # safe in paths, wildcards and dataset ids (split at "-")
+
+
+def register(name: str, *, needs_radar: bool = False):
+    """Decorator: register `fn(Halving) -> kept indices` as thin-out strategy `name`."""
+    if not STRATEGY_NAME.fullmatch(name):
+        raise ConfigError(f"thin-out strategy name {name!r} must match {STRATEGY_NAME.pattern}")
+
+    def decorator(fn):
+        if name in REGISTRY and REGISTRY[name].halve is not fn:
+            raise ConfigError(f"thin-out strategy {name!r} is already registered ({REGISTRY[name].halve.__module__})")
+        REGISTRY[name] = Strategy(name, fn, needs_radar)
+        return fn
+
+    return decorator
+
+
+class _RegisteredNames(Sequence):
+    """The registered strategy names, in registration order, as a live read-only sequence."""
+
+    def __getitem__(self, index):
+        return tuple(REGISTRY)[index]
+
+    def __len__(self) -> int:
+        return len(REGISTRY)
+
+    def __repr__(self) -> str:
+        return repr(tuple(REGISTRY))
+
+
+STRATEGIES: Sequence[str] = _RegisteredNames()  # "random", "knn", "voxel" and whatever else is registered
+
+
+def load_plugin(path) -> None:
+    """Import a Python file that registers strategies (once per file); ConfigError naming the file."""
+    path = Path(path).resolve()
+    module_name = f"lerojd_thinout_plugin_{hashlib.sha256(str(path).encode()).hexdigest()[:12]}"
+    if module_name in sys.modules:
+        return
+    if not path.is_file():
+        raise ConfigError(f"{path}: thin-out plugin file is missing")
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = module
+    try:
+        spec.loader.exec_module(module)
+    except Exception as err:
+        del sys.modules[module_name]
+        raise ConfigError(f"{path}: thin-out plugin failed to import ({type(err).__name__}: {err})") from None
 
 
 # --------------------------------------------------------------------------------------------- fractions
@@ -157,10 +240,7 @@ def thin(
         # what composing `halve` gives (tests check the equality), at the cost of one NN query.
         return np.sort(_knn_order(lidar, radar)[: len(lidar) >> k])
     for step in range(1, k + 1):
-        # Only the voxel strategy needs the kept points' coordinates; random (and knn without radar)
-        # needs their count, so the subset is not copied.
-        subset = lidar[kept] if strategy == "voxel" else kept
-        kept = kept[_halve_checked(strategy, subset, radar, seed, step, voxel_size, policy)]
+        kept = kept[_halve_checked(strategy, lidar[kept], radar, seed, step, voxel_size, policy)]
     return kept
 
 
@@ -247,19 +327,41 @@ def _voxel_keys(lidar: np.ndarray, voxel_size: float) -> np.ndarray:
 
 
 def _halve_checked(strategy, lidar, radar, seed, step, voxel_size, policy) -> np.ndarray:
-    """One halving of validated inputs; for "random" `lidar` may be any sequence of the right length."""
+    """One halving of validated inputs through the registry; the contract is checked on the result."""
+    h = Halving(lidar=lidar, radar=radar, rng=step_rng(seed, step), voxel_size=voxel_size,
+                empty_radar=policy.get("empty_radar", "random"))
+    kept = np.asarray(REGISTRY[strategy].halve(h))
     n = len(lidar)
-    if strategy == "voxel":
-        return _halve_voxel(lidar, voxel_size, step_rng(seed, step))
-    if strategy == "knn" and len(radar) > 0:
-        return np.sort(_knn_order(lidar, radar)[: n // 2])
-    if strategy == "knn" and policy.get("empty_radar", "random") == "error":
+    if kept.ndim != 1 or len(kept) != n // 2 or (len(kept) and (
+            not np.issubdtype(kept.dtype, np.integer) or kept[0] < 0 or kept[-1] >= n or (np.diff(kept) <= 0).any())):
+        raise LerojdError(f"thin-out strategy {strategy!r} broke the contract: a halving of {n} points must return "
+                          f"{n // 2} distinct ascending indices into them, got {kept.shape} {kept.dtype}")
+    return kept.astype(np.int64, copy=False)
+
+
+@register("random")
+def halve_random(h: Halving) -> np.ndarray:
+    """Random sampling: floor(N / 2) points drawn uniformly without replacement."""
+    return _halve_random(len(h.lidar), h.rng)
+
+
+@register("knn", needs_radar=True)
+def halve_knn(h: Halving) -> np.ndarray:
+    """Algorithm 1: keep the floor(N / 2) points nearest to the radar (`_knn_order`)."""
+    if len(h.radar) > 0:
+        return np.sort(_knn_order(h.lidar, h.radar)[: len(h.lidar) // 2])
+    if h.empty_radar == "error":
         raise DataError(
             "knn thin-out: the frame has no radar points, so no lidar point is nearer to the radar "
             "than another (empty_radar='error'; empty_radar='random' falls back to random halving)"
         )
-    # "random", and knn on a frame without radar under empty_radar="random" (the same seeded stream).
-    return _halve_random(n, step_rng(seed, step))
+    return _halve_random(len(h.lidar), h.rng)  # empty_radar="random": the same seeded stream as random
+
+
+@register("voxel")
+def halve_voxel(h: Halving) -> np.ndarray:
+    """Algorithm 2 (`_halve_voxel`)."""
+    return _halve_voxel(h.lidar, h.voxel_size, h.rng)
 
 
 def _halve_random(n: int, rng: np.random.Generator) -> np.ndarray:
@@ -326,8 +428,8 @@ def _halve_voxel(lidar: np.ndarray, voxel_size: float, rng: np.random.Generator)
 
 def _check_inputs(strategy, lidar_xyz, radar_xyz, seed, step, voxel_size, policy):
     """Validate every argument; return (lidar (N, 3) float64, radar (M, 3) float64 or None)."""
-    if strategy not in STRATEGIES:
-        raise ConfigError(f"unknown thin-out strategy {strategy!r} (known: {', '.join(STRATEGIES)})")
+    if strategy not in REGISTRY:
+        raise ConfigError(f"unknown thin-out strategy {strategy!r} (known: {', '.join(REGISTRY)})")
     unknown = sorted(set(policy) - {"empty_radar"})
     if unknown:
         raise ConfigError(f"unknown thin-out option(s) {', '.join(map(repr, unknown))} (known: 'empty_radar')")
@@ -345,9 +447,9 @@ def _check_inputs(strategy, lidar_xyz, radar_xyz, seed, step, voxel_size, policy
         raise ConfigError(f"voxel_size must be a positive number of metres, got {voxel_size!r}")
     lidar = _points(lidar_xyz, "lidar_xyz")
     radar = None
-    if strategy == "knn":
+    if REGISTRY[strategy].needs_radar:
         if radar_xyz is None:
-            raise ConfigError("thin-out strategy 'knn' needs radar_xyz (radar points in the lidar frame)")
+            raise ConfigError(f"thin-out strategy {strategy!r} needs radar_xyz (radar points in the lidar frame)")
         radar = _points(radar_xyz, "radar_xyz")
     return lidar, radar
 

@@ -26,7 +26,7 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import torch
@@ -36,7 +36,7 @@ from lerojd import checkpoint
 from lerojd.data.vod import Labels, VodLayout, read_frame_ids
 from lerojd.datasets import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
 from lerojd.errors import ConfigError, LerojdError
-from lerojd.evaluate import evaluate
+from lerojd.evaluate import DEFAULT_REGIONS, Region, evaluate
 from lerojd.io import write_json
 from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, teacher_assembler
 from lerojd.models import batch_to, build_detector, collate
@@ -72,6 +72,9 @@ class RunSpec:
     keep_checkpoints: bool = False  # keep checkpoint_dir's files after a successful run
     device: str | None = None  # "cpu", "cuda", ...; None: CUDA when available
     kd: KDSpec | None = None  # distil from a frozen teacher (a KD student, lerojd.kd); None: no KD
+    # The evaluation of val (epoch selection) and test: the same regions and recall points as `lerojd evaluate`.
+    regions: dict[str, Region] = field(default_factory=lambda: dict(DEFAULT_REGIONS))  # name -> camera-frame region
+    recall_points: int = 11  # 11 (VoD) or 40
 
 
 def resolved_config(spec: RunSpec) -> dict:
@@ -80,7 +83,16 @@ def resolved_config(spec: RunSpec) -> dict:
            "modality": spec.modality, "stage": spec.stage, "continue_schedule": spec.continue_schedule}
     if spec.kd is not None:  # only then: the digests of runs without KD stay as they were
         out["kd"] = spec.kd.resolved()
+    if spec.regions != DEFAULT_REGIONS or spec.recall_points != 11:  # likewise for the default evaluation
+        out["evaluation"] = evaluation_config(spec)
     return out
+
+
+def evaluation_config(spec: RunSpec) -> dict:
+    """The val / test evaluation settings as JSON-able data (recorded in the metrics JSON)."""
+    regions = {name: {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(region).items()}
+               for name, region in spec.regions.items()}
+    return {"regions": regions, "recall_points": spec.recall_points}
 
 
 class _TqdmHandler(logging.Handler):
@@ -226,9 +238,11 @@ def ground_truth(dataset: DetectionDataset) -> dict[str, Labels]:
     return {f: dataset.assembler.labels(f) for f in dataset.frames}
 
 
-def evaluate_split(model, dataset: DetectionDataset, gt: dict[str, Labels], device, batch_size: int) -> dict:
-    """Evaluator metrics {region: {class: {"3d", "bev"}, "mAP": ...}} (every region) of a split."""
-    return evaluate(gt, predict_labels(model, dataset, device, batch_size))
+def evaluate_split(model, dataset: DetectionDataset, gt: dict[str, Labels], device, batch_size: int,
+                   regions=DEFAULT_REGIONS, recall_points: int = 11) -> dict:
+    """Evaluator metrics {region: {class: {"3d", "bev"}, "mAP": ...}} (every region of `regions`) of a split."""
+    return evaluate(gt, predict_labels(model, dataset, device, batch_size), regions=regions,
+                    recall_points=recall_points)
 
 
 def selection_score(metrics: dict, cfg: TrainConfig) -> float:
@@ -262,7 +276,8 @@ def summary(spec: RunSpec, run: dict, run_config: dict, state: dict, test: dict,
         "train_loss": [h["loss"] for h in state["history"]],
         "wall_time_s": wall_time_s, "device": str(device), "precision": run["precision"], "frames": frames,
         "val": state["best_val"],
-        "test": test, "config": run_config, "code_version": checkpoint.code_version(),
+        "test": test, "evaluation": evaluation_config(spec), "config": run_config,
+        "code_version": checkpoint.code_version(),
     }
 
 
@@ -290,6 +305,9 @@ def train(spec: RunSpec) -> dict:
 
 def _train(spec: RunSpec, log: logging.Logger) -> dict:
     cfg, t_start = spec.train_config, time.perf_counter()
+    if cfg.select_region not in spec.regions:  # the val metric that selects the epoch must be evaluated
+        raise ConfigError(f"train config select_region: {cfg.select_region!r} is not one of the evaluation "
+                          f"regions ({', '.join(spec.regions)})")
     run_config = resolved_config(spec)
     device = torch.device(spec.device or ("cuda" if torch.cuda.is_available() else "cpu"))
     precision = resolve_precision(cfg.precision, device)  # part of the run: a bf16 run never resumes an fp32 one
@@ -379,7 +397,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         batches = epoch_batches(n_train, cfg.batch_size, spec.seed, epoch, drop_last=cfg.drop_last)
         step, loss = train_epoch(model, make_loader(data["train"], batches, cfg.num_workers), optimizer, spec,
                                  step, total_steps, device, epoch + 1, max_epochs, distiller)
-        val = evaluate_split(model, data["val"], val_gt, device, cfg.eval_batch_size)
+        val = evaluate_split(model, data["val"], val_gt, device, cfg.eval_batch_size, spec.regions,
+                             spec.recall_points)
         score = selection_score(val, cfg)
         epoch += 1
         state["history"].append({"epoch": epoch, "loss": loss, "val_selection": score})
@@ -398,7 +417,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
     # 5. the selected model on test; outputs
     best = checkpoint.load(best_path)
     model.load_state_dict(best["model"])
-    test = evaluate_split(model, data["test"], ground_truth(data["test"]), device, cfg.eval_batch_size)
+    test = evaluate_split(model, data["test"], ground_truth(data["test"]), device, cfg.eval_batch_size,
+                          spec.regions, spec.recall_points)
     # wall time: the epochs of every process that worked on this run, plus this one's set-up and test
     wall_time_s = state["elapsed_s"] + (time.perf_counter() - t_start - session_epochs_s)
     metrics = summary(spec, run, run_config, state, test, epochs_run=epoch, max_epochs=max_epochs,
@@ -406,9 +426,9 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
                       frames={k: len(v) for k, v in data.items()})
     checkpoint.save(spec.weights_out, {k: v for k, v in best.items() if k not in ("format", "code_version")})
     write_json(spec.metrics_out, metrics)
-    log.info("done: best epoch %d (val %.2f), test %s %s mAP %.2f, SR 3D mAP %.2f, %.1f s",
+    log.info("done: best epoch %d (val %.2f), test %s %s mAP %.2f, %.1f s",
              state["best_epoch"], state["best_score"], cfg.select_region, cfg.select_kind,
-             selection_score(test, cfg), test["sr"]["mAP"]["3d"], metrics["wall_time_s"])
+             selection_score(test, cfg), metrics["wall_time_s"])
     if not spec.keep_checkpoints:
         for path in (last_path, best_path, log_history_path(spec)):
             path.unlink(missing_ok=True)

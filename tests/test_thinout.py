@@ -379,3 +379,86 @@ def test_bad_options_are_config_errors(kwargs, match):
 def test_errors_are_lerojd_errors():
     """The CLI turns LerojdError into one message without a traceback."""
     assert issubclass(ConfigError, LerojdError) and issubclass(DataError, LerojdError)
+
+
+# ------------------------------------------------------------------------ the registry: a new strategy
+
+
+@pytest.fixture
+def registry(monkeypatch):
+    """A private copy of the registry: strategies a test registers vanish after it."""
+    monkeypatch.setattr(thinout, "REGISTRY", dict(thinout.REGISTRY))
+    return thinout.REGISTRY
+
+
+def register_fps():
+    """Farthest-point sampling as a worked example: a seeded first point, then repeatedly the point
+    farthest from those chosen, until floor(N / 2) are chosen."""
+
+    @thinout.register("fps")
+    def halve_fps(h: thinout.Halving) -> np.ndarray:
+        n = len(h.lidar)
+        if n < 2:
+            return np.zeros(0, np.int64)
+        chosen = [int(h.rng.integers(n))]
+        distance = np.linalg.norm(h.lidar - h.lidar[chosen[0]], axis=1)
+        for _ in range(n // 2 - 1):
+            chosen.append(int(np.argmax(distance)))
+            distance = np.minimum(distance, np.linalg.norm(h.lidar - h.lidar[chosen[-1]], axis=1))
+        return np.sort(chosen)
+
+    return halve_fps
+
+
+def test_a_registered_strategy_is_dispatched_and_keeps_the_contract(registry):
+    assert "fps" not in thinout.STRATEGIES
+    register_fps()
+    assert tuple(thinout.STRATEGIES) == ("random", "knn", "voxel", "fps")
+    lidar = make_cloud(600)
+    previous = np.arange(len(lidar))
+    for k in range(thinout.MAX_EXPONENT + 1):
+        kept = thinout.thin("fps", lidar, 2.0**-k, seed=3)
+        assert len(kept) == len(lidar) >> k and set(kept) <= set(previous)  # floor(N / 2^k), nested
+        np.testing.assert_array_equal(kept, thinout.thin("fps", lidar, 2.0**-k, seed=3))
+        previous = kept
+    # thin() is the composition of the registered halving, seeded per step
+    half = thinout.thin("fps", lidar, 0.5, seed=3)
+    np.testing.assert_array_equal(half[thinout.halve("fps", lidar[half], seed=3, step=2)],
+                                  thinout.thin("fps", lidar, 0.25, seed=3))
+    assert not np.array_equal(thinout.thin("fps", lidar, 0.5, seed=4), half)  # the seed picks the first point
+    # it is farthest-point sampling: the kept points are spread wider than a random half of the cloud
+    def min_gap(idx):
+        d = np.linalg.norm(lidar[idx][:, None] - lidar[idx][None], axis=2)
+        return d[np.triu_indices(len(idx), 1)].min()
+    assert min_gap(half) > min_gap(thinout.thin("random", lidar, 0.5, seed=3))
+
+
+def test_the_registry_rejects_bad_strategies(registry):
+    with pytest.raises(ConfigError, match="must match"):
+        thinout.register("my-fps")  # "-" separates the parts of a dataset id
+    register_fps()
+    with pytest.raises(ConfigError, match="'fps' is already registered"):
+        thinout.register("fps")(lambda h: np.arange(len(h.lidar) // 2))
+
+    @thinout.register("greedy")
+    def keep_too_many(h):
+        return np.arange(len(h.lidar))
+
+    with pytest.raises(LerojdError, match="'greedy' broke the contract: a halving of 10 points must return 5"):
+        thinout.thin("greedy", make_cloud(10), 0.5)
+    with pytest.raises(ConfigError, match="unknown thin-out strategy 'layer' \\(known: random, knn, voxel, fps"):
+        thinout.thin("layer", make_cloud(10), 0.5)
+
+
+def test_a_plugin_file_registers_its_strategies_once(registry, tmp_path):
+    plugin = tmp_path / "alternate.py"
+    plugin.write_text("import numpy as np\nfrom lerojd.thinout import register\n\n\n"
+                      "@register('alternate')\ndef halve(h):\n    return np.arange(1, len(h.lidar), 2)\n")
+    thinout.load_plugin(plugin)
+    thinout.load_plugin(plugin)  # a second load (a worker, the figure) is a no-op, not a duplicate
+    np.testing.assert_array_equal(thinout.thin("alternate", make_cloud(9), 0.25), [3, 7])
+    with pytest.raises(ConfigError, match="missing.py: thin-out plugin file is missing"):
+        thinout.load_plugin(tmp_path / "missing.py")
+    (tmp_path / "broken.py").write_text("raise RuntimeError('no')\n")
+    with pytest.raises(ConfigError, match="broken.py: thin-out plugin failed to import \\(RuntimeError: no\\)"):
+        thinout.load_plugin(tmp_path / "broken.py")

@@ -25,7 +25,7 @@ from lerojd.cli import main as cli_main
 from lerojd.commands.predict import predict
 from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import ConfigError, LerojdError
-from lerojd.evaluate import evaluate
+from lerojd.evaluate import DEFAULT_REGIONS, evaluate, load_regions_file
 from lerojd.models.config import load_model_config
 from lerojd.predictions import read_prediction_dir
 from lerojd.train import RunSpec, keep_training, train
@@ -314,3 +314,33 @@ def test_cli_reports_a_bad_key_without_a_traceback(setup, tmp_path, capsys):
     args[args.index("--train-config") + 1] = str(bad)
     assert cli_main(args) == 2
     assert "bogus" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_configured_evaluation_selects_and_scores_the_run(setup, reference, tmp_path):
+    """`--regions-file` / `--recall-points` (the workflow's `evaluation.*`) are the val and test evaluation
+    of the run: a region subset plus a new region, over 40 recall points, gives exactly those regions,
+    each the evaluator's number for the written weights with those settings, and a digest of its own;
+    the default run's digest does not cover the evaluation (it is the evaluator's default)."""
+    ref_out, ref_metrics = reference
+    regions = {"entire": dataclasses.asdict(DEFAULT_REGIONS["entire"]), "near": {"z": [0.0, 8.0]}}
+    regions_file = tmp_path / "regions.json"
+    regions_file.write_text(json.dumps(regions))
+    out = tmp_path / "run"
+    assert cli_main(cli_args(setup, out, "--regions-file", str(regions_file), "--recall-points", "40")) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics["val"]) == set(metrics["test"]) == {"entire", "near"}
+    assert metrics["evaluation"]["recall_points"] == 40 and set(metrics["evaluation"]["regions"]) == {"entire", "near"}
+    assert metrics["config"]["evaluation"] == metrics["evaluation"] and "evaluation" not in ref_metrics["config"]
+    assert metrics["config_digest"] != ref_metrics["config_digest"]
+    predicted = predict_split(setup, out / "weights.pt", "test", tmp_path / "pred")
+    expected = evaluate(label_files(setup, "test"), predicted, regions=load_regions_file(regions_file),
+                        recall_points=40)
+    assert_same_metrics(metrics["test"], expected, "test")
+    assert expected["entire"] != evaluate(label_files(setup, "test"), predicted)["entire"]  # 40 points is not 11
+
+
+def test_a_selection_region_outside_the_evaluation_regions_is_an_error(setup, tmp_path):
+    with pytest.raises(ConfigError, match="select_region: 'entire' is not one of the evaluation regions \\(near\\)"):
+        train(spec(setup, tmp_path / "out", regions={"near": DEFAULT_REGIONS["sr"]}))
+    assert not (tmp_path / "out" / "metrics.json").exists()

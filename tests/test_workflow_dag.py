@@ -15,8 +15,10 @@ from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
 STRATEGIES, FRACTIONS = 3, 9
 # trainings of one seed: R + (L, RL) x (f1 + 3 strategies x 8 thinned) SSTMs; (L, RL) x 3 x 8 MSTM stages;
-# Table 2: per strategy L-..-f8 -> RL-f16 -> R (2) and RL-..-f16 -> R (1); the teachers are SSTMs already
-TRAININGS_PER_SEED = 1 + 2 * (1 + STRATEGIES * 8) + 2 * STRATEGIES * 8 + STRATEGIES * 3
+# Table 2: per strategy L-..-f8 -> RL-f16 -> R (2) and RL-..-f16 -> R (1); the teachers are SSTMs already;
+# Table 4: 5 teachers (L_1, RL_1, RL_1/4 per strategy) x 5 KD variants
+KD_STUDENTS = (2 + STRATEGIES) * 5
+TRAININGS_PER_SEED = 1 + 2 * (1 + STRATEGIES * 8) + 2 * STRATEGIES * 8 + STRATEGIES * 3 + KD_STUDENTS
 COMPARISONS_PER_DETECTOR = 2 * STRATEGIES * 8 + 2 * STRATEGIES  # Fig. 3 stages vs SSTM; Table 2 vs R^SSTM
 
 
@@ -46,7 +48,7 @@ def test_paper_config_is_valid():
 def test_default_dag_plans_the_whole_study(tmp_path):
     write_config(tmp_path, {})
     jobs = planned_jobs(tmp_path)
-    assert TRAININGS_PER_SEED == 108
+    assert TRAININGS_PER_SEED == 108 + 25
     assert jobs["synth"] == jobs["split"] == jobs["dedup"] == 1
     assert jobs["thin"] == STRATEGIES * 8  # fractions 1/2 ... 1/256
     assert jobs["train"] == jobs["predict"] == jobs["evaluate"] == TRAININGS_PER_SEED
@@ -85,6 +87,36 @@ def test_shared_stages_are_planned_once_and_chains_wired(tmp_path):
     assert "--init results/runs/pointpillars/mstm-L-knn-f8-RL-f16/seed0/weights.pt" in out  # -> R
 
 
+def test_kd_students_are_planned_once_from_their_teachers(tmp_path):
+    write_config(tmp_path, {})
+    out = snakemake(tmp_path, "--dry-run").stdout
+    trained = re.findall(r"output: results/runs/pointpillars/(kd-[^/]+)/seed0/weights\.pt", out)
+    teachers = ["L-f1", "RL-f1"] + [f"RL-{s}-f4" for s in ("random", "knn", "voxel")]  # fraction 1 once
+    assert sorted(trained) == sorted(f"kd-{t}-{v}" for t in teachers
+                                     for v in ("init", "logit", "feature", "label", "joint"))
+    job = train_job(out, "kd-RL-voxel-f4-feature")
+    assert "input: " in job and "results/runs/pointpillars/sstm-RL-voxel-f4/seed0/weights.pt" in job
+    assert re.search(r"--modality R --stage first --kd-config \S*config/kd/small\.yaml --kd-variant feature"
+                     r" --teacher-weights results/runs/pointpillars/sstm-RL-voxel-f4/seed0/weights\.pt"
+                     r" --teacher-modality RL --teacher-thin results/data/thin/voxel/f4/indices\.npz", job)
+    job = train_job(out, "kd-L-f1-init")
+    assert "--kd-variant init --teacher-weights results/runs/pointpillars/sstm-L-f1/seed0/weights.pt" in job
+    assert "--teacher-modality L" in job and "--teacher-thin" not in job and "--thin" not in job
+    # a student needs only its teacher's chain: the teacher, its thinned set (1/2 and 1/4 of voxel)
+    jobs = planned_jobs(tmp_path, "results/runs/pointpillars/kd-RL-voxel-f4-label/seed0/test_metrics.json")
+    assert jobs["train"] == 2 and jobs["thin"] == 2 and jobs["predict"] == jobs["evaluate"] == 1
+
+
+def test_kd_config_chooses_teachers_and_variants(tmp_path):
+    config = {"thinout": {"strategies": ["knn"], "denominators": [1, 4]}, "figures": {"thinout_denominators": [1, 4]},
+              "experiments": {"families": ["kd"], "kd": {"teachers": ["RL-f1", "RL-{strategy}-f4", "RL-knn-f4"],
+                                                         "variants": ["init", "joint"]}}}
+    write_config(tmp_path, config)
+    jobs = planned_jobs(tmp_path)
+    assert jobs["train"] == 2 + 2 * 2  # two teachers (RL-knn-f4 listed twice), two variants each
+    assert jobs["tables"] == 1  # Table 4 and the per-class KD table
+
+
 def test_one_stage_target_builds_only_its_chain(tmp_path):
     # `snakemake <stage>` runs that stage and what it lacks: the RL voxel chain to 1/16, nothing else
     write_config(tmp_path, {})
@@ -98,6 +130,7 @@ def test_stage_targets(tmp_path):
     # R, L-f1, RL-f1; per strategy L 1/2..1/8 -> RL 1/16 -> R and RL 1/2..1/16 -> R
     assert planned_jobs(tmp_path, "mstm_to_radar")["train"] == 3 + STRATEGIES * (5 + 5)
     assert planned_jobs(tmp_path, "teachers")["train"] == 2 + STRATEGIES
+    assert planned_jobs(tmp_path, "kd_students")["train"] == 2 + STRATEGIES + KD_STUDENTS  # teachers, then students
     assert planned_jobs(tmp_path, "sstm_grid")["train"] == 1 + 2 * (1 + STRATEGIES * 8)
 
 
@@ -136,11 +169,14 @@ def test_config_overrides_on_the_command_line_are_typed(tmp_path):
 @pytest.mark.parametrize(
     ("config", "message"),
     [
-        ({"thinout": {"strategies": ["voxel", "layer"]}}, r"'layer' is not one of \['random', 'knn', 'voxel'\]"),
+        ({"thinout": {"strategies": ["voxel", "layer"]}},
+         r"thinout\.strategies: 'layer' is not a registered thin-out strategy \(registered: random, knn, voxel\)"),
         ({"thinout": {"denominators": [1, 3]}}, r"3 is not one of \[1, 2, 4"),
         ({"thinout": {"fractions": [0.5]}}, r"Additional properties are not allowed \('fractions'"),
         ({"experiments": {"teachers": {"datasets": ["RL-voxel-f3"]}}}, r"'RL-voxel-f3' does not match"),
-        ({"experiments": {"families": ["kd"]}}, r"'kd' is not one of"),
+        ({"experiments": {"families": ["distill"]}}, r"'distill' is not one of"),
+        ({"experiments": {"kd": {"variants": ["init", "soft"]}}}, r"'soft' is not one of \['init', 'logit'"),
+        ({"experiments": {"kd": {"teachers": []}}}, r"\[\] (should be non-empty|is too short)"),
         ({"data": {"source": "vod"}}, r"data\.vod_root: required when data\.source is 'vod'"),
     ],
 )

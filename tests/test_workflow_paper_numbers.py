@@ -16,7 +16,8 @@ from lerojd.report.paper import paper_curves, paper_numbers, paper_table
 from tests.paper_tex import figure_curves, table_rows
 
 EXCERPT = Path(__file__).with_name("data") / "lerojd_paper_excerpt.tex"
-TABLES = ["table2_mstm_to_radar", "table3_teachers", "tableS_lidar_sstm_knn", "tableS_lidar_sstm_random"]
+TABLES = ["table2_mstm_to_radar", "table3_teachers", "table4_kd", "tableS_kd_per_class", "tableS_lidar_sstm_knn",
+          "tableS_lidar_sstm_random"]
 
 
 @pytest.fixture(scope="module")
@@ -29,6 +30,16 @@ def test_table_numbers_are_the_sources(tex, name):
     block = paper_numbers()["tables"][name]
     rows = table_rows(tex, block["label"])
     assert [list(v) for v in block["rows"].values()] == rows  # every row, in the source's order, exactly
+
+
+def test_kd_tables_name_students_and_teachers():
+    from lerojd.report.table_kd import paper_kd_cells
+
+    table4 = paper_kd_cells()
+    assert table4[("sstm-RL-voxel-f4", "feature", "mr")] == 15.8  # the paper's best MR student
+    assert table4[("sstm-R", "init", "sr")] == 36.7 and ("sstm-R", "logit", "sr") not in table4  # '-' in the source
+    per_class = paper_table("tableS_kd_per_class")
+    assert len(per_class) == 25 and per_class["kd-RL-f1-logit"][("Cyclist", "sr")] == 53.9
 
 
 def test_the_voxel_table_is_absent_from_the_source(tex):

@@ -9,6 +9,7 @@ import pytest
 from lerojd.data.vod import Labels
 from lerojd.report.bootstrap import paired_bootstrap
 from lerojd.report.notation import notation, parse_dataset
+from lerojd.report.table_kd import build_kd, kd_table_spec, to_latex_kd, to_markdown_kd, vs_paper_frame_kd
 from lerojd.report.tables import _ranks, build, table_specs, to_latex, to_markdown
 
 
@@ -24,10 +25,21 @@ from lerojd.report.tables import _ranks, build, table_specs, to_latex, to_markdo
         # the paper counts the RL 1/16 step of the lidar chain in its range: L^MSTM_{1-1/16} -> R
         (["L-f1", "L-random-f2", "L-random-f4", "L-random-f8", "RL-random-f16", "R"], "mstm",
          "L^MSTM_{1-1/16 / rand} -> R"),
+        # KD students (Table 4 and the supplementary): the teacher's name -> R^<KD>, Init only without one
+        (["RL-voxel-f4", "R"], "feature", "RL^SSTM_{1/4 / vox} -> R^feat"),
+        (["L-f1", "R"], "init", "L^SSTM_{1} -> R"),
+        (["RL-f1", "R"], "logit", "RL^SSTM_{1} -> R^log"),
     ],
 )
 def test_notation_follows_the_papers_table_1(chain, method, expected):
     assert notation(chain, method) == expected
+
+
+def test_kd_notation_in_tex_and_bad_chains():
+    assert notation(["RL-random-f4", "R"], "label", "tex") == (
+        r"$\text{RL}^{\text{SSTM}}_{\text{\sfrac{1}{4} / rand}}\rightarrow\text{R}^{\text{lab}}$")
+    with pytest.raises(ValueError, match="KD student's chain is \\[teacher dataset, 'R'\\]"):
+        notation(["RL-f1"], "joint")
 
 
 def test_parse_dataset_rejects_bad_ids():
@@ -93,6 +105,46 @@ def test_table_cells_are_seed_means_with_std():
     assert "**60.0 ± 0.0**" in md and "<u>52.0 ± 2.8</u>" in md
     assert r"\textbf{60.0 $\pm$ 0.0}" in tex and r"\underline{52.0 $\pm$ 2.8}" in tex
     assert built["paper"]["sstm-RL-f1"][("mAP", "sr")] == 61.6
+
+
+def _kd_manifest(teachers, variants):
+    exps = [{"id": "sstm-R", "method": "sstm", "chain": ["R"], "families": ["sstm"], "strategy": None,
+             "modality": "R", "fraction": None}]
+    for dataset in teachers:
+        exps.append({"id": f"sstm-{dataset}", "method": "sstm", "chain": [dataset], "families": ["kd"],
+                     "strategy": None, "modality": dataset.split("-")[0], "fraction": 1})
+        exps += [{"id": f"kd-{dataset}-{v}", "method": v, "chain": [dataset, "R"], "families": ["kd"],
+                  "init": f"sstm-{dataset}", "strategy": None, "modality": "R", "fraction": None} for v in variants]
+    return {"experiments": exps}
+
+
+def test_table4_marks_columns_and_each_teachers_best():
+    manifest = _kd_manifest(["L-f1", "RL-f1"], ["init", "feature"])
+    sr = {"sstm-R": 99.0, "kd-L-f1-init": 30.0, "kd-L-f1-feature": 35.0, "kd-RL-f1-init": 40.0,
+          "kd-RL-f1-feature": 20.0}
+    rows = [{"experiment": e, "detector": "pointpillars", "seed": 0, "split": "test", "region": r, "class": "mAP",
+             "kind": "3d", "AP": ap if r == "sr" else 10.0} for e, ap in sr.items() for r in ("sr", "mr")]
+    spec = kd_table_spec(manifest)
+    assert spec.rows == ["sstm-R", "sstm-L-f1", "sstm-RL-f1"] and spec.variants == ["init", "feature"]
+    built = build_kd(spec, manifest, pd.DataFrame(rows))
+    assert built["cells"][("sstm-RL-f1", "feature", "sr")] == (20.0, pytest.approx(np.nan, nan_ok=True))
+    assert np.isnan(built["cells"][("sstm-R", "feature", "sr")][0])  # a reference row has its Init cell only
+    md, tex = to_markdown_kd(built), to_latex_kd(built)
+    # the reference (99.0) is not ranked; the column best is bold, the second underlined, the teacher's best marked
+    assert "| 99.0 |" in md and "| **40.0**† |" in md and "| <u>30.0</u> |" in md and "| **35.0**† |" in md
+    assert r"\textcolor{cyan}{\textbf{40.0}}" in tex and r"\underline{20.0}" in tex
+    companion = vs_paper_frame_kd(built)
+    paper = companion.set_index(["row", "variant", "region"])["paper"]
+    assert paper[("sstm-RL-f1", "feature", "sr")] == 39.1 and paper[("sstm-R", "init", "mr")] == 11.9
+    assert np.isnan(paper[("sstm-R", "feature", "sr")])
+
+
+def test_per_class_kd_table_lists_students_in_the_supplementarys_order():
+    manifest = _kd_manifest(["L-f1", "RL-f1"], ["joint", "init", "logit"])
+    spec = next(t for t in table_specs(manifest) if t.name == "tableS_kd_per_class")
+    assert spec.rows == ["kd-L-f1-init", "kd-L-f1-logit", "kd-L-f1-joint", "kd-RL-f1-init", "kd-RL-f1-logit",
+                         "kd-RL-f1-joint"]
+    assert spec.group_breaks == [3]
 
 
 def test_anchor_heights_are_measured_in_the_radar_frame(tmp_path):

@@ -1,5 +1,6 @@
 """The whole study run for real on a tiny configuration (24 frames, one strategy, fractions 1, 1/2, 1/4,
-one epoch): every artifact exists and holds the numbers of results/metrics.csv; re-run triggers."""
+one epoch, two KD students of one teacher): every artifact exists and holds the numbers of
+results/metrics.csv; re-run triggers."""
 
 from __future__ import annotations
 
@@ -21,19 +22,25 @@ EXPERIMENTS = {  # the tiny study: every family, shared stages once
     "sstm-R", "sstm-L-f1", "sstm-RL-f1", "sstm-L-voxel-f2", "sstm-L-voxel-f4", "sstm-RL-voxel-f2", "sstm-RL-voxel-f4",
     "mstm-L-voxel-f2", "mstm-L-voxel-f4", "mstm-RL-voxel-f2", "mstm-RL-voxel-f4",
     "mstm-L-voxel-f2-RL-f4", "mstm-L-voxel-f2-RL-f4-R", "mstm-RL-voxel-f4-R",
+    "kd-RL-voxel-f4-init", "kd-RL-voxel-f4-feature",  # students of the teacher sstm-RL-voxel-f4
 }
-TABLES = ("table2_mstm_to_radar", "table3_teachers", "tableS_lidar_sstm_voxel")
+TABLES = ("table2_mstm_to_radar", "table3_teachers", "tableS_lidar_sstm_voxel", "tableS_kd_per_class")
 
 
 def tiny_config(directory):
     train = yaml.safe_load((REPO / "config/train/small.yaml").read_text())
     train.update(max_epochs_first=1, max_epochs_refine=1, min_epochs=1, patience=1)
     (directory / "train.yaml").write_text(yaml.safe_dump(train))
+    kd = yaml.safe_load((REPO / "config/kd/small.yaml").read_text())
+    kd.update(epochs=1)
+    (directory / "kd.yaml").write_text(yaml.safe_dump(kd))
     return {
         "data": {"synth": {"frames": 24, "seed": 1}},
         "thinout": {"strategies": ["voxel"], "denominators": [1, 2, 4]},
         "figures": {"thinout_denominators": [1, 4]},
-        "experiments": {"mstm_to_radar": {"denominator": 4}},
+        "experiments": {"mstm_to_radar": {"denominator": 4},
+                        "kd": {"teachers": ["RL-{strategy}-f4"], "variants": ["init", "feature"],
+                               "config": str(directory / "kd.yaml")}},
         "report": {"bootstrap_resamples": 10},
         "training": {"config": str(directory / "train.yaml")},
     }
@@ -80,6 +87,46 @@ def test_metrics_csv_holds_every_test_evaluation(study):
             assert row["AP"] == pytest.approx(evaluated[row["region"]][row["class"]][row["kind"]])
     radar = metrics[metrics["experiment"] == "mstm-RL-voxel-f4-R"]
     assert set(radar["modality"]) == {"R"} and set(radar["stage"]) == {4} and set(radar["strategy"]) == {"voxel"}
+    student = metrics[metrics["experiment"] == "kd-RL-voxel-f4-feature"]
+    assert set(student["method"]) == {"feature"} and set(student["modality"]) == {"R"}  # method: the KD variant
+
+
+@pytest.mark.slow
+def test_kd_students_start_from_their_teacher(study):
+    for variant in ("init", "feature"):
+        run = json.loads((study / f"{RUNS}/kd-RL-voxel-f4-{variant}/seed0/metrics.json").read_text())
+        assert run["init"].endswith("sstm-RL-voxel-f4/seed0/weights.pt") and run["epochs_run"] == 1
+
+
+@pytest.mark.slow
+def test_table4_holds_metrics_csv_and_the_papers_numbers(study):
+    from lerojd.report.table_kd import paper_kd_cells
+
+    metrics = pd.read_csv(study / "results/metrics.csv", keep_default_na=False, na_values={"fraction": [""]})
+    test_map = metrics[(metrics["split"] == "test") & (metrics["kind"] == "3d") & (metrics["class"] == "mAP")]
+    for suffix in ("", "_vs_paper"):
+        for ext in ("md", "tex", "csv"):
+            assert (study / f"results/paper/table4_kd{suffix}.{ext}").stat().st_size > 0
+    table = pd.read_csv(study / "results/paper/table4_kd.csv", keep_default_na=False, na_values=[""])
+    assert list(table["experiment"]) == ["sstm-R", "sstm-RL-voxel-f4", "mstm-RL-voxel-f4-R"]
+    teacher = table[table["experiment"] == "sstm-RL-voxel-f4"].iloc[0]
+    for variant in ("init", "feature"):
+        assert teacher[f"{variant}_experiment"] == f"kd-RL-voxel-f4-{variant}"
+        for region in ("sr", "mr"):
+            ours = test_map[(test_map["experiment"] == f"kd-RL-voxel-f4-{variant}")
+                            & (test_map["region"] == region)]["AP"].mean()
+            assert np.isfinite(teacher[f"{variant}_mAP_{region}_mean"])
+            assert teacher[f"{variant}_mAP_{region}_mean"] == pytest.approx(ours, abs=1e-4)
+    reference = table[table["experiment"] == "sstm-R"].iloc[0]
+    assert np.isfinite(reference["init_mAP_sr_mean"]) and np.isnan(reference["feature_mAP_sr_mean"])
+    companion = pd.read_csv(study / "results/paper/table4_kd_vs_paper.csv")
+    published = paper_kd_cells()
+    assert len(companion) == 3 * 2 * 2
+    for row in companion.to_dict("records"):
+        paper = published.get((row["row"], row["variant"], row["region"]))
+        assert math.isnan(row["paper"]) if paper is None else row["paper"] == paper
+    assert (companion["paper"] == 37.1).any()  # RL_1/4/vox -> R^feat SR, the paper's
+    assert r"\textcolor{cyan}{" in (study / "results/paper/table4_kd.tex").read_text()
 
 
 @pytest.mark.slow
@@ -165,5 +212,5 @@ def test_report_gathers_figures_and_tables(study):
     snakemake(study, "--report", "results/report.html")
     html = (study / "results/report.html").read_text(errors="replace")
     for name in ("fig3_mstm_vs_sstm.png", "fig2_thinout_examples.png", "qualitative_bev.png",
-                 "table2_mstm_to_radar.md", "metrics.csv"):
+                 "table2_mstm_to_radar.md", "table4_kd.md", "metrics.csv"):
         assert name in html, name

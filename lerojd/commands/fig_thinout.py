@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lerojd import thinout
 from lerojd.data.calib import transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar
@@ -28,12 +29,16 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--thin", action="append", default=[], metavar="STRATEGY:D:PATH",
                         help="a thinned index set to show (repeat); D = 1 needs no file")
     parser.add_argument("--strategies", nargs="+", default=["random", "knn", "voxel"])
+    parser.add_argument("--plugin", type=Path, action="append", default=[],
+                        help="Python file registering thin-out strategies (lerojd.thinout.register); repeatable")
     parser.add_argument("--frame", help="frame id to show (default: the first frame of the base set)")
     parser.add_argument("--out-png", type=Path, required=True)
     parser.add_argument("--out-pdf", type=Path, required=True)
 
 
 def main(args: argparse.Namespace) -> None:
+    for plugin in args.plugin:
+        thinout.load_plugin(plugin)
     base = IndexSet.load(args.base)
     frame = args.frame or base.frames[0]
     layout = VodLayout(args.data_root)

@@ -1,5 +1,6 @@
 """`lerojd tables`: the paper's tables from results/metrics.csv, each as .md / .tex / .csv, and each with
-a `_vs_paper` companion (.md / .tex / .csv) beside the paper's published numbers."""
+a `_vs_paper` companion (.md / .tex / .csv) beside the paper's published numbers; Table 4 (KD students
+per teacher x variant) has its own layout (lerojd.report.table_kd)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,17 @@ import pandas as pd
 
 from lerojd.io import atomic_path, write_text
 from lerojd.report.aggregate import load_manifest, read_metrics
+from lerojd.report.table_kd import NAME as KD_TABLE
+from lerojd.report.table_kd import (
+    build_kd,
+    kd_table_spec,
+    to_csv_frame_kd,
+    to_latex_kd,
+    to_markdown_kd,
+    vs_paper_frame_kd,
+    vs_paper_latex_kd,
+    vs_paper_markdown_kd,
+)
 from lerojd.report.tables import (
     build,
     table_specs,
@@ -50,3 +62,14 @@ def main(args: argparse.Namespace) -> None:
         write_text(companion.with_suffix(".tex"), vs_paper_latex(built))
         _csv(companion.with_suffix(".csv"), vs_paper_frame(built))
         print(f"tables: {spec.name} ({len(spec.rows)} rows)")
+    kd = kd_table_spec(manifest)
+    if kd is not None:
+        built = build_kd(kd, manifest, metrics, detector=args.detector)
+        base, companion = args.out_dir / KD_TABLE, args.out_dir / f"{KD_TABLE}_vs_paper"
+        write_text(base.with_suffix(".md"), to_markdown_kd(built))
+        write_text(base.with_suffix(".tex"), to_latex_kd(built))
+        _csv(base.with_suffix(".csv"), to_csv_frame_kd(built))
+        write_text(companion.with_suffix(".md"), vs_paper_markdown_kd(built))
+        write_text(companion.with_suffix(".tex"), vs_paper_latex_kd(built))
+        _csv(companion.with_suffix(".csv"), vs_paper_frame_kd(built))
+        print(f"tables: {KD_TABLE} ({len(kd.rows)} rows)")

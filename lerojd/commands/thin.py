@@ -16,7 +16,10 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
     parser.add_argument("--base", type=Path, required=True, help="base index set (lerojd dedup)")
     parser.add_argument("--parent", type=Path, help="index set of fraction 2/D (omit for D = 2)")
-    parser.add_argument("--strategy", required=True, help=f"one of {', '.join(thinout.STRATEGIES)}")
+    parser.add_argument("--strategy", required=True,
+                        help=f"one of {', '.join(thinout.STRATEGIES)}, or one a --plugin file registers")
+    parser.add_argument("--plugin", type=Path, action="append", default=[],
+                        help="Python file registering thin-out strategies (lerojd.thinout.register); repeatable")
     parser.add_argument("--denominator", type=int, required=True, help="D of the fraction 1/D (2, 4, ..., 256)")
     parser.add_argument("--seed", type=int, default=0, help="global thin-out seed (per-frame seeds derive from it)")
     parser.add_argument("--voxel-size", type=float, default=1.0, help="voxel strategy: cube edge in m")
@@ -30,6 +33,8 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> None:
+    for plugin in args.plugin:
+        thinout.load_plugin(plugin)
     if args.strategy not in thinout.STRATEGIES:
         raise ConfigError(f"thinout.strategies: unknown strategy {args.strategy!r} "
                           f"(known: {', '.join(thinout.STRATEGIES)})")
@@ -41,7 +46,8 @@ def main(args: argparse.Namespace) -> None:
     base = IndexSet.load(args.base)
     parent = IndexSet.load(args.parent) if args.parent else None
     params = ThinParams(strategy=args.strategy, step=step, seed=args.seed, voxel_size=args.voxel_size,
-                        knn_radar_scans=args.knn_radar_scans, knn_empty_radar=args.knn_empty_radar)
+                        knn_radar_scans=args.knn_radar_scans, knn_empty_radar=args.knn_empty_radar,
+                        plugins=tuple(str(p.resolve()) for p in args.plugin))
     thinned, manifest = build_thinned(args.data_root, base, parent, params, args.workers)
     with atomic_path(args.manifest) as tmp_manifest:
         manifest["parent"] = str(args.parent) if args.parent else "base"

@@ -3,6 +3,8 @@
 Outputs: `--weights-out` (the selected epoch's self-describing checkpoint), `--metrics-out` (JSON) and
 `--log`. Epoch checkpoints go to `--checkpoint-dir`, beside the declared outputs: a killed run restarted
 with the same command continues from there (Snakemake deletes declared outputs before a rerun).
+The val (epoch selection) and test evaluations use `--regions-file` and `--recall-points`, the settings
+`lerojd evaluate` takes (the workflow passes both the same `evaluation.*`).
 
 `--init W` starts from another run's weights with a fresh optimiser and one-cycle schedule (the paper's
 stages); `--continue-schedule` instead takes over W's Adam state and schedule position, as the release's
@@ -21,6 +23,7 @@ from pathlib import Path
 
 from lerojd.datasets import MODALITIES
 from lerojd.errors import ConfigError
+from lerojd.evaluate import DEFAULT_REGIONS, load_regions_file
 from lerojd.kd import VARIANTS, KDSpec, load_kd_config, student_train_config
 from lerojd.models.config import load_model_config
 from lerojd.train import RunSpec, train
@@ -49,6 +52,11 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--keep-checkpoints", action="store_true", help="keep checkpoints after success")
     parser.add_argument("--device", help="torch device (default: cuda when available, else cpu)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--regions-file", type=Path,
+                        help="regions of the val / test evaluation, as for lerojd evaluate (default entire, "
+                             "corridor, sr, mr)")
+    parser.add_argument("--recall-points", type=int, choices=(11, 40), default=11,
+                        help="AP over 11 (VoD, default) or 40 recall points, val and test")
     kd = parser.add_argument_group("knowledge distillation (a student of a frozen teacher)")
     kd.add_argument("--kd-config", type=Path, help="e.g. config/kd/small.yaml: variant, weights, schedule")
     kd.add_argument("--kd-variant", choices=VARIANTS, help="override the KD config's variant")
@@ -72,11 +80,14 @@ def main(args: argparse.Namespace) -> None:
         base=args.base, thin=args.thin, init=init, continue_schedule=args.continue_schedule,
         seed=args.seed,
         progress=not args.no_progress, keep_checkpoints=args.keep_checkpoints, device=args.device, kd=kd,
+        regions=load_regions_file(args.regions_file) if args.regions_file is not None else dict(DEFAULT_REGIONS),
+        recall_points=args.recall_points,
     )
     metrics = train(spec)
+    select = metrics["selection"]
     print(f"train {args.modality} ({args.stage}, seed {args.seed}): best epoch {metrics['best_epoch']} of "
-          f"{metrics['epochs_run']}, test SR 3D mAP {metrics['test']['sr']['mAP']['3d']:.2f}, "
-          f"{metrics['wall_time_s']:.0f} s")
+          f"{metrics['epochs_run']}, test {select['region']} {select['kind']} mAP "
+          f"{metrics['test'][select['region']]['mAP'][select['kind']]:.2f}, {metrics['wall_time_s']:.0f} s")
 
 
 def kd_spec(args: argparse.Namespace) -> KDSpec | None:

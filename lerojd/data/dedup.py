@@ -1,6 +1,8 @@
 """Lidar de-duplication: VoD stores every lidar point twice (VoD issue #72); the paper removes exact
-duplicates (Sec. 4.1) before any thin-out. Optionally the cloud is cropped to the radar's view first,
-as the release's `RemoveDoublePoints.py` does (lidar frame, 0 < x < 52.2, -25.6 < y < 25.6).
+duplicates (Sec. 4.1) before any thin-out. Optionally the cloud is cropped first: by default in the radar
+frame, the detector's frame, to its detection range (0 < x < 51.2, -25.6 < y < 25.6), or as the release's
+`RemoveDoublePoints.py` does, in the lidar frame (0 < x < 52.2, -25.6 < y < 25.6), which drops lidar from
+the far ~1.5 m of the radar-frame range (the radar sits ahead of the lidar).
 """
 
 from __future__ import annotations
@@ -8,6 +10,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+
+from lerojd.data.calib import transform_points
+
+CROP_FRAMES = ("radar", "lidar")  # the frame the crop box is given in
+DEFAULT_CROPS = {"radar": (0.0, -25.6, 51.2, 25.6),  # the detection range (config/models/pointpillars.yaml)
+                 "lidar": (0.0, -25.6, 52.2, 25.6)}  # the release's RemoveDoublePoints.py
 
 
 def unique_rows(points: np.ndarray) -> np.ndarray:
@@ -34,12 +42,16 @@ def crop_mask(xyz: np.ndarray, crop: Sequence | None) -> np.ndarray:
     return (xyz[:, 0] > x_min) & (xyz[:, 0] < x_max) & (xyz[:, 1] > y_min) & (xyz[:, 1] < y_max)
 
 
-def base_indices(points: np.ndarray, crop: Sequence | None) -> tuple[np.ndarray, dict[str, int]]:
+def base_indices(points: np.ndarray, crop: Sequence | None,
+                 T_crop_lidar: np.ndarray | None = None) -> tuple[np.ndarray, dict[str, int]]:
     """Rows of the raw lidar cloud that form the base cloud: cropped, then exact duplicates removed.
 
+    points: raw lidar rows (N, >= 3), lidar frame. The crop box is in the frame `T_crop_lidar` (4x4, lidar
+    -> crop frame, e.g. the frame's T_radar_lidar) maps to; None: the lidar frame.
     Returns (indices into `points`, counts {"raw", "cropped_out", "duplicates", "kept"}).
     """
-    inside = np.nonzero(crop_mask(points[:, :3], crop))[0]
+    xyz = points[:, :3] if T_crop_lidar is None or crop is None else transform_points(T_crop_lidar, points[:, :3])
+    inside = np.nonzero(crop_mask(xyz, crop))[0]
     kept = inside[unique_rows(points[inside])]
     counts = {"raw": len(points), "cropped_out": len(points) - len(inside),
               "duplicates": len(inside) - len(kept), "kept": len(kept)}

@@ -17,23 +17,34 @@ import numpy as np
 
 from lerojd import thinout
 from lerojd.data.calib import transform_points
-from lerojd.data.dedup import base_indices
+from lerojd.data.dedup import CROP_FRAMES, base_indices
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar
 from lerojd.errors import LerojdError
 from lerojd.parallel import map_frames
 
 
-def _base_frame(frame: str, root: Path, crop) -> tuple[np.ndarray, dict[str, int]]:
-    return base_indices(read_lidar(VodLayout(root).lidar_bin(frame)), crop)
+def _base_frame(frame: str, root: Path, crop, crop_frame: str) -> tuple[np.ndarray, dict[str, int]]:
+    layout = VodLayout(root)
+    # the radar frame through the frame's own calibration (full precision), as the datasets move the lidar
+    T = layout.calib(frame).T_radar_lidar if crop is not None and crop_frame == "radar" else None
+    return base_indices(read_lidar(layout.lidar_bin(frame)), crop, T)
 
 
-def build_base(root: Path, frames: list[str], crop, workers: int = 1) -> tuple[IndexSet, dict]:
-    """Base index set over `frames` and its manifest body (counts per frame and in total)."""
-    results = map_frames(partial(_base_frame, root=Path(root), crop=crop), frames, workers, desc="dedup")
+def build_base(root: Path, frames: list[str], crop, workers: int = 1,
+               crop_frame: str = "radar") -> tuple[IndexSet, dict]:
+    """Base index set over `frames` and its manifest body (counts per frame and in total).
+
+    crop: (x_min, y_min, x_max, y_max) in `crop_frame` ("radar" or "lidar"), or None for no crop.
+    """
+    if crop_frame not in CROP_FRAMES:
+        raise LerojdError(f"crop frame {crop_frame!r} is not one of {', '.join(CROP_FRAMES)}")
+    results = map_frames(partial(_base_frame, root=Path(root), crop=crop, crop_frame=crop_frame), frames, workers,
+                         desc="dedup")
     per_frame = {f: counts for f, (_, counts) in zip(frames, results, strict=True)}
     totals = {k: int(sum(c[k] for c in per_frame.values())) for k in ("raw", "cropped_out", "duplicates", "kept")}
-    manifest = {"crop_lidar_frame": None if crop is None else list(crop), "totals": totals, "frames": per_frame}
+    manifest = {"crop": None if crop is None else list(crop), "crop_frame": crop_frame, "totals": totals,
+                "frames": per_frame}
     return IndexSet(frames, [idx for idx, _ in results]), manifest
 
 
@@ -47,15 +58,18 @@ class ThinParams:
     voxel_size: float
     knn_radar_scans: int
     knn_empty_radar: str
+    plugins: tuple[str, ...] = ()  # files registering strategies (thinout.load_plugin), loaded in every worker
 
 
 def _thin_frame(job: tuple[str, np.ndarray, np.ndarray], root: Path, p: ThinParams):
     """One frame's halving: job = (frame id, its base rows, its parent's indices into them)."""
     frame, base_rows, parent_rows = job
+    for plugin in p.plugins:  # a worker process may not have inherited the parent's registrations
+        thinout.load_plugin(plugin)
     layout = VodLayout(root, radar_scans=p.knn_radar_scans)
     lidar_xyz = read_lidar(layout.lidar_bin(frame))[base_rows[parent_rows], :3]
     radar_xyz = None
-    if p.strategy == "knn":
+    if thinout.REGISTRY[p.strategy].needs_radar:
         # radar through the calibrated transform into the lidar frame (the release used a fixed shift)
         radar = read_radar(layout.radar_bin(frame))[:, :3]
         radar_xyz = transform_points(layout.calib(frame).T_lidar_radar, radar).astype(np.float32)

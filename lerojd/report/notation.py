@@ -6,6 +6,8 @@ A chain is the list of dataset ids its stages train on, first to last: `R`, `L-f
 ['RL-f1', ..., 'RL-voxel-f16', 'R'] -> RL^MSTM_{1-1/16/vox} -> R;
 ['L-f1', ..., 'L-voxel-f8', 'RL-voxel-f16', 'R'] -> L^MSTM_{1-1/16/vox} -> R (the paper counts the
 RL_{1/16} step in the lidar range).
+A KD student (method = its variant) is its teacher's name, then `-> R^<KD>` (paper Sec. 4, Tables 4 and S):
+['RL-voxel-f4', 'R'], "feature" -> RL^SSTM_{1/4 / vox} -> R^feat; the Init-only student has no superscript.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 SHORT = {"random": "rand", "knn": "knn", "voxel": "vox"}  # the paper's thin-out abbreviations
+KD_SHORT = {"init": "", "logit": "log", "feature": "feat", "label": "lab", "joint": "joint"}  # the paper's KD names
 
 
 @dataclass(frozen=True)
@@ -42,6 +45,8 @@ def _fraction(den: int, style: str) -> str:
 
 def notation(chain: list[str], method: str, style: str = "text") -> str:
     """The paper's name of the experiment whose stages train on `chain` (style "text", "md" or "tex")."""
+    if method in KD_SHORT:
+        return _kd_notation(chain, method, style)
     stages = [parse_dataset(d) for d in chain]
     first, last = stages[0], stages[-1]
     strategy = next((s.strategy for s in stages if s.strategy), None)
@@ -72,3 +77,15 @@ def notation(chain: list[str], method: str, style: str = "text") -> str:
         return head + (f" → {tail}" if tail else "")
     head = f"{first.modality}^{top}" + (f"_{{{share}}}" if share else "")
     return head + (f" -> {tail}" if tail else "")
+
+
+def _kd_notation(chain: list[str], variant: str, style: str) -> str:
+    """A student of the SSTM teacher trained on chain[0], distilled on radar (chain[1]) with `variant`."""
+    if len(chain) != 2 or parse_dataset(chain[1]).modality != "R":
+        raise ValueError(f"a KD student's chain is [teacher dataset, 'R'], got {chain!r}")
+    teacher, kd = notation(chain[:1], "sstm", style), KD_SHORT[variant]
+    if style == "tex":
+        return teacher[:-1] + r"\rightarrow\text{R}" + (rf"^{{\text{{{kd}}}}}$" if kd else "$")
+    if style == "md":
+        return teacher + " → R" + (f"<sup>{kd}</sup>" if kd else "")
+    return teacher + " -> R" + (f"^{kd}" if kd else "")

@@ -62,6 +62,51 @@ tables:
     # random (tab:MSTM3); no voxel table exists there, so this companion has no published numbers.
     rows: {}
 
+  table4_kd:
+    label: tab:KnowledgeDistillation
+    caption: radar-only KD students (mAP) per teacher and KD method; R^SSTM as the reference
+    # Rows are teachers (sstm-<dataset>), columns [KD variant, region]: the student kd-<dataset>-<variant>;
+    # null where the source prints '-' (R^SSTM has no teacher: only its Init column).
+    columns: [[init, sr], [init, mr], [logit, sr], [logit, mr], [feature, sr], [feature, mr], [label, sr],
+              [label, mr], [joint, sr], [joint, mr]]
+    rows:
+      sstm-R: [36.7, 11.9, null, null, null, null, null, null, null, null]
+      sstm-L-f1: [34.9, 13.5, 32.8, 12.6, 34.8, 13.6, 36.6, 13.7, 36.0, 13.5]
+      sstm-RL-f1: [39.0, 14.8, 39.2, 13.5, 39.1, 13.8, 38.8, 13.7, 38.9, 12.7]
+      sstm-RL-random-f4: [39.0, 14.2, 38.9, 11.6, 39.4, 11.8, 34.0, 12.2, 36.4, 12.3]
+      sstm-RL-knn-f4: [34.8, 14.6, 37.2, 14.7, 36.6, 13.0, 33.8, 10.9, 32.9, 12.9]
+      sstm-RL-voxel-f4: [35.2, 15.3, 35.6, 13.3, 37.1, 15.8, 35.3, 14.3, 32.9, 9.7]
+  tableS_kd_per_class:
+    label: tab:CMKD
+    caption: every KD student per class (supplementary); the source lists Init, feature, logit, label, joint
+    # Its mAP columns differ from Table 4's in three cells (L_1 -> R MR 13.6 vs 13.5, RL_1/4/vox -> R^log MR
+    # 13.2 vs 13.3, RL_1/4/vox -> R^joint SR 32.8 vs 32.9): each table keeps the source's own numbers.
+    rows:
+      kd-L-f1-init: [34.9, 13.6, 43.9, 20.1, 16.9, 8.5, 43.9, 12.1]
+      kd-L-f1-feature: [34.8, 14.1, 44.3, 21.7, 15.3, 7.0, 44.8, 13.7]
+      kd-L-f1-logit: [32.8, 12.6, 42.9, 18.2, 16.0, 8.7, 39.6, 10.9]
+      kd-L-f1-label: [36.6, 13.7, 46.0, 21.1, 18.5, 8.3, 45.4, 11.8]
+      kd-L-f1-joint: [36.0, 13.5, 46.7, 20.6, 16.9, 8.7, 44.4, 11.3]
+      kd-RL-f1-init: [39.0, 14.8, 44.5, 21.8, 19.6, 9.6, 52.8, 13.0]
+      kd-RL-f1-feature: [39.1, 13.8, 44.0, 20.7, 19.6, 8.0, 53.8, 12.7]
+      kd-RL-f1-logit: [39.2, 13.5, 44.1, 18.9, 19.8, 9.2, 53.9, 12.5]
+      kd-RL-f1-label: [38.8, 13.7, 46.8, 20.9, 19.2, 8.1, 50.3, 12.2]
+      kd-RL-f1-joint: [38.9, 12.7, 45.5, 21.2, 19.4, 8.9, 51.8, 7.9]
+      kd-RL-random-f4-init: [39.0, 14.2, 47.6, 20.4, 18.3, 11.5, 51.0, 10.7]
+      kd-RL-random-f4-feature: [39.4, 11.8, 49.2, 18.4, 18.2, 8.1, 50.7, 9.0]
+      kd-RL-random-f4-logit: [38.9, 11.6, 45.9, 20.1, 18.0, 5.7, 52.8, 8.9]
+      kd-RL-random-f4-label: [34.0, 12.2, 43.8, 19.2, 15.2, 5.0, 42.9, 12.3]
+      kd-RL-random-f4-joint: [36.4, 12.3, 45.2, 19.1, 17.2, 7.7, 46.7, 10.1]
+      kd-RL-knn-f4-init: [34.8, 14.6, 43.6, 20.5, 16.6, 9.9, 44.2, 13.4]
+      kd-RL-knn-f4-feature: [36.6, 13.0, 43.9, 18.5, 18.1, 7.2, 47.8, 13.2]
+      kd-RL-knn-f4-logit: [37.2, 14.7, 44.1, 21.2, 17.8, 7.9, 49.8, 15.0]
+      kd-RL-knn-f4-label: [33.8, 10.9, 44.0, 19.8, 16.8, 5.8, 40.7, 7.2]
+      kd-RL-knn-f4-joint: [32.9, 12.9, 42.9, 17.8, 14.8, 8.6, 41.0, 12.2]
+      kd-RL-voxel-f4-init: [35.2, 15.3, 44.1, 17.6, 17.0, 8.6, 44.7, 19.6]
+      kd-RL-voxel-f4-feature: [37.1, 15.8, 44.0, 21.1, 17.7, 11.3, 49.8, 14.7]
+      kd-RL-voxel-f4-logit: [35.6, 13.2, 45.7, 20.0, 16.8, 7.6, 44.3, 12.1]
+      kd-RL-voxel-f4-label: [35.3, 14.3, 44.4, 19.4, 16.3, 10.1, 45.3, 12.5]
+      kd-RL-voxel-f4-joint: [32.8, 9.7, 46.2, 15.5, 14.0, 6.4, 38.4, 7.0]
 figures:
   fig3_mstm_vs_sstm:
     label: fig:MultistageLidarRadar

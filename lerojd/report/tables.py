@@ -1,5 +1,6 @@
-"""The paper's tables from results/metrics.csv: Table 2 (MSTM -> R), Table 3 (teachers) and the
-supplementary lidar-SSTM tables per strategy, each with a companion beside the paper's numbers.
+"""The paper's tables from results/metrics.csv: Table 2 (MSTM -> R), Table 3 (teachers), the supplementary
+per-class KD table and lidar-SSTM tables per strategy, each with a companion beside the paper's numbers
+(Table 4, KD students per teacher and variant, is lerojd.report.table_kd).
 
 Every cell is the mean over seeds of the test 3D AP (from `lerojd evaluate` on the prediction files),
 with the standard deviation over seeds when there are several; the best and second best mean of each
@@ -21,6 +22,7 @@ COLUMNS = [("mAP", "sr"), ("mAP", "mr"), ("Car", "sr"), ("Car", "mr"), ("Pedestr
            ("Pedestrian", "mr"), ("Cyclist", "sr"), ("Cyclist", "mr")]
 REGION_NAMES = {"sr": "SR", "mr": "MR", "entire": "entire"}
 STRATEGY_ORDER = ("random", "knn", "voxel")
+KD_SOURCE_ORDER = ("init", "feature", "logit", "label", "joint")  # the supplementary's per-teacher row order
 
 
 @dataclass(frozen=True)
@@ -51,6 +53,14 @@ def table_specs(manifest: dict) -> list[Table]:
     teachers = [e["id"] for e in exps if "teachers" in e["families"]]
     if teachers:
         out.append(Table("table3_teachers", "Teachers, each on the test set of its own data", teachers, []))
+    students = [e for e in exps if "kd" in e["families"] and e["method"] in KD_SOURCE_ORDER]
+    if students:  # teacher by teacher, variants in the supplementary's order
+        teachers = list(dict.fromkeys(e["init"] for e in students))
+        rows = [e["id"] for t in teachers for v in KD_SOURCE_ORDER for e in students
+                if e["init"] == t and e["method"] == v]
+        per_teacher = len(rows) // len(teachers)
+        out.append(Table("tableS_kd_per_class", "Every KD student on radar, per class (test split, radar)", rows,
+                         list(range(per_teacher, len(rows), per_teacher))))
     strategies = sorted({e["strategy"] for e in exps if e["strategy"]},
                         key=lambda s: STRATEGY_ORDER.index(s) if s in STRATEGY_ORDER else 99)
     for strategy in strategies:

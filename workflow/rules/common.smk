@@ -49,7 +49,7 @@ TRAIN_CODE = READER_CODE + EVAL_CODE + MODEL_CODE + code(
 
 # The code of the per-run rules, each behind one digest file (rule code_digest, workflow/rules/code.smk).
 RUN_CODE = {
-    "train": TRAIN_CODE + code("lerojd/commands/train.py"),
+    "train": TRAIN_CODE + code_dirs("lerojd/kd") + code("lerojd/commands/train.py"),
     "predict": READER_CODE + MODEL_CODE + code("lerojd/predictions.py", "lerojd/datasets.py", "lerojd/train.py",
                                                "lerojd/commands/predict.py"),
     "evaluate": EVAL_CODE + code("lerojd/data/vod.py", "lerojd/commands/evaluate.py"),
@@ -67,11 +67,14 @@ PAPER = "results/paper"
 LOGS = "results/logs"
 BENCH = "results/benchmarks"
 
-# The thin-out strategies the schema knows (its enum is the one list a new strategy is added to).
-STRATEGIES = tuple(yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
-    "thinout"]["properties"]["strategies"]["items"]["enum"])
+# The registered thin-out strategies (lerojd.thinout.REGISTRY, with thinout.plugins loaded; config.smk).
+STRATEGIES = thinout_strategies(config, repo_path)
+PLUGINS = [repo_path(p) for p in config["thinout"]["plugins"]]  # files registering strategies, rule inputs
 DENOMINATORS = tuple(2**k for k in range(9))  # fractions 2^-k, k = 0..8, written by their denominator
 MODALITIES = ("L", "RL", "R")
+# The KD student variants (lerojd.kd.VARIANTS; the schema's enum of experiments.kd.variants).
+KD_VARIANTS = tuple(yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
+    "experiments"]["properties"]["kd"]["properties"]["variants"]["items"]["enum"])
 # A thinned file exists for every D >= 2 a chain passes through, whatever the config lists.
 THIN_DENOMINATORS = tuple(d for d in DENOMINATORS if d > 1)
 
@@ -164,6 +167,7 @@ check_config()
 #   mstm-L-voxel-f8           L^MSTM_{1-1/8/vox}           L-f1 -> L-voxel-f2 -> L-voxel-f4 -> L-voxel-f8
 #   mstm-RL-voxel-f16-R       RL^MSTM_{1-1/16/vox} -> R    RL-f1 -> ... -> RL-voxel-f16 -> R
 #   mstm-L-voxel-f8-RL-f16-R  L^MSTM_{1-1/16/vox} -> R     L-f1 -> ... -> L-voxel-f8 -> RL-voxel-f16 -> R
+#   kd-RL-voxel-f4-feature    RL^SSTM_{1/4/vox} -> R^feat  a radar student of teacher sstm-RL-voxel-f4
 # Stage k of a chain is the experiment of the chain's first k stages, so shared prefixes (L-f1 is SSTM,
 # MSTM stage 1 and a teacher) are one target, trained once: the first stage of every chain is `sstm-*-f1`.
 
@@ -174,14 +178,19 @@ class Experiment:
     def __init__(self, id, chain, method, init=None):
         self.id = id
         self.chain = tuple(chain)  # dataset ids of every stage, first to last
-        self.method = method  # "sstm" or "mstm"
-        self.init = init  # experiment id of the previous stage, None for a first stage
+        self.method = method  # "sstm", "mstm" or a KD variant (KD_VARIANTS)
+        self.init = init  # experiment id of the previous stage (a KD student's teacher); None: a first stage
         self.dataset = self.chain[-1]
         self.families = []
 
     @property
     def stage(self):
         return "first" if self.init is None else "refine"
+
+    @property
+    def teacher(self):
+        """A KD student's teacher (experiment id), else None."""
+        return self.init if self.method in KD_VARIANTS else None
 
     def record(self):
         modality, strategy, den = parse_dataset(self.dataset)
@@ -258,7 +267,24 @@ def build_experiments(cfg):
         for template in cfg["experiments"]["teachers"]["datasets"]:
             for strategy in strategies if "{strategy}" in template else [None]:
                 sstm(template.replace("{strategy}", strategy or ""), "teachers")
+    if "kd" in families:
+        kd = cfg["experiments"]["kd"]
+        for dataset in kd_teacher_datasets(kd["teachers"], strategies):
+            teacher = sstm(dataset, "kd")  # trained once, shared with Table 3
+            for variant in kd["variants"]:
+                add(Experiment(f"kd-{dataset}-{variant}", teacher.chain + ("R",), variant, init=teacher.id), "kd")
     return exps
+
+
+def kd_teacher_datasets(templates, strategies):
+    """Teacher datasets, {strategy} expanded; fraction-1 ones are strategy-independent, so listed once."""
+    out = []
+    for template in templates:
+        for strategy in strategies if "{strategy}" in template else [None]:
+            dataset = template.replace("{strategy}", strategy or "")
+            if dataset not in out:
+                out.append(dataset)
+    return out
 
 
 EXPERIMENTS = build_experiments(config)
@@ -299,13 +325,25 @@ def experiment_of(wildcards):
 
 def train_data(wildcards):
     """The thinned index set the experiment's last stage reads (none for R and fraction 1), and the
-    weights of the stage before it."""
+    weights of the stage before it (a KD student's: its teacher's, with the teacher's thinned set)."""
     exp = experiment_of(wildcards)
     modality, strategy, den = parse_dataset(exp.dataset)
     inputs = {"thin": thin_path(strategy, den)} if strategy else {}
     if exp.init is not None:
-        inputs["init"] = f"{run_dir(wildcards.detector, exp.init, wildcards.seed)}/weights.pt"
+        weights = f"{run_dir(wildcards.detector, exp.init, wildcards.seed)}/weights.pt"
+        inputs["teacher" if exp.teacher else "init"] = weights
+    if exp.teacher:
+        _, t_strategy, t_den = parse_dataset(EXPERIMENTS[exp.teacher].dataset)
+        if t_strategy:
+            inputs["teacher_thin"] = thin_path(t_strategy, t_den)
     return inputs
+
+
+def kd_inputs(wildcards):
+    """A KD student's KD configuration file (variant weights, tau, its schedule); nothing for other runs."""
+    if experiment_of(wildcards).teacher is None:
+        return {}
+    return {"kd_config": repo_path(config["experiments"]["kd"]["config"])}
 
 
 def dataset_args(wildcards, input):
@@ -315,6 +353,13 @@ def dataset_args(wildcards, input):
 
 
 def init_args(wildcards, input):
+    """--stage and --init of a chain's stage; a KD student's --kd-* options (it starts from its teacher)."""
+    exp = experiment_of(wildcards)
+    if exp.teacher:
+        teacher_modality = parse_dataset(EXPERIMENTS[exp.teacher].dataset)[0]
+        thin = f" --teacher-thin {input.teacher_thin}" if "teacher_thin" in input.keys() else ""
+        return (f"--stage first --kd-config {input.kd_config} --kd-variant {exp.method}"
+                f" --teacher-weights {input.teacher} --teacher-modality {teacher_modality}{thin}")
     if "init" not in input.keys():
         return "--stage first"
     hand_over = " --continue-schedule" if config["experiments"]["mstm"]["continue_schedule"] else ""
@@ -347,8 +392,8 @@ def all_runs(name):
     return [f"{r['dir']}/{name}" for r in experiment_table()]
 
 
-PAPER_TABLES = ("table2_mstm_to_radar", "table3_teachers", "tableS_lidar_sstm_knn", "tableS_lidar_sstm_random",
-                "tableS_lidar_sstm_voxel")
+PAPER_TABLES = ("table2_mstm_to_radar", "table3_teachers", "table4_kd", "tableS_kd_per_class",
+                "tableS_lidar_sstm_knn", "tableS_lidar_sstm_random", "tableS_lidar_sstm_voxel")
 
 
 def paper_tables():
@@ -359,6 +404,8 @@ def paper_tables():
         names.append("table2_mstm_to_radar")
     if "teachers" in families:
         names.append("table3_teachers")
+    if "kd" in families:
+        names += ["table4_kd", "tableS_kd_per_class"]
     if "sstm" in families and "L" in config["experiments"]["sstm"]["modalities"]:
         names += [f"tableS_lidar_sstm_{s}" for s in config["thinout"]["strategies"]]
     return [f"{PAPER}/{n}{suffix}.{ext}" for n in names for suffix in ("", "_vs_paper") for ext in ("md", "tex", "csv")]

@@ -73,3 +73,22 @@ def prepare_config(config, schema_path):
     if config.get("vod_root") is not None:
         config.setdefault("data", {})
         config["data"]["vod_root"] = config["vod_root"]
+
+
+def thinout_strategies(config, repo_path):
+    """The registered thin-out strategies once `thinout.plugins` are loaded; every configured strategy must be
+    one (the schema checks the name's form only: the registry in lerojd.thinout is the list)."""
+    from lerojd import thinout
+
+    for plugin in config["thinout"]["plugins"]:
+        if not Path(repo_path(plugin)).is_file():
+            raise ValueError(f"config thinout.plugins: {plugin!r} is not a file (a Python file of strategies)")
+        thinout.load_plugin(repo_path(plugin))
+    for name in config["thinout"]["strategies"]:
+        if name not in thinout.REGISTRY:
+            raise ValueError(
+                f"config thinout.strategies: {name!r} is not a registered thin-out strategy (registered: "
+                f"{', '.join(thinout.STRATEGIES)}); register one with @lerojd.thinout.register in lerojd/thinout.py "
+                "or in a Python file listed in thinout.plugins"
+            )
+    return tuple(thinout.STRATEGIES)

@@ -73,7 +73,9 @@ rule dedup:
     input:
         unpack(lambda wc: split_files()),
         root=f"{DATA}/vod",
-        code=code("lerojd/data/dedup.py", "lerojd/commands/dedup.py"),
+        code=code(
+            "lerojd/data/dedup.py", "lerojd/data/thinned.py", "lerojd/data/calib.py", "lerojd/commands/dedup.py"
+        ),
     output:
         base=f"{DATA}/base/indices.npz",
         manifest=f"{DATA}/base/manifest.json",
@@ -81,6 +83,7 @@ rule dedup:
         crop=lambda wc: (
             "--no-crop" if config["dedup"]["crop"] is None else "--crop " + " ".join(map(str, config["dedup"]["crop"]))
         ),
+        crop_frame=config["dedup"]["crop_frame"],
     threads: 2
     resources:
         mem_mb=8000,
@@ -90,7 +93,8 @@ rule dedup:
         f"{BENCH}/dedup.tsv"
     shell:
         "lerojd dedup --data-root {input.root} --split-dir $(dirname {input.train}) {params.crop}"
-        " --workers {threads} --out {output.base} --manifest {output.manifest} > {log} 2>&1"
+        " --crop-frame {params.crop_frame} --workers {threads} --out {output.base} --manifest {output.manifest}"
+        " > {log} 2>&1"
 
 
 rule thin:
@@ -99,12 +103,14 @@ rule thin:
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
         code=code("lerojd/thinout.py", "lerojd/data/thinned.py", "lerojd/commands/thin.py"),
+        plugins=PLUGINS,
     output:
         indices=thin_path("{strategy}", "{den}"),
         manifest=thin_path("{strategy}", "{den}", "manifest.json"),
     params:
         strategy_args=thin_params,
         parent=thin_parent_arg,
+        plugins=lambda wc, input: " ".join(f"--plugin {p}" for p in input.plugins),
     threads: 2
     resources:
         mem_mb=8000,
@@ -114,7 +120,7 @@ rule thin:
         f"{BENCH}/thin/{{strategy}}_f{{den}}.tsv"
     shell:
         "lerojd thin --data-root {input.root} --base {input.base} {params.parent}"
-        " --strategy {wildcards.strategy} --denominator {wildcards.den} {params.strategy_args}"
+        " --strategy {wildcards.strategy} --denominator {wildcards.den} {params.strategy_args} {params.plugins}"
         " --workers {threads} --out {output.indices} --manifest {output.manifest} > {log} 2>&1"
 
 
@@ -125,6 +131,7 @@ rule fig_thinout:
         base=f"{DATA}/base/indices.npz",
         test=f"{DATA}/split/test.txt",
         code=code("lerojd/report/fig_thinout.py", "lerojd/commands/fig_thinout.py"),
+        plugins=PLUGINS,
     output:
         png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst"),
         pdf=f"{PAPER}/fig2_thinout_examples.pdf",
@@ -133,6 +140,7 @@ rule fig_thinout:
             f"--thin {Path(p).parts[-3]}:{Path(p).parts[-2][1:]}:{p}" for p in input.thin
         ),
         strategies=" ".join(config["thinout"]["strategies"]),
+        plugins=lambda wc, input: " ".join(f"--plugin {p}" for p in input.plugins),
         frame=example_frame,
     threads: 1
     resources:
@@ -143,7 +151,8 @@ rule fig_thinout:
         f"{BENCH}/fig_thinout.tsv"
     shell:
         "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} --frame {params.frame}"
-        " --strategies {params.strategies} --out-png {output.png} --out-pdf {output.pdf} > {log} 2>&1"
+        " --strategies {params.strategies} {params.plugins} --out-png {output.png} --out-pdf {output.pdf}"
+        " > {log} 2>&1"
 
 
 rule fig_frame:

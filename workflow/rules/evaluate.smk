@@ -1,7 +1,7 @@
 # Predictions of a trained model on the test split of its own data configuration, and their KITTI/VoD
 # evaluation per region. These `test_metrics.json` files are the test AP of every table and figure (the
-# training's own test evaluation in metrics.json is not used: it scores unrounded boxes with the
-# evaluator's default regions, while these score the prediction files with `evaluation.*`).
+# training's own test evaluation in metrics.json is not used: it scores unrounded boxes, while these score
+# the prediction files; both, and the training's epoch selection on val, use the same `evaluation.*`).
 
 
 rule evaluation_regions:

@@ -101,8 +101,8 @@ if paper_tables():
             bootstrap="results/bootstrap.csv",
             code=REPORT_CODE + code("lerojd/commands/tables.py"),
         output:
-            [report(p, category="Tables", caption="../report/tables.rst") if p.endswith(".md") else p
-             for p in paper_tables()],
+            [report(p, category="Tables", caption=f"../report/{'kd_tables' if '_kd' in p else 'tables'}.rst")
+             if p.endswith(".md") else p for p in paper_tables()],
         params:
             out_dir=lambda wc, output: Path(output[0]).parent,
         threads: 1

@@ -1,9 +1,10 @@
 # Trainings: one rule instance per (detector, experiment, seed). A first stage (SSTM, a chain's stage 1)
 # starts from scratch; every later stage of a chain (MSTM) is initialised from the previous stage's weights,
 # which are its input, so `snakemake <stage>` builds only what that stage lacks and `--forcerun` of a stage
-# re-runs it and the stages after it. Only the final weights and metrics are declared outputs: epoch
-# checkpoints live in a sibling folder passed through params, so a killed job resumes instead of starting
-# over (Snakemake deletes declared outputs before a rerun).
+# re-runs it and the stages after it. A KD student (family kd) is one radar training whose inputs are its
+# frozen teacher's weights and the teacher's thinned set; it starts from the teacher's weights. Only the
+# final weights and metrics are declared outputs: epoch checkpoints live in a sibling folder passed through
+# params, so a killed job resumes instead of starting over (Snakemake deletes declared outputs before a rerun).
 
 
 if config["model"]["anchor_heights"] == "measure":
@@ -31,11 +32,13 @@ if config["model"]["anchor_heights"] == "measure":
 rule train:
     input:
         unpack(train_data),
+        unpack(kd_inputs),
         unpack(lambda wc: split_files()),
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
         model_config=model_config,
         train_config=repo_path(config["training"]["config"]),
+        regions=f"{DATA}/evaluation_regions.json",  # val / test evaluation as in rule evaluate
         code=code_digest("train"),
     output:
         weights=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/weights.pt",
@@ -44,6 +47,7 @@ rule train:
         dataset=dataset_args,
         init=init_args,
         scale=config["model"]["scale"],
+        recall_points=config["evaluation"]["recall_points"],
         checkpoints=lambda wc: f"{run_dir(wc.detector, wc.experiment, wc.seed)}/checkpoints",
     # One torch thread per training, trainings in parallel: measured faster on a 2-core CPU than two
     # threads per training (benchmarks/model_step.py). SLURM runs set more (workflow/profiles/slurm).
@@ -61,5 +65,6 @@ rule train:
         " --base {input.base} {params.dataset} {params.init}"
         " --model-config {input.model_config} --scale {params.scale} --train-config {input.train_config}"
         " --seed {wildcards.seed} --no-progress"
+        " --regions-file {input.regions} --recall-points {params.recall_points}"
         " --weights-out {output.weights} --metrics-out {output.metrics} --log {log.train}"
         " --checkpoint-dir {params.checkpoints} > {log.progress} 2>&1"

@@ -54,22 +54,33 @@ properties:
     default: {}
     properties:
       crop:
-        description: "lidar-frame [x_min, y_min, x_max, y_max] kept before de-duplication; null keeps all"
+        description: "[x_min, y_min, x_max, y_max] in dedup.crop_frame kept before de-duplication; null keeps all"
         type: [array, "null"]
         items: {type: number}
         minItems: 4
         maxItems: 4
-        default: [0.0, -25.6, 52.2, 25.6]
+        default: [0.0, -25.6, 51.2, 25.6]
+      crop_frame:
+        description: "frame of dedup.crop: radar (the detector's, per-frame calibration) or lidar (the release's crop)"
+        type: string
+        enum: [radar, lidar]
+        default: radar
   thinout:
     type: object
     additionalProperties: false
     default: {}
     properties:
       strategies:
+        description: "registered strategies (lerojd.thinout.register: random, knn, voxel, and thinout.plugins')"
         type: array
-        items: {enum: [random, knn, voxel]}
+        items: {type: string, pattern: "^[a-z][a-z0-9_]*$"}
         uniqueItems: true
         default: [random, knn, voxel]
+      plugins:
+        description: "Python files that register more strategies with @lerojd.thinout.register"
+        type: array
+        items: {type: string}
+        default: []
       denominators:
         description: "fractions 1/D to materialise, D = 2^k for k = 0..8"
         type: array
@@ -145,9 +156,9 @@ properties:
     properties:
       families:
         type: array
-        items: {enum: [sstm, mstm, mstm_to_radar, teachers]}
+        items: {enum: [sstm, mstm, mstm_to_radar, teachers, kd]}
         uniqueItems: true
-        default: [sstm, mstm, mstm_to_radar, teachers]
+        default: [sstm, mstm, mstm_to_radar, teachers, kd]
       sstm:
         description: "single-stage trainings: R, and each modality at every strategy and fraction (Fig. 3 SSTM)"
         type: object
@@ -183,9 +194,35 @@ properties:
         properties:
           datasets:
             type: array
-            items: {type: string, pattern: "^((L|RL)-f1|(L|RL)-(\\{strategy\\}|random|knn|voxel)-f(2|4|8|16|32|64|128|256))$"}
+            items: {type: string, pattern: "^((L|RL)-f1|(L|RL)-(\\{strategy\\}|[a-z][a-z0-9_]*)-f(2|4|8|16|32|64|128|256))$"}
             uniqueItems: true
             default: [L-f1, RL-f1, "RL-{strategy}-f4"]
+      kd:
+        description: >
+          Table 4: a radar-only student of each teacher (an SSTM target, trained once) per KD variant, initialised
+          with the teacher's weights; experiment id kd-<teacher dataset>-<variant>
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          teachers:
+            description: "teacher dataset ids; {strategy} expands over thinout.strategies (fraction 1 listed once)"
+            type: array
+            items: {type: string, pattern: "^((L|RL)-f1|(L|RL)-(\\{strategy\\}|[a-z][a-z0-9_]*)-f(2|4|8|16|32|64|128|256))$"}
+            uniqueItems: true
+            minItems: 1
+            default: [L-f1, RL-f1, "RL-{strategy}-f4"]
+          variants:
+            description: "init: teacher's weights, fine-tuned on radar; logit, feature, label, joint add KD losses"
+            type: array
+            items: {enum: [init, logit, feature, label, joint]}
+            uniqueItems: true
+            minItems: 1
+            default: [init, logit, feature, label, joint]
+          config:
+            description: "the KD configuration (loss weights, tau, the student's schedule): config/kd/<scale>.yaml"
+            type: string
+            default: config/kd/small.yaml
   report:
     type: object
     additionalProperties: false
