@@ -50,7 +50,7 @@ from lerojd.models import batch_to, build_detector, collate, load_model_config
 from lerojd.train_config import load_train_config
 
 REPO = Path(os.environ.get("LEROJD_BENCH_REPO", Path(__file__).resolve().parents[1]))  # the revision's configs
-DEDUP_CROP = (0.0, -25.6, 52.2, 25.6)  # lidar-frame x/y crop of config/config.yaml's dedup stage
+DEDUP_CROP = (0.0, -25.6, 52.2, 25.6)  # the release's lidar-frame x/y crop (dedup.crop_frame: lidar); timing only
 MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")
 
 
