@@ -31,10 +31,9 @@ import yaml
 from lerojd.data.calib import SensorCalib, format_calib
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import Labels, VodLayout, frame_id, write_frame_ids, write_labels, write_points
+from tests.rig import P2, sensor_pose
 
 REPO = Path(__file__).resolve().parents[1]
-AXES = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])  # sensor axes -> camera axes
-P2 = np.array([[1495.47, 0.0, 961.27, 0.0], [0.0, 1495.47, 624.90, 0.0], [0.0, 0.0, 1.0, 0.0]])
 RADAR_YAW = 0.15  # rad; the radar's yaw against the camera
 GROUND_Y = 1.4  # camera-frame height of the road (camera y points down), m: radar-frame z about -0.8
 SIZES_HWL = {"Car": (1.56, 1.6, 3.9), "Pedestrian": (1.73, 0.6, 0.8), "Cyclist": (1.73, 0.6, 1.76)}
@@ -64,17 +63,8 @@ TRAIN = {"batch_size": 1, "eval_batch_size": 4, "max_epochs_first": 30, "max_epo
          "schedule": {"lr": 0.003, "div_factor": 1.01, "pct_start": 0.05, "cube_root": False, "final_div": 10.0}}
 
 
-def _sensor_to_camera(position: np.ndarray, yaw: float) -> np.ndarray:
-    """4x4 sensor -> camera of a sensor at `position` (sensor axes, m from the camera), yawed by `yaw`."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    T = np.eye(4)
-    T[:3, :3] = AXES @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    T[:3, 3] = AXES @ position
-    return T
-
-
-LIDAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=_sensor_to_camera(np.array([-0.3, 0.0, 0.3]), -0.05))
-RADAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=_sensor_to_camera(np.array([2.2, 0.05, -0.6]),
+LIDAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=sensor_pose(np.array([-0.3, 0.0, 0.3]), -0.05))
+RADAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=sensor_pose(np.array([2.2, 0.05, -0.6]),
                                                                          RADAR_YAW))
 
 

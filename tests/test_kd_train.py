@@ -19,6 +19,7 @@ from lerojd.kd import KDConfig, KDSpec, student_train_config
 from lerojd.models.config import load_model_config
 from lerojd.train import RunSpec, train
 from lerojd.train_config import load_train_config
+from tests.run_checks import assert_same_weights, comparable
 from tests.tiny_vod import write_tiny_vod
 
 REPO = Path(__file__).resolve().parents[1]
@@ -32,17 +33,6 @@ TINY_TRAIN = {"batch_size": 2, "eval_batch_size": 4, "max_epochs_first": 2, "pat
 # lenient thresholds: a 2-epoch teacher is far from confident, and every term should act in the test
 TINY_KD = {"epochs": 2, "lr": 0.002, "logit_score_thresh": 0.05, "tau": [0.1, 0.1, 0.1]}
 
-
-
-def comparable(metrics: dict) -> dict:
-    return {k: v for k, v in metrics.items() if k != "wall_time_s"}
-
-
-def assert_same_weights(a: Path, b: Path) -> None:
-    wa, wb = checkpoint.load(a)["model"], checkpoint.load(b)["model"]
-    assert wa.keys() == wb.keys()
-    for key in wa:
-        assert torch.equal(wa[key], wb[key]), key
 
 
 @pytest.fixture(scope="module", autouse=True)

@@ -31,6 +31,7 @@ from lerojd.predictions import read_prediction_dir
 from lerojd.train import RunSpec, keep_training, train
 from lerojd.train_config import TrainConfig, load_train_config
 from tests.learnable import write_configs, write_learnable_vod
+from tests.run_checks import assert_same_weights, comparable
 
 REPO = Path(__file__).resolve().parents[1]
 STEPS_PER_EPOCH = 4  # 4 train frames, batch 1
@@ -71,17 +72,6 @@ def spec(setup, out: Path, **overrides) -> RunSpec:
           "metrics_out": out / "metrics.json", "log": out / "train.log", "checkpoint_dir": out / "ckpt",
           "progress": False, "seed": 0}
     return RunSpec(**{**kw, **overrides})
-
-
-def comparable(metrics: dict) -> dict:
-    return {k: v for k, v in metrics.items() if k != "wall_time_s"}
-
-
-def assert_same_weights(a: Path, b: Path) -> None:
-    wa, wb = checkpoint.load(a)["model"], checkpoint.load(b)["model"]
-    assert wa.keys() == wb.keys()
-    for key in wa:
-        assert torch.equal(wa[key], wb[key]), key
 
 
 def assert_same_metrics(ours: dict, reference: dict, where: str) -> None:

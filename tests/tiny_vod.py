@@ -15,22 +15,13 @@ from lerojd.boxes import box_corners, sensor_to_camera
 from lerojd.data.calib import SensorCalib, format_calib, project_to_image, transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import Labels, VodLayout, frame_id, write_frame_ids, write_labels, write_points
+from tests.rig import P2, sensor_pose
 
-AXES = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])  # sensor axes -> camera axes
-P2 = np.array([[1495.47, 0.0, 961.27, 0.0], [0.0, 1495.47, 624.90, 0.0], [0.0, 0.0, 1.0, 0.0]])
 GROUND_Z = -0.5  # ground height in the radar frame (m)
 
 
-def _sensor_to_camera(position: np.ndarray, yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    T = np.eye(4)
-    T[:3, :3] = AXES @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    T[:3, 3] = AXES @ position
-    return T
-
-
-LIDAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=_sensor_to_camera(np.array([-0.3, 0.0, 0.3]), 0.0))
-RADAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=_sensor_to_camera(np.array([2.2, 0.05, -0.6]), 0.02))
+LIDAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=sensor_pose(np.array([-0.3, 0.0, 0.3]), 0.0))
+RADAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=sensor_pose(np.array([2.2, 0.05, -0.6]), 0.02))
 T_LIDAR_RADAR = np.linalg.inv(LIDAR.T_cam_sensor) @ RADAR.T_cam_sensor
 
 
