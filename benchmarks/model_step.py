@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from lerojd.models import ModelConfig, build_detector, collate, load_model_config
+from lerojd.models import build_detector, collate, load_model_config, model_config_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -88,10 +88,11 @@ def main() -> None:
     ap.add_argument("--data-root", type=Path, default=None)
     ap.add_argument("--modality", default="L")
     ap.add_argument("--override", default="{}", help='JSON of config keys to change, e.g. \'{"vfe_channels": 16}\'')
+    ap.add_argument("--precision", choices=("fp32", "bf16"), default="fp32", help="the detector's precision")
     args = ap.parse_args()
 
     cfg = load_model_config(args.config, args.scale)
-    cfg = ModelConfig.from_dict({**cfg.to_dict(), **json.loads(args.override)})
+    cfg = model_config_from_dict({**cfg.to_dict(), **json.loads(args.override)})
     if args.random:
         samples = random_frames(args.batch, args.random)
     else:
@@ -100,7 +101,8 @@ def main() -> None:
     batch = collate([{k: s[k] for k in ("points", "gt_boxes", "gt_labels", "frame")} for s in samples])
     torch.manual_seed(0)
     model = build_detector(cfg).train()
-    print(f"scale {args.scale}: grid {cfg.grid_size[:2]}, feature map {cfg.feature_map_size}, "
+    model.precision = args.precision
+    print(f"scale {args.scale} ({args.precision}): grid {cfg.grid_size[:2]}, feature map {cfg.feature_map_size}, "
           f"{sum(p.numel() for p in model.parameters()):,} parameters; batch of {args.batch} frames, "
           f"{len(batch['points']) / args.batch:,.0f} points per frame")
     for threads in args.threads:

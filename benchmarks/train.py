@@ -6,7 +6,7 @@ de-duplicated, cropped base cloud, as `lerojd dedup` makes it; camera field of v
 training steps (collate, forward, target assignment and loss, backward, gradient clipping, AdamW step)
 after warm-up steps, then one val pass (forward, decoding + NMS) over the same frames. It reports:
 - train frames/s, val frames/s, and frames/s of an epoch (train + val pass) at the default split's
-  213 / 36 train / val frames (`--epoch-frames`), per core (divided by the torch thread count);
+  219 / 67 train / val frames (`--epoch-frames`), per core (divided by the torch thread count);
 - the FLOPs of one step (`torch.utils.flop_counter.FlopCounterMode`: matmuls and convolutions, forward and
   backward) over the step time, as a share of the peak of the step's precision measured in the same run:
   dense matmul (2048^3) and a 3x3 convolution 64 -> 64 on 128 x 128, batch 4, channels-last, in fp32 and bf16.
@@ -24,6 +24,8 @@ speed-up from one run on one machine. Timings on a shared machine are noisy; ste
     .venv/bin/python benchmarks/train.py                    # generates a 24-frame mini-VoD in a temp dir
     .venv/bin/python benchmarks/train.py --data-root results/data/vod --baseline 302b1d6 --threads 1
     .venv/bin/python benchmarks/train.py --scales small --steps 6 --kd feature joint
+    .venv/bin/python benchmarks/train.py --scales small --steps 6 --threads 1 --model-configs \
+        config/models/pointpillars.yaml config/models/dsvt_p.yaml config/models/voxel_rcnn.yaml
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ from lerojd.train_config import load_train_config
 REPO = Path(os.environ.get("LEROJD_BENCH_REPO", Path(__file__).resolve().parents[1]))  # the revision's configs
 DEDUP_CROP = (0.0, -25.6, 52.2, 25.6)  # the release's lidar-frame x/y crop (dedup.crop_frame: lidar); timing only
 MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")
+DEFAULT_MODEL = "config/models/pointpillars.yaml"
 
 
 def _best_time(fn, repeats: int = 5) -> float:
@@ -104,8 +107,8 @@ def training_step(model, optimizer, batch, grad_clip: float) -> float:
 
 
 def bench_scale(scale: str, root: Path, frames: list[str], modality: str, steps: int, warmup: int,
-                precision: str | None) -> dict:
-    model_cfg = load_model_config(REPO / "config/models/pointpillars.yaml", scale)
+                precision: str | None, model_config: str = "config/models/pointpillars.yaml") -> dict:
+    model_cfg = load_model_config(REPO / model_config, scale)
     train_cfg = load_train_config(REPO / f"config/train/{scale}.yaml")
     if precision is not None and hasattr(train_cfg, "precision"):
         train_cfg = type(train_cfg).from_dict({**train_cfg.to_dict(), "precision": precision})
@@ -143,7 +146,8 @@ def bench_scale(scale: str, root: Path, frames: list[str], modality: str, steps:
             batch = collate([{k: val[i][k] for k in MODEL_KEYS} for i in range(start, min(start + eb, len(val)))])
             model.decode(model(batch_to(batch, "cpu")))
     val_s = (time.perf_counter() - t) / len(val)
-    return {"scale": scale, "modality": modality, "precision": used, "batch_size": bs, "steps_timed": steps,
+    return {"scale": scale, "model_config": model_config, "modality": modality, "precision": used,
+            "batch_size": bs, "steps_timed": steps,
             "grid": list(model_cfg.grid_size[:2]), "parameters": sum(p.numel() for p in model.parameters()),
             "points_per_frame": float(np.mean([len(s["points"]) for s in samples])),
             "step_s_median": step_s, "train_frames_per_s": bs / step_s, "val_frames_per_s": 1 / val_s,
@@ -224,8 +228,8 @@ def run(args) -> dict:
         frames = sorted(p.stem for p in (VodLayout(root).root / "lidar/training/velodyne").glob("*.bin"))
         frames = frames[:args.frames]
         before = peaks()
-        runs = [bench_scale(scale, root, frames, args.modality, steps, args.warmup, args.precision)
-                for scale, steps in zip(args.scales, args.steps, strict=True)]
+        runs = [bench_scale(scale, root, frames, args.modality, steps, args.warmup, args.precision, config)
+                for config in args.model_configs for scale, steps in zip(args.scales, args.steps, strict=True)]
         kd_runs = [r for scale, steps in zip(args.scales, args.steps, strict=True) for variant in args.kd
                    if (r := bench_kd(scale, root, frames, args.modality, variant, steps, args.warmup,
                                      args.precision)) is not None]
@@ -247,7 +251,8 @@ def report(result: dict, title: str) -> None:
     print(f"{title}: {result['threads']} thread(s); peaks GFLOP/s: matmul fp32 {pk['matmul_fp32']:.0f}, bf16 "
           f"{pk['matmul_bf16']:.0f}; conv3x3 fp32 {pk['conv_fp32']:.0f}, bf16 {pk['conv_bf16']:.0f}")
     for r in result["scales"]:
-        print(f"  {r['scale']:>6} {r['precision']}: train {r['train_frames_per_s']:.2f} frames/s (step "
+        name = Path(r.get("model_config", "pointpillars")).stem
+        print(f"  {name} {r['scale']:>6} {r['precision']}: train {r['train_frames_per_s']:.2f} frames/s (step "
               f"{1e3 * r['step_s_median']:.0f} ms, batch {r['batch_size']}), val {r['val_frames_per_s']:.1f} frames/s, "
               f"epoch {r['epoch_frames_per_s']:.2f} frames/s ({r['epoch_frames_per_s_per_core']:.2f} per core); "
               f"{r['gflop_per_step']:.1f} GFLOP/step -> {r['achieved_gflop_per_s']:.1f} GFLOP/s = "
@@ -280,6 +285,8 @@ def child_args(args) -> list[str]:
     out = ["--frames", str(args.frames), "--modality", args.modality, "--threads", str(args.threads),
            "--warmup", str(args.warmup), "--scales", *args.scales, "--steps", *map(str, args.steps),
            "--epoch-frames", *map(str, args.epoch_frames)] + (["--kd", *args.kd] if args.kd else [])
+    if args.model_configs != [DEFAULT_MODEL]:  # older revisions know only PointPillars (and no such option)
+        out += ["--model-configs", *args.model_configs]
     return out + (["--data-root", str(args.data_root)] if args.data_root else [])
 
 
@@ -293,7 +300,9 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=2, help="untimed steps first")
     parser.add_argument("--threads", type=int, default=torch.get_num_threads(), help="torch threads")
     parser.add_argument("--precision", choices=("auto", "bf16", "fp32"), help="override the configs' precision")
-    parser.add_argument("--epoch-frames", type=int, nargs=2, default=[213, 36], metavar=("TRAIN", "VAL"),
+    parser.add_argument("--model-configs", nargs="+", default=[DEFAULT_MODEL], metavar="YAML",
+                        help="detector configs to time, relative to the repository (config/models/*.yaml)")
+    parser.add_argument("--epoch-frames", type=int, nargs=2, default=[219, 67], metavar=("TRAIN", "VAL"),
                         help="train / val frames of the epoch that frames/s incl. the val pass refers to")
     parser.add_argument("--kd", nargs="+", default=[], metavar="VARIANT",
                         choices=("init", "logit", "feature", "label", "joint"),

@@ -6,11 +6,11 @@ vod_root: null           # a real VoD root (sets data.vod_root): --config vod_ro
 data:
   source: synth          # synth: generate the mini-VoD; vod: link the real dataset at data.vod_root
   vod_root: null
-  synth: {frames: 320, seed: 0}
+  synth: {frames: 400, seed: 0}
 
 split:
   method: sequences      # whole sequences drawn into val towards val_fraction (paper Sec. 4.1: 80 / 20; the
-                         # default mini-VoD gets 14.5 %, one sequence: docs/vod.md, section 7); official val = test
+                         # default mini-VoD gets 23.4 %, two sequences: docs/vod.md, section 7); official val = test
   val_fraction: 0.2
   seed: 0
 
@@ -42,7 +42,22 @@ training:
 seeds: [0]
 
 # The study's trainings, path dimension results/runs/<detector>/<experiment>/seed<N>/ (README, "Experiment ids").
-detectors: [pointpillars]
+# PointPillars runs every family; DSVT-P and Voxel R-CNN the rows of Table 5 and the supplementary Voxel R-CNN
+# table (with their teachers and chains: 10 trainings each). null: the shared model.config, training.config
+# (small.yaml: the same small-scale protocol for every detector) and experiments.kd.config.
+detectors: [pointpillars, dsvt_p, voxel_rcnn]
+per_detector:
+  pointpillars: {model_config: null, train_config: null, kd_config: null, experiments: all}
+  dsvt_p:
+    model_config: config/models/dsvt_p.yaml
+    train_config: null
+    kd_config: null
+    experiments: [sstm-R, mstm-RL-voxel-f16-R, kd-RL-voxel-f4-init, kd-RL-voxel-f4-feature]
+  voxel_rcnn:
+    model_config: config/models/voxel_rcnn.yaml
+    train_config: null
+    kd_config: null
+    experiments: [sstm-R, mstm-RL-voxel-f16-R, kd-RL-voxel-f4-init, kd-RL-voxel-f4-feature]
 
 experiments:
   families: [sstm, mstm, mstm_to_radar, teachers, kd]   # Fig. 3 SSTM, Fig. 3 MSTM, Table 2, Tables 3, 4

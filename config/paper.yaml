@@ -37,7 +37,22 @@ training:
 
 seeds: [0, 1, 2]
 
-# The whole PointPillars study (paper Sec. 4): 108 trainings per seed.
+# The whole PointPillars study (paper Sec. 4): 133 trainings per seed; DSVT-P (Table 5) and Voxel R-CNN (the
+# supplementary table) 10 each, with their paper learning rates (0.0003, 0.01) for training and KD students.
+detectors: [pointpillars, dsvt_p, voxel_rcnn]
+per_detector:
+  pointpillars: {model_config: null, train_config: null, kd_config: null, experiments: all}
+  dsvt_p:
+    model_config: config/models/dsvt_p.yaml
+    train_config: config/train/paper_dsvt_p.yaml
+    kd_config: config/kd/paper_dsvt_p.yaml
+    experiments: [sstm-R, mstm-RL-voxel-f16-R, kd-RL-voxel-f4-init, kd-RL-voxel-f4-feature]
+  voxel_rcnn:
+    model_config: config/models/voxel_rcnn.yaml
+    train_config: config/train/paper_voxel_rcnn.yaml
+    kd_config: config/kd/paper_voxel_rcnn.yaml
+    experiments: [sstm-R, mstm-RL-voxel-f16-R, kd-RL-voxel-f4-init, kd-RL-voxel-f4-feature]
+
 experiments:
   families: [sstm, mstm, mstm_to_radar, teachers, kd]
   sstm: {modalities: [L, RL]}

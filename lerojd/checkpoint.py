@@ -5,7 +5,7 @@ A checkpoint is a plain dict of tensors, numbers, strings, lists and dicts (no p
     format        "lerojd-checkpoint/1"
     code_version  {"package": lerojd.__version__, "git": commit or None}
     model         the detector's state_dict
-    model_config  ModelConfig.to_dict()       (rebuild the detector with ModelConfig.from_dict)
+    model_config  the model config's to_dict() (rebuild with lerojd.models.model_config_from_dict)
     train_config  TrainConfig.to_dict()
     run           modality, stage, seed, config digest, init weights digest, continue_schedule
     optimizer     the optimiser's state_dict

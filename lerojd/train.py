@@ -45,6 +45,7 @@ from lerojd.precision import resolve_precision
 from lerojd.predictions import detections_to_labels
 from lerojd.schedule import one_cycle
 from lerojd.train_config import TrainConfig, digest
+from lerojd.weight_average import WeightAverage
 
 MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")  # the sample keys the detector's collate takes
 
@@ -191,11 +192,11 @@ def set_hyperparameters(optimizer: torch.optim.Optimizer, lr: float, beta1: floa
 
 
 def train_epoch(model, loader, optimizer, spec: RunSpec, step: int, total_steps: int, device, epoch: int,
-                max_epochs: int, distiller=None) -> tuple[int, float]:
+                max_epochs: int, distiller=None, ema: WeightAverage | None = None) -> tuple[int, float]:
     """One pass over the training batches; returns (optimiser steps taken so far, mean loss).
 
     With a `distiller` (lerojd.kd.Distiller) the step loss is its KD objective, and its parameters (the
-    feature adapter) are clipped together with the model's."""
+    feature adapter) are clipped together with the model's. An `ema` follows every optimiser step."""
     cfg = spec.train_config
     model.train()
     params = list(model.parameters()) + ([] if distiller is None else list(distiller.parameters()))
@@ -211,6 +212,8 @@ def train_epoch(model, loader, optimizer, spec: RunSpec, step: int, total_steps:
         loss.backward()
         torch.nn.utils.clip_grad_norm_(params, cfg.grad_clip, foreach=True)
         optimizer.step()
+        if ema is not None:
+            ema.update(model)
         step += 1
         losses.append(float(loss.detach()))
         bar.set_postfix(loss=f"{losses[-1]:.3f}", lr=f"{lr:.2e}")
@@ -356,13 +359,19 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
                 raise LerojdError(f"{spec.init}: its one-cycle schedule has ended; nothing left to continue")
         log.info("initialised from %s (continue schedule: %s, step %d of %d)", spec.init,
                  spec.continue_schedule, step, total_steps)
+    # the weights that val, test and the outputs see: an EMA of the trained ones, or those (lerojd.weight_average)
+    ema = WeightAverage(model, cfg.ema_decay) if cfg.ema_decay > 0 else None
+    evaluated = model if ema is None else ema.averaged
     state, epoch = new_trainer_state(), 0
     ckpt_dir = Path(spec.checkpoint_dir)
     last_path, best_path = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
     if last_path.is_file():
         last = checkpoint.load(last_path)  # CPU, as torch.set_rng_state needs
         if last["run"].get("resume_key") == resume_key and best_path.is_file():
-            model.load_state_dict(last["model"])
+            model.load_state_dict(last["model"] if ema is None else last["trained_model"])
+            if ema is not None:
+                ema.averaged.load_state_dict(last["model"])
+                ema.updates = last["ema_updates"]
             if distiller is not None:
                 distiller.load_state_dict(last["kd"])
             optimizer.load_state_dict(last["optimizer"])
@@ -382,7 +391,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
                  spec.kd.teacher_modality)
 
     def make_checkpoint(epoch: int) -> dict:
-        return {"model": model.state_dict(), "model_config": spec.model_config.to_dict(),
+        trained = {} if ema is None else {"trained_model": model.state_dict(), "ema_updates": ema.updates}
+        return {"model": evaluated.state_dict(), **trained, "model_config": spec.model_config.to_dict(),
                 "train_config": cfg.to_dict(), "run": {**run, "resume_key": resume_key},
                 "optimizer": optimizer.state_dict(), "schedule": {"step": step, "total_steps": total_steps},
                 "epoch": epoch, "global_epoch": inherited_epoch + epoch, "max_epochs": max_epochs,
@@ -396,8 +406,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         t_epoch = time.perf_counter()
         batches = epoch_batches(n_train, cfg.batch_size, spec.seed, epoch, drop_last=cfg.drop_last)
         step, loss = train_epoch(model, make_loader(data["train"], batches, cfg.num_workers), optimizer, spec,
-                                 step, total_steps, device, epoch + 1, max_epochs, distiller)
-        val = evaluate_split(model, data["val"], val_gt, device, cfg.eval_batch_size, spec.regions,
+                                 step, total_steps, device, epoch + 1, max_epochs, distiller, ema)
+        val = evaluate_split(evaluated, data["val"], val_gt, device, cfg.eval_batch_size, spec.regions,
                              spec.recall_points)
         score = selection_score(val, cfg)
         epoch += 1
@@ -416,15 +426,16 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
 
     # 5. the selected model on test; outputs
     best = checkpoint.load(best_path)
-    model.load_state_dict(best["model"])
-    test = evaluate_split(model, data["test"], ground_truth(data["test"]), device, cfg.eval_batch_size,
+    evaluated.load_state_dict(best["model"])
+    test = evaluate_split(evaluated, data["test"], ground_truth(data["test"]), device, cfg.eval_batch_size,
                           spec.regions, spec.recall_points)
     # wall time: the epochs of every process that worked on this run, plus this one's set-up and test
     wall_time_s = state["elapsed_s"] + (time.perf_counter() - t_start - session_epochs_s)
     metrics = summary(spec, run, run_config, state, test, epochs_run=epoch, max_epochs=max_epochs,
                       inherited_epoch=inherited_epoch, wall_time_s=wall_time_s, device=device,
                       frames={k: len(v) for k, v in data.items()})
-    checkpoint.save(spec.weights_out, {k: v for k, v in best.items() if k not in ("format", "code_version")})
+    checkpoint.save(spec.weights_out, {k: v for k, v in best.items()
+                                       if k not in ("format", "code_version", "trained_model", "ema_updates")})
     write_json(spec.metrics_out, metrics)
     log.info("done: best epoch %d (val %.2f), test %s %s mAP %.2f, %.1f s",
              state["best_epoch"], state["best_score"], cfg.select_region, cfg.select_kind,

@@ -49,6 +49,7 @@ class TrainConfig:
     cache_frames: bool = False  # keep assembled clouds in memory (mini-VoD: true; VoD: false)
     num_workers: int = 0  # DataLoader worker processes (0: load in the training process)
     deterministic: bool = True  # torch.use_deterministic_algorithms (identical runs on CPU)
+    ema_decay: float = 0.0  # EMA of the weights for val / test / outputs (lerojd.weight_average); 0: off (paper)
     precision: str = "auto"  # detector forward in "bf16" autocast or "fp32"; "auto": bf16 where fast (lerojd.precision)
     schedule: ScheduleConfig = field(default_factory=ScheduleConfig)  # adapted one-cycle (lerojd.schedule)
     augment: AugmentConfig = field(default_factory=AugmentConfig)  # x-flip and scaling (lerojd.augment)
@@ -66,6 +67,8 @@ class TrainConfig:
             raise ValueError(f"key 'select_kind': {self.select_kind!r} is not 3d or bev")
         if self.precision not in PRECISIONS:
             raise ValueError(f"key 'precision': {self.precision!r} is not one of {', '.join(PRECISIONS)}")
+        if not 0.0 <= self.ema_decay < 1.0:
+            raise ValueError(f"key 'ema_decay' must be in [0, 1), got {self.ema_decay}")
         if self.num_workers < 0 or self.grad_clip <= 0 or self.weight_decay < 0:
             raise ValueError("num_workers >= 0, grad_clip > 0 and weight_decay >= 0 are required")
 

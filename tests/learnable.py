@@ -59,6 +59,7 @@ MODEL = {  # the `small` scale over the lattice's 32 x 38.4 m (an 80 x 96 grid o
 }
 TRAIN = {"batch_size": 1, "eval_batch_size": 4, "max_epochs_first": 30, "max_epochs_refine": 2,
          "patience": 3, "min_epochs": 12, "cache_frames": True, "weight_decay": 0.0,
+         "ema_decay": 0.8,  # the engine's default path at small scale: val / test / outputs see a weight EMA
          "augment": {"flip_prob": 0.0, "scale_min": 1.0, "scale_max": 1.0},  # fit the 4 scenes fast
          "schedule": {"lr": 0.003, "div_factor": 1.01, "pct_start": 0.05, "cube_root": False, "final_div": 10.0}}
 

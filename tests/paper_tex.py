@@ -7,11 +7,20 @@ import re
 NUMBER = re.compile(r"-?\d+(?:\.\d+)?")
 
 
-def _environment(tex: str, label: str, begin: str, end: str) -> str:
-    """The text of the environment (e.g. table*) that holds `\\label{label}`."""
-    at = tex.index(f"\\label{{{label}}}")
-    start = tex.rindex(begin, 0, at)
-    return tex[start:tex.index(end, at)]
+def _environment(tex: str, label: str, begin: str, end: str, containing: str | None = None) -> str:
+    """The text of the environment (e.g. table*) that holds `\\label{label}` (and the phrase `containing`:
+    the source gives two tables the same label)."""
+    found = []
+    at = tex.find(f"\\label{{{label}}}")
+    while at >= 0:
+        start = tex.rindex(begin, 0, at)
+        found.append(tex[start:tex.index(end, at)])
+        at = tex.find(f"\\label{{{label}}}", at + 1)
+    found = [f for f in found if containing is None or containing in f]
+    if len(found) != 1:
+        phrase = f" and {containing!r}" if containing else ""
+        raise ValueError(f"{len(found)} environments hold \\label{{{label}}}{phrase}")
+    return found[0]
 
 
 def _cell_number(cell: str) -> float | None:
@@ -21,9 +30,10 @@ def _cell_number(cell: str) -> float | None:
     return float(found[0]) if found else None
 
 
-def table_rows(tex: str, label: str) -> list[list[float]]:
-    """Numeric rows (body rows between \\midrule and \\bottomrule) of the table labelled `label`."""
-    body = _environment(tex, label, "\\begin{table", "\\end{table")
+def table_rows(tex: str, label: str, containing: str | None = None) -> list[list[float]]:
+    """Numeric rows (body rows between \\midrule and \\bottomrule) of the table labelled `label` (whose text
+    holds `containing`, where the label is not unique)."""
+    body = _environment(tex, label, "\\begin{table", "\\end{table", containing)
     body = body[body.index("\\midrule"):body.index("\\bottomrule")]
     rows = []
     for line in body.split("\\\\"):

@@ -16,7 +16,7 @@ from lerojd import checkpoint
 from lerojd.cli import main as cli_main
 from lerojd.errors import ConfigError
 from lerojd.kd import KDConfig, KDSpec, student_train_config
-from lerojd.models.config import load_model_config
+from lerojd.models import load_model_config
 from lerojd.train import RunSpec, train
 from lerojd.train_config import load_train_config
 from tests.run_checks import assert_same_weights, comparable

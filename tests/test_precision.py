@@ -11,7 +11,7 @@ import torch
 from lerojd import precision as prec
 from lerojd.errors import ConfigError
 from lerojd.models import build_detector, collate, load_model_config
-from lerojd.models.config import load_model_config as load_cfg
+from lerojd.models import load_model_config as load_cfg
 from lerojd.train import RunSpec, train
 from lerojd.train_config import TrainConfig, load_train_config
 from tests.learnable import write_configs, write_learnable_vod

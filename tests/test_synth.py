@@ -260,7 +260,7 @@ def test_plan_keeps_whole_sequences_and_two_training_sequences():
         assert [p.first for p in plan] == list(np.cumsum([0] + [p.length for p in plan])[:-1])
         assert sum(p.split == "train" for p in plan) >= 2 and any(p.split == "val" for p in plan)
     val = sum(p.length for p in plan if p.split == "val")
-    assert 0.1 < val / 320 < 0.3
+    assert 0.2 < val / 320 < 0.4  # SynthSpec.val_share 0.3
 
 
 # ------------------------------------------------------------------------------------------------ output, CLI
@@ -290,7 +290,8 @@ def test_cli_synth_and_fig_frame(tmp_path, capsys):
     printed = capsys.readouterr().out
     assert "3 frames" in printed and "radar points per frame" in printed
     summary = json.loads(summary_path.read_text())
-    assert summary["frames"] == 3 and summary["lidar_rows_per_frame"] == 2 * summary["lidar_points_per_frame"]
+    assert summary["frames"] == 3
+    assert summary["lidar_rows_per_frame"] == pytest.approx(2 * summary["lidar_points_per_frame"], abs=0.1)
     assert cli.main(["synth", "--out", str(out), "--frames", "3"]) == 2  # exists, no --force
     assert cli.main(["fig-frame", "--root", str(out), "--frame", "00001", "--out", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -26,7 +26,7 @@ from lerojd.commands.predict import predict
 from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import ConfigError, LerojdError
 from lerojd.evaluate import DEFAULT_REGIONS, evaluate, load_regions_file
-from lerojd.models.config import load_model_config
+from lerojd.models import load_model_config
 from lerojd.predictions import read_prediction_dir
 from lerojd.train import RunSpec, keep_training, train
 from lerojd.train_config import TrainConfig, load_train_config
@@ -214,6 +214,28 @@ def test_resume_after_a_kill_past_the_best_epoch_gives_the_uninterrupted_result(
     metrics = json.loads((out / "metrics.json").read_text())
     assert comparable(metrics) == comparable(ref_metrics)
     assert_same_weights(ref_out / "weights.pt", out / "weights.pt")
+
+
+@pytest.mark.slow
+def test_the_engine_evaluates_and_outputs_the_average(setup):
+    cfg = dataclasses.replace(load_train_config(setup["train_yaml"]), max_epochs_first=2, min_epochs=2)
+    assert cfg.ema_decay > 0
+    runs = {}
+    for name, decay in (("ema", cfg.ema_decay), ("plain", 0.0)):
+        out = setup["root"] / f"ema_{name}"
+        train(dataclasses.replace(spec(setup, out, train_config=dataclasses.replace(cfg, ema_decay=decay)),
+                                  keep_checkpoints=True))
+        runs[name] = (checkpoint.load(out / "ckpt" / "last.pt"), checkpoint.load(out / "weights.pt"))
+    last, weights = runs["ema"]
+    # last.pt holds the trained weights for resumption and the average as "model"; the outputs only the average
+    assert any(not torch.equal(last["model"][k], last["trained_model"][k]) for k in last["model"]
+               if last["model"][k].is_floating_point())
+    assert last["ema_updates"] > 0 and "trained_model" not in weights and "ema_updates" not in weights
+    plain_last, _ = runs["plain"]
+    assert "trained_model" not in plain_last
+    # the same seed trains the same weights either way; only what is evaluated differs
+    for k, v in plain_last["model"].items():
+        assert torch.equal(v, last["trained_model"][k]), k
 
 
 @pytest.mark.slow

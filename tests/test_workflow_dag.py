@@ -20,23 +20,45 @@ STRATEGIES, FRACTIONS = 3, 9
 KD_STUDENTS = (2 + STRATEGIES) * 5
 TRAININGS_PER_SEED = 1 + 2 * (1 + STRATEGIES * 8) + 2 * STRATEGIES * 8 + STRATEGIES * 3 + KD_STUDENTS
 COMPARISONS_PER_DETECTOR = 2 * STRATEGIES * 8 + 2 * STRATEGIES  # Fig. 3 stages vs SSTM; Table 2 vs R^SSTM
+# DSVT-P and Voxel R-CNN (Table 5, the supplementary Voxel R-CNN table): their four rows and what those need
+OTHER_DETECTORS = ("dsvt_p", "voxel_rcnn")
+TABLE5_ROWS = ["sstm-R", "mstm-RL-voxel-f16-R", "kd-RL-voxel-f4-init", "kd-RL-voxel-f4-feature"]
+TABLE5_RUNS = {"sstm-R", "sstm-RL-f1", "mstm-RL-voxel-f2", "mstm-RL-voxel-f4", "mstm-RL-voxel-f8", "mstm-RL-voxel-f16",
+               "mstm-RL-voxel-f16-R", "sstm-RL-voxel-f4", "kd-RL-voxel-f4-init", "kd-RL-voxel-f4-feature"}
+TABLE5_COMPARISONS = len(TABLE5_ROWS) - 1  # each row against R^SSTM
 
 
-def train_job(dry_run: str, experiment: str) -> str:
+def train_job(dry_run: str, experiment: str, detector: str = "pointpillars") -> str:
     """The dry-run text of the train job of `experiment` (seed 0)."""
     blocks = dry_run.split("rule train:")[1:]
-    mine = [b for b in blocks if f"output: results/runs/pointpillars/{experiment}/seed0/weights.pt" in b]
+    mine = [b for b in blocks if f"output: results/runs/{detector}/{experiment}/seed0/weights.pt" in b]
     assert len(mine) == 1, experiment
     return mine[0].split("\n\n")[0]
 
 
+def trained_runs(dry_run: str, detector: str) -> list[str]:
+    """Experiment ids of the detector's planned trainings (seed 0), in plan order."""
+    return re.findall(rf"output: results/runs/{detector}/([^/]+)/seed0/weights\.pt", dry_run)
+
+
 def test_default_config_equals_schema_defaults():
-    # config/config.yaml spells every default out for readers; it must not drift from the schema.
+    # config/config.yaml spells every default out for readers; it must not drift from the schema. Only the
+    # detectors differ: the default study trains all three, a config that names none trains PointPillars.
     shipped = yaml.safe_load((REPO / "config/config.yaml").read_text())
     defaults: dict = {}
     validate(defaults, str(SCHEMA), set_default=True)
     validate(shipped, str(SCHEMA), set_default=True)
-    assert shipped == defaults
+    assert defaults["detectors"] == ["pointpillars"]
+    assert shipped == {**defaults, "detectors": ["pointpillars", *OTHER_DETECTORS]}
+    assert [defaults["per_detector"][d]["experiments"] for d in OTHER_DETECTORS] == [TABLE5_ROWS, TABLE5_ROWS]
+
+
+def test_the_schemas_detectors_are_the_registrys():
+    from lerojd.models.registry import DETECTORS
+
+    schema = yaml.safe_load(SCHEMA.read_text())["properties"]
+    assert schema["detectors"]["items"]["enum"] == list(DETECTORS)
+    assert list(schema["per_detector"]["properties"]) == list(DETECTORS)
 
 
 def test_paper_config_is_valid():
@@ -63,12 +85,23 @@ def test_paper_config_plans_three_seeds(tmp_path):
     write_config(tmp_path, yaml.safe_load((REPO / "config/paper.yaml").read_text()))
     jobs = planned_jobs(tmp_path, "--config", f"vod_root={tmp_path / 'view_of_delft_PUBLIC'}")
     assert jobs["link_vod"] == 1 and "synth" not in jobs
-    assert jobs["train"] == jobs["predict"] == jobs["evaluate"] == 3 * TRAININGS_PER_SEED
-    assert jobs["bootstrap"] == COMPARISONS_PER_DETECTOR  # each pools its seeds
-    assert jobs["anchor_heights"] == 1  # paper scale measures VoD's anchor heights on its train split
-    out = snakemake(tmp_path, "results/runs/pointpillars/sstm-R/seed0/weights.pt", "--dry-run", "--config",
-                    f"vod_root={tmp_path / 'view_of_delft_PUBLIC'}").stdout
+    trainings = TRAININGS_PER_SEED + len(OTHER_DETECTORS) * len(TABLE5_RUNS)
+    assert jobs["train"] == jobs["predict"] == jobs["evaluate"] == 3 * trainings
+    assert jobs["bootstrap"] == COMPARISONS_PER_DETECTOR + 2 * TABLE5_COMPARISONS  # each pools its seeds
+    # paper scale measures VoD's anchor heights on its train split: PointPillars, Voxel R-CNN (DSVT-P has none)
+    assert jobs["anchor_heights"] == 2
+    targets = [f"results/runs/{d}/{e}/seed0/weights.pt" for d in ("pointpillars", *OTHER_DETECTORS)
+               for e in ("sstm-R", "kd-RL-voxel-f4-feature")]
+    out = snakemake(tmp_path, *targets, "--dry-run", "--config", f"vod_root={tmp_path / 'view_of_delft_PUBLIC'}").stdout
     assert "--model-config results/data/model/pointpillars.yaml --scale paper" in out
+    # each detector with its paper learning rate: its own training config and its KD students' config
+    dsvt, voxel_rcnn = (train_job(out, "kd-RL-voxel-f4-feature", d) for d in OTHER_DETECTORS)
+    assert re.search(r"--kd-config \S*config/kd/paper_dsvt_p\.yaml .*--model-config \S*config/models/dsvt_p\.yaml"
+                     r" --scale paper --train-config \S*config/train/paper_dsvt_p\.yaml", dsvt)
+    assert re.search(r"--kd-config \S*config/kd/paper_voxel_rcnn\.yaml .*--model-config results/data/model/"
+                     r"voxel_rcnn\.yaml --scale paper --train-config \S*config/train/paper_voxel_rcnn\.yaml",
+                     voxel_rcnn)  # Voxel R-CNN has anchors: its heights are measured too
+    assert re.search(r"--train-config \S*config/train/paper\.yaml ", train_job(out, "sstm-R"))
 
 
 def test_shared_stages_are_planned_once_and_chains_wired(tmp_path):
@@ -155,6 +188,88 @@ def test_families_select_experiments(tmp_path):
     assert not {"bootstrap", "tables", "fig_mstm_vs_sstm", "fig_qualitative"} & set(jobs)
 
 
+def test_the_default_study_trains_the_other_detectors_rows_only(tmp_path):
+    # config/config.yaml, the default study: every family for PointPillars, the rows of Table 5 and of the
+    # supplementary Voxel R-CNN table (with their chains and teacher) for DSVT-P and Voxel R-CNN
+    write_config(tmp_path, yaml.safe_load((REPO / "config/config.yaml").read_text()))
+    out = snakemake(tmp_path, "--dry-run").stdout
+    assert len(trained_runs(out, "pointpillars")) == TRAININGS_PER_SEED
+    for detector in OTHER_DETECTORS:
+        runs = trained_runs(out, detector)
+        assert len(runs) == len(set(runs)) and set(runs) == TABLE5_RUNS
+        # their model config, the shared small-scale training and KD configs
+        job = train_job(out, "kd-RL-voxel-f4-feature", detector)
+        assert re.search(rf"--kd-config \S*config/kd/small\.yaml --kd-variant feature --teacher-weights "
+                         rf"results/runs/{detector}/sstm-RL-voxel-f4/seed0/weights\.pt", job)
+        assert re.search(rf"--model-config \S*config/models/{detector}\.yaml --scale small "
+                         r"--train-config \S*config/train/small\.yaml", job)
+        job = train_job(out, "mstm-RL-voxel-f16-R", detector)
+        assert f"--stage refine --init results/runs/{detector}/mstm-RL-voxel-f16/seed0/weights.pt" in job
+        assert f"--model-config {REPO}/config/models/{detector}.yaml" in train_job(out, "sstm-R", detector)
+    for table in ("table5_dsvt_p", "tableS_voxel_rcnn"):  # both tables and their companions are targets
+        for suffix in ("", "_vs_paper"):
+            assert all(f"results/paper/{table}{suffix}.{ext}" in out for ext in ("md", "tex", "csv")), table
+    # their differences to R^SSTM, per detector; no Fig. 3 comparisons for them
+    compared = re.findall(r"lerojd bootstrap --comparison table5_dsvt_p --detector dsvt_p --experiment (\S+) "
+                          r"--baseline sstm-R", out)
+    assert sorted(compared) == sorted(TABLE5_ROWS[1:])
+    assert "--comparison fig3 --detector voxel_rcnn" not in out
+    jobs = planned_jobs(tmp_path)
+    assert jobs["train"] == TRAININGS_PER_SEED + 2 * len(TABLE5_RUNS)
+    assert jobs["bootstrap"] == COMPARISONS_PER_DETECTOR + 2 * TABLE5_COMPARISONS and jobs["tables"] == 1
+    assert "anchor_heights" not in jobs  # the default uses the model configs' heights
+
+
+def test_per_detector_chooses_configs_and_experiments(tmp_path):
+    # a detector with a list runs those ids and the stages they need (here from a family that is not
+    # configured); its model, training and KD configs are its own; PointPillars is absent, so no family table
+    train = tmp_path / "dsvt_train.yaml"
+    train.write_text((REPO / "config/train/small.yaml").read_text())
+    config = {"thinout": {"strategies": ["knn"], "denominators": [1, 4]}, "figures": {"thinout_denominators": [1, 4]},
+              "experiments": {"families": ["sstm"]}, "detectors": ["dsvt_p"],
+              "per_detector": {"dsvt_p": {"train_config": str(train), "kd_config": str(REPO / "config/kd/paper.yaml"),
+                                          "experiments": ["sstm-R", "kd-RL-knn-f4-init"]}}}
+    write_config(tmp_path, config)
+    out = snakemake(tmp_path, "--dry-run").stdout
+    assert sorted(trained_runs(out, "dsvt_p")) == ["kd-RL-knn-f4-init", "sstm-R", "sstm-RL-knn-f4"]
+    assert "results/runs/pointpillars" not in out
+    job = train_job(out, "kd-RL-knn-f4-init", "dsvt_p")
+    assert f"--kd-config {REPO}/config/kd/paper.yaml" in job and f"--train-config {train}" in job
+    jobs = planned_jobs(tmp_path)
+    assert jobs["train"] == 3 and jobs["bootstrap"] == 1 and jobs["tables"] == 1  # kd-..-init vs R^SSTM
+    assert "results/paper/table5_dsvt_p.md" in out and "table2_mstm_to_radar" not in out
+    assert not {"fig_mstm_vs_sstm", "fig_qualitative"} & set(jobs)
+
+
+def test_stage_targets_cover_the_other_detectors(tmp_path):
+    write_config(tmp_path, yaml.safe_load((REPO / "config/config.yaml").read_text()))
+    out = snakemake(tmp_path, "kd_students", "--dry-run").stdout
+    # PointPillars' teachers and students, and each other detector's teacher and two students
+    assert sorted(trained_runs(out, "dsvt_p")) == sorted(trained_runs(out, "voxel_rcnn")) == [
+        "kd-RL-voxel-f4-feature", "kd-RL-voxel-f4-init", "sstm-RL-voxel-f4"]
+    assert len(trained_runs(out, "pointpillars")) == 2 + STRATEGIES + KD_STUDENTS
+
+
+def test_paper_scale_train_and_kd_configs_differ_in_the_learning_rate_only():
+    from lerojd.kd import load_kd_config
+    from lerojd.train_config import load_train_config
+
+    def read(path):
+        return yaml.safe_load((REPO / path).read_text())
+
+    for detector, lr in (("dsvt_p", 0.0003), ("voxel_rcnn", 0.01)):  # the supplementary's tables
+        train, kd = read(f"config/train/paper_{detector}.yaml"), read(f"config/kd/paper_{detector}.yaml")
+        assert train["schedule"].pop("lr") == kd.pop("lr") == lr
+        shared_train, shared_kd = read("config/train/paper.yaml"), read("config/kd/paper.yaml")
+        shared_train["schedule"].pop("lr"), shared_kd.pop("lr")
+        assert train == shared_train and kd == shared_kd
+        assert load_train_config(REPO / f"config/train/paper_{detector}.yaml").schedule.lr == lr
+        assert load_kd_config(REPO / f"config/kd/paper_{detector}.yaml").lr == lr
+        paper = read("config/paper.yaml")["per_detector"][detector]
+        assert (paper["train_config"], paper["kd_config"]) == (f"config/train/paper_{detector}.yaml",
+                                                               f"config/kd/paper_{detector}.yaml")
+
+
 def test_config_overrides_on_the_command_line_are_typed(tmp_path):
     # Snakemake parses these nested values as strings ('0', '1', '0.5'); they are typed against the schema
     config = {"experiments": {"families": ["sstm"], "sstm": {"modalities": ["RL"]}},
@@ -178,6 +293,19 @@ def test_config_overrides_on_the_command_line_are_typed(tmp_path):
         ({"experiments": {"kd": {"variants": ["init", "soft"]}}}, r"'soft' is not one of \['init', 'logit'"),
         ({"experiments": {"kd": {"teachers": []}}}, r"\[\] (should be non-empty|is too short)"),
         ({"data": {"source": "vod"}}, r"data\.vod_root: required when data\.source is 'vod'"),
+        ({"detectors": ["pointpillars", "centerpoint"]}, r"'centerpoint' is not one of \['pointpillars', 'dsvt_p'"),
+        ({"per_detector": {"centerpoint": {}}}, r"Additional properties are not allowed \('centerpoint'"),
+        ({"per_detector": {"dsvt_p": {"lr": 0.0003}}}, r"Additional properties are not allowed \('lr'"),
+        ({"detectors": ["dsvt_p"], "per_detector": {"dsvt_p": {"experiments": "every"}}},
+         r"'every' does not match '\^all\$'"),
+        ({"detectors": ["dsvt_p"], "per_detector": {"dsvt_p": {"experiments": ["mstm-RL-voxel-f16R"]}}},
+         r"per_detector\.dsvt_p\.experiments: 'mstm-RL-voxel-f16R' is not an experiment id of the study's grid .*"
+         r"did you mean mstm-RL-voxel-f16-R"),
+        ({"detectors": ["voxel_rcnn"], "per_detector": {"voxel_rcnn": {"model_config": "config/models/dsvt_p.yaml"}}},
+         r"per_detector\.voxel_rcnn\.model_config: config/models/dsvt_p\.yaml describes detector 'dsvt_p', "
+         r"not 'voxel_rcnn'"),
+        ({"detectors": ["dsvt_p"], "per_detector": {"dsvt_p": {"train_config": "config/train/dsvt.yaml"}}},
+         r"per_detector\.dsvt_p\.train_config: 'config/train/dsvt\.yaml' is not a file"),
     ],
 )
 def test_bad_config_names_the_key(tmp_path, config, message):

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from lerojd.report.paper import paper_curves, paper_numbers, paper_table
+from lerojd.report.paper import detector_tables, paper_curves, paper_numbers, paper_table
 from tests.paper_tex import figure_curves, table_rows
 
 EXCERPT = Path(__file__).with_name("data") / "lerojd_paper_excerpt.tex"
 TABLES = ["table2_mstm_to_radar", "table3_teachers", "table4_kd", "tableS_kd_per_class", "tableS_lidar_sstm_knn",
-          "tableS_lidar_sstm_random"]
+          "tableS_lidar_sstm_random", "table5_dsvt_p", "tableS_voxel_rcnn"]
 
 
 @pytest.fixture(scope="module")
@@ -28,8 +28,20 @@ def tex() -> str:
 @pytest.mark.parametrize("name", TABLES)
 def test_table_numbers_are_the_sources(tex, name):
     block = paper_numbers()["tables"][name]
-    rows = table_rows(tex, block["label"])
+    rows = table_rows(tex, block["label"], block.get("source_caption"))
     assert [list(v) for v in block["rows"].values()] == rows  # every row, in the source's order, exactly
+
+
+def test_the_two_detector_tables_share_a_label_and_are_told_apart(tex):
+    # the source labels Table 5 (DSVT-P) and the supplementary Voxel R-CNN table both tab:VoxelRCNN
+    with pytest.raises(ValueError, match="2 environments hold"):
+        table_rows(tex, "tab:VoxelRCNN")
+    assert detector_tables() == {"dsvt_p": "table5_dsvt_p", "voxel_rcnn": "tableS_voxel_rcnn"}
+    dsvt, voxel_rcnn = paper_table("table5_dsvt_p"), paper_table("tableS_voxel_rcnn")
+    assert list(dsvt) == list(voxel_rcnn) == ["sstm-R", "mstm-RL-voxel-f16-R", "kd-RL-voxel-f4-init",
+                                              "kd-RL-voxel-f4-feature"]
+    assert dsvt["mstm-RL-voxel-f16-R"][("mAP", "sr")] == 41.5  # DSVT-P's best, MSTM -> R
+    assert voxel_rcnn["kd-RL-voxel-f4-feature"][("mAP", "sr")] == 39.0  # Voxel R-CNN's best, feature-KD
 
 
 def test_kd_tables_name_students_and_teachers():

@@ -155,7 +155,7 @@ def test_anchor_heights_are_measured_in_the_radar_frame(tmp_path):
     import yaml
 
     from lerojd.commands import anchor_heights
-    from lerojd.models.config import load_model_config
+    from lerojd.models import load_model_config
     from tests.tiny_vod import GROUND_Z, write_tiny_vod
     from tests.workflow_helpers import REPO
 
@@ -168,3 +168,98 @@ def test_anchor_heights_are_measured_in_the_radar_frame(tmp_path):
     assert measured["Cyclist"] == -0.8  # no cyclist in tiny_vod: the configured height is kept, and said
     assert "Cyclist: no boxes, configured value kept" in out.read_text()
     assert yaml.safe_load(out.read_text())["scales"]["small"]["pillar_size"] == [0.4, 0.4, 5.0]
+
+
+def _exp(id_, chain, method, families, detectors, init=None):
+    modality = chain[-1].split("-")[0]
+    return {"id": id_, "method": method, "chain": chain, "families": families, "detectors": detectors, "init": init,
+            "modality": modality, "strategy": "voxel" if any("voxel" in d for d in chain) else None,
+            "fraction": None if modality == "R" else 1}
+
+
+def _two_detector_manifest():
+    """PointPillars runs every family (here a teacher and R^SSTM); DSVT-P the rows of Table 5."""
+    rl_chain = ["RL-f1", "RL-voxel-f2", "RL-voxel-f4", "RL-voxel-f8", "RL-voxel-f16", "R"]
+    rows = ["sstm-R", "mstm-RL-voxel-f16-R", "kd-RL-voxel-f4-init", "kd-RL-voxel-f4-feature"]
+    exps = [_exp("sstm-R", ["R"], "sstm", ["sstm", "mstm_to_radar"], ["pointpillars", "dsvt_p"]),
+            _exp("sstm-L-f1", ["L-f1"], "sstm", ["teachers"], ["pointpillars"]),
+            _exp("mstm-RL-voxel-f16-R", rl_chain, "mstm", ["mstm_to_radar"], ["dsvt_p"]),
+            _exp("sstm-RL-voxel-f4", ["RL-voxel-f4"], "sstm", ["teachers", "kd"], ["dsvt_p"])]
+    exps += [_exp(f"kd-RL-voxel-f4-{v}", ["RL-voxel-f4", "R"], v, ["kd"], ["dsvt_p"], init="sstm-RL-voxel-f4")
+             for v in ("init", "feature")]
+    return {"runs_dir": "results/runs", "detectors": ["pointpillars", "dsvt_p"], "seeds": [0],
+            "detector_experiments": {"pointpillars": None, "dsvt_p": rows}, "experiments": exps}
+
+
+def test_a_detector_with_a_list_gets_its_paper_table_from_its_own_runs():
+    from lerojd.report.aggregate import runs
+    from lerojd.report.tables import vs_paper_frame
+
+    manifest = _two_detector_manifest()
+    assert [(e["id"], d) for e, d, _ in runs(manifest)] == [
+        ("sstm-R", "pointpillars"), ("sstm-R", "dsvt_p"), ("sstm-L-f1", "pointpillars"),
+        ("mstm-RL-voxel-f16-R", "dsvt_p"), ("sstm-RL-voxel-f4", "dsvt_p"), ("kd-RL-voxel-f4-init", "dsvt_p"),
+        ("kd-RL-voxel-f4-feature", "dsvt_p")]  # each experiment for the detectors that train it
+    specs = {t.name: t for t in table_specs(manifest)}
+    # PointPillars' family tables see only its runs (DSVT-P's chain and students make no Table 2 or KD table)
+    assert set(specs) == {"table3_teachers", "table5_dsvt_p"}
+    assert specs["table3_teachers"].rows == ["sstm-L-f1"] and specs["table3_teachers"].detector == "pointpillars"
+    table5 = specs["table5_dsvt_p"]
+    assert table5.rows == ["sstm-R", "mstm-RL-voxel-f16-R", "kd-RL-voxel-f4-init", "kd-RL-voxel-f4-feature"]
+    assert table5.group_breaks == [1, 2] and table5.baseline == "sstm-R" and table5.detector == "dsvt_p"
+    # cells from DSVT-P's runs only; PointPillars' R^SSTM (99.0) is another detector's
+    ap = {("pointpillars", "sstm-R"): 99.0, ("dsvt_p", "sstm-R"): 30.0, ("dsvt_p", "mstm-RL-voxel-f16-R"): 40.0,
+          ("dsvt_p", "kd-RL-voxel-f4-init"): 35.0, ("dsvt_p", "kd-RL-voxel-f4-feature"): 20.0}
+    metrics = pd.DataFrame([{"experiment": e, "detector": d, "seed": 0, "split": "test", "region": r,
+                             "class": "mAP", "kind": "3d", "AP": v} for (d, e), v in ap.items() for r in ("sr", "mr")])
+    bootstrap = pd.DataFrame([{"comparison": "table5_dsvt_p", "detector": d, "experiment": "mstm-RL-voxel-f16-R",
+                               "baseline": "sstm-R", "region": "sr", "class": "mAP", "kind": "3d", "diff": diff,
+                               "ci_low": diff - 1.0, "ci_high": diff + 1.0}
+                              for d, diff in (("dsvt_p", 10.0), ("pointpillars", -5.0))])
+    built = build(table5, manifest, metrics, bootstrap)
+    assert built["cells"][("sstm-R", ("mAP", "sr"))][0] == 30.0
+    assert built["deltas"] == {("mstm-RL-voxel-f16-R", "sr"): (10.0, 9.0, 11.0)}
+    md, tex = to_markdown(built), to_latex(built)
+    assert "| **40.0** |" in md and "<u>35.0</u>" in md and "+10.0 [+9.0, +11.0]" in md
+    assert tex.count(r"\midrule") == 3  # the header's, then before the MSTM row and before the KD students
+    assert r"$\text{RL}^{\text{SSTM}}_{\text{\sfrac{1}{4} / vox}}\rightarrow\text{R}^{\text{feat}}$" in tex
+    companion = vs_paper_frame(built).set_index(["experiment", "class", "region"])
+    assert companion.loc[("mstm-RL-voxel-f16-R", "mAP", "sr"), "paper"] == 41.5  # the source's Table 5
+    assert companion.loc[("kd-RL-voxel-f4-feature", "mAP", "sr"), "ours_minus_paper"] == pytest.approx(20.0 - 34.7)
+    assert set(companion["paper_label"]) == {"tab:VoxelRCNN"}
+
+
+def test_a_detector_with_a_list_has_no_family_tables():
+    manifest = _two_detector_manifest()
+    manifest["detector_experiments"]["pointpillars"] = ["sstm-R", "sstm-L-f1"]
+    assert [t.name for t in table_specs(manifest)] == ["table5_dsvt_p"]
+    manifest["detectors"] = ["pointpillars"]  # a detector not in the study has no table
+    assert table_specs(manifest) == []
+
+
+def test_tables_command_writes_each_detectors_table_and_companion(tmp_path):
+    import argparse
+    import json
+
+    from lerojd.commands import tables
+    from lerojd.report.aggregate import METRIC_COLUMNS
+
+    manifest = _two_detector_manifest()
+    (tmp_path / "experiments.json").write_text(json.dumps(manifest))
+    records = [{"experiment": e["id"], "detector": d, "method": e["method"], "stage": len(e["chain"]),
+                "modality": e["modality"], "strategy": e["strategy"] or "", "fraction": e["fraction"], "seed": 0,
+                "split": "test", "region": r, "class": c, "kind": "3d", "AP": 10.0 + i}
+               for i, e in enumerate(manifest["experiments"]) for d in e["detectors"] for r in ("sr", "mr")
+               for c in ("mAP", "Car", "Pedestrian", "Cyclist")]
+    pd.DataFrame(records, columns=METRIC_COLUMNS).to_csv(tmp_path / "metrics.csv", index=False)
+    args = argparse.Namespace(manifest=tmp_path / "experiments.json", metrics=tmp_path / "metrics.csv",
+                              bootstrap=None, detector="pointpillars", out_dir=tmp_path / "paper")
+    tables.main(args)
+    written = sorted(p.name for p in (tmp_path / "paper").iterdir())
+    assert written == sorted(f"{t}{s}.{x}" for t in ("table3_teachers", "table5_dsvt_p") for s in ("", "_vs_paper")
+                             for x in ("md", "tex", "csv"))
+    table5 = pd.read_csv(tmp_path / "paper/table5_dsvt_p.csv")
+    assert list(table5["experiment"]) == manifest["detector_experiments"]["dsvt_p"]
+    assert list(table5["mAP_sr_mean"]) == [10.0, 12.0, 14.0, 15.0]  # each experiment's DSVT-P value
+    companion = (tmp_path / "paper/table5_dsvt_p_vs_paper.md").read_text()
+    assert "10.0 (38.3)" in companion and "paper numbers from the source's `tab:VoxelRCNN`" in companion

@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from lerojd import checkpoint
 from lerojd.data.indexsets import IndexSet
 from lerojd.report.paper import paper_table
 from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
@@ -214,3 +215,46 @@ def test_report_gathers_figures_and_tables(study):
     for name in ("fig3_mstm_vs_sstm.png", "fig2_thinout_examples.png", "qualitative_bev.png",
                  "table2_mstm_to_radar.md", "table4_kd.md", "metrics.csv"):
         assert name in html, name
+
+
+@pytest.fixture(scope="module")
+def other_detectors_study(tmp_path_factory):
+    """DSVT-P and Voxel R-CNN for real through the DAG on the tiny data: R^SSTM and the feature-KD student of
+    RL^SSTM_{1/4 / vox} (with that teacher), each with its own model config; no PointPillars."""
+    directory = tmp_path_factory.mktemp("other_detectors")
+    config = tiny_config(directory)
+    config["experiments"].update(families=["sstm"], sstm={"modalities": []})
+    rows = ["sstm-R", "kd-RL-voxel-f4-feature"]
+    config["detectors"] = ["dsvt_p", "voxel_rcnn"]
+    config["per_detector"] = {d: {"experiments": rows} for d in config["detectors"]}
+    write_config(directory, config)
+    snakemake(directory)  # rule all
+    return directory
+
+
+@pytest.mark.slow
+def test_other_detectors_rows_reach_metrics_csv_and_their_tables(other_detectors_study):
+    study = other_detectors_study
+    runs = pd.read_csv(study / "results/runs.csv")
+    assert sorted(zip(runs["detector"], runs["experiment"], strict=True)) == sorted(
+        (d, e) for d in ("dsvt_p", "voxel_rcnn") for e in ("sstm-R", "sstm-RL-voxel-f4", "kd-RL-voxel-f4-feature"))
+    for detector in ("dsvt_p", "voxel_rcnn"):  # each trained its own detector
+        weights = checkpoint.load(study / f"results/runs/{detector}/kd-RL-voxel-f4-feature/seed0/weights.pt")
+        assert weights["model_config"]["detector"] == detector
+    metrics = pd.read_csv(study / "results/metrics.csv", keep_default_na=False, na_values={"fraction": [""]})
+    test3d = metrics[(metrics["split"] == "test") & (metrics["kind"] == "3d") & (metrics["class"] == "mAP")
+                     & (metrics["region"] == "sr")]
+    for name, detector in (("table5_dsvt_p", "dsvt_p"), ("tableS_voxel_rcnn", "voxel_rcnn")):
+        table = pd.read_csv(study / f"results/paper/{name}.csv")
+        assert list(table["experiment"]) == ["sstm-R", "kd-RL-voxel-f4-feature"]
+        for row in table.itertuples(index=False):
+            ours = test3d[(test3d["experiment"] == row.experiment) & (test3d["detector"] == detector)]["AP"]
+            assert len(ours) == 1 and row.mAP_sr_mean == pytest.approx(ours.iloc[0], abs=1e-4)
+        student = table[table["experiment"] == "kd-RL-voxel-f4-feature"].iloc[0]
+        assert np.isfinite(student["delta_mAP_sr"]) and student["delta_mAP_sr_ci_low"] <= student["delta_mAP_sr"]
+        companion = pd.read_csv(study / f"results/paper/{name}_vs_paper.csv")
+        paper = paper_table(name)
+        assert (companion["paper"] == [paper[r["experiment"]][(r["class"], r["region"])]
+                                       for r in companion.to_dict("records")]).all()
+        assert (study / f"results/paper/{name}_vs_paper.md").stat().st_size > 0
+    assert not list((study / "results/paper").glob("table2*"))  # no PointPillars, no family tables

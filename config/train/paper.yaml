@@ -18,6 +18,7 @@ drop_last: false
 cache_frames: false          # VoD lidar is too large to keep in memory
 num_workers: 4
 deterministic: true
+ema_decay: 0.0               # no weight EMA: the paper evaluates the trained weights (lerojd/weight_average.py)
 precision: auto              # bf16 autocast where the hardware has fast bf16 (AMX / AVX-512 BF16, bf16 CUDA), else fp32
 schedule:
   lr: 0.003

@@ -17,6 +17,7 @@ drop_last: false
 cache_frames: true           # the mini-VoD fits in memory; saves re-reading every epoch
 num_workers: 0               # 2 cores: loading in the training process is fastest
 deterministic: true
+ema_decay: 0.995          # weight EMA for val / test (docs/protocol.md, section 4): steadier across seeds; paper 0
 precision: auto              # bf16 autocast where the hardware has fast bf16 (AMX / AVX-512 BF16, bf16 CUDA), else fp32
 schedule:
   lr: 0.003

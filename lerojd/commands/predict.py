@@ -20,8 +20,7 @@ from lerojd.data.vod import VodLayout, read_frame_ids
 from lerojd.datasets import MODALITIES, DetectionDataset, FrameAssembler, load_index_set, modality_sensors
 from lerojd.errors import ConfigError
 from lerojd.io import write_folder_manifest
-from lerojd.models import build_detector
-from lerojd.models.config import ModelConfig
+from lerojd.models import build_detector, model_config_from_dict
 from lerojd.precision import resolve_precision
 from lerojd.predictions import write_prediction_file
 from lerojd.train import predict_labels
@@ -47,7 +46,7 @@ def predict(*, weights: Path, data_root: Path, split_dir: Path, split: str, out_
     """Write the prediction files; returns the number of detections written."""
     dev = torch.device(device or ("cuda" if torch.cuda.is_available() else "cpu"))
     ckpt = checkpoint.load(weights, map_location=dev)
-    model_cfg = ModelConfig.from_dict(ckpt["model_config"])
+    model_cfg = model_config_from_dict(ckpt["model_config"], where=str(weights))
     train_cfg = TrainConfig.from_dict(ckpt["train_config"], where=f"{weights}: train_config")
     modality = modality or ckpt["run"]["modality"]
     use_lidar, _ = modality_sensors(modality)

@@ -11,7 +11,7 @@ from lerojd.io import write_json
 
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="root of the tree to write (must not exist)")
-    parser.add_argument("--frames", type=int, default=320, help="number of frames (default 320)")
+    parser.add_argument("--frames", type=int, default=400, help="number of frames (default 400)")
     parser.add_argument("--seed", type=int, default=0, help="seed; the same seed writes the same bytes")
     parser.add_argument("--summary", type=Path, default=None, help="also write the summary to this JSON file")
     parser.add_argument("--workers", type=int, default=1, help="processes simulating sequences in parallel")

@@ -1,6 +1,7 @@
 """`lerojd tables`: the paper's tables from results/metrics.csv, each as .md / .tex / .csv, and each with
 a `_vs_paper` companion (.md / .tex / .csv) beside the paper's published numbers; Table 4 (KD students
-per teacher x variant) has its own layout (lerojd.report.table_kd)."""
+per teacher x variant) has its own layout (lerojd.report.table_kd). The families' tables are `--detector`'s;
+Table 5 (DSVT-P) and the supplementary Voxel R-CNN table are their detectors' (lerojd.report.tables)."""
 
 from __future__ import annotations
 
@@ -24,6 +25,8 @@ from lerojd.report.table_kd import (
 )
 from lerojd.report.tables import (
     build,
+    detector_view,
+    runs_every_family,
     table_specs,
     to_csv_frame,
     to_latex,
@@ -38,7 +41,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--manifest", type=Path, required=True, help="results/experiments.json")
     parser.add_argument("--metrics", type=Path, required=True, help="results/metrics.csv")
     parser.add_argument("--bootstrap", type=Path, help="results/bootstrap.csv (CIs of differences)")
-    parser.add_argument("--detector", default="pointpillars")
+    parser.add_argument("--detector", default="pointpillars", help="whose runs fill the families' tables")
     parser.add_argument("--out-dir", type=Path, required=True, help="results/paper")
 
 
@@ -51,8 +54,8 @@ def main(args: argparse.Namespace) -> None:
     manifest = load_manifest(args.manifest)
     metrics = read_metrics(args.metrics)
     bootstrap = pd.read_csv(args.bootstrap) if args.bootstrap else None
-    for spec in table_specs(manifest):
-        built = build(spec, manifest, metrics, bootstrap, detector=args.detector)
+    for spec in table_specs(manifest, args.detector):
+        built = build(spec, manifest, metrics, bootstrap)
         base = args.out_dir / spec.name
         write_text(base.with_suffix(".md"), to_markdown(built))
         write_text(base.with_suffix(".tex"), to_latex(built))
@@ -62,7 +65,7 @@ def main(args: argparse.Namespace) -> None:
         write_text(companion.with_suffix(".tex"), vs_paper_latex(built))
         _csv(companion.with_suffix(".csv"), vs_paper_frame(built))
         print(f"tables: {spec.name} ({len(spec.rows)} rows)")
-    kd = kd_table_spec(manifest)
+    kd = kd_table_spec(detector_view(manifest, args.detector)) if runs_every_family(manifest, args.detector) else None
     if kd is not None:
         built = build_kd(kd, manifest, metrics, detector=args.detector)
         base, companion = args.out_dir / KD_TABLE, args.out_dir / f"{KD_TABLE}_vs_paper"

@@ -25,7 +25,7 @@ from lerojd.datasets import MODALITIES
 from lerojd.errors import ConfigError
 from lerojd.evaluate import DEFAULT_REGIONS, load_regions_file
 from lerojd.kd import VARIANTS, KDSpec, load_kd_config, student_train_config
-from lerojd.models.config import load_model_config
+from lerojd.models import load_model_config
 from lerojd.train import RunSpec, train
 from lerojd.train_config import STAGES, load_train_config
 

@@ -53,7 +53,10 @@ def kd_losses(student_preds: dict[str, Tensor], teacher_preds: dict[str, Tensor]
 def weighted_detection_loss(model: Detector, preds: dict[str, Tensor], gt_boxes: Tensor, lambda_cls: float,
                             lambda_reg: float) -> tuple[Tensor, dict[str, Tensor]]:
     """`Detector.loss` against `gt_boxes` (B, G, 8) with its cls part scaled by lambda_cls and its loc and
-    dir parts by lambda_reg; returns (scalar, {"cls", "loc", "dir"} tensors)."""
+    dir parts by lambda_reg; returns (scalar, {"cls", "loc", "dir"} tensors). A detector with a head of another
+    kind (lerojd.models.registry) scales its own parts in its `weighted_loss`."""
+    if hasattr(model, "weighted_loss"):
+        return model.weighted_loss(preds, gt_boxes, lambda_cls, lambda_reg)
     c = model.cfg
     b = preds["cls"].shape[0]
     cls_preds = preds["cls"].reshape(b, -1, c.num_classes)

@@ -20,7 +20,7 @@ from torch import Tensor, nn
 
 from lerojd import checkpoint
 from lerojd.errors import ConfigError
-from lerojd.models import Detector, build_detector, collate
+from lerojd.models import Detector, build_detector, collate, model_config_from_dict
 from lerojd.models.config import ModelConfig
 
 MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")  # the sample keys the detector's collate takes
@@ -63,7 +63,7 @@ class Teacher:
         if modality is not None and trained_on is not None and trained_on != modality:
             raise ConfigError(f"{path}: the teacher was trained on {trained_on}, not on --teacher-modality "
                               f"{modality}")
-        model = build_detector(ModelConfig.from_dict(ckpt["model_config"]))
+        model = build_detector(model_config_from_dict(ckpt["model_config"], where=str(path)))
         model.load_state_dict(ckpt["model"])
         return cls(model.to(device), bn_eval=bn_eval)
 

@@ -1,6 +1,7 @@
 """Typed PointPillars configuration and its loader (`config/models/pointpillars.yaml`, two scales).
 
-The YAML holds a `base` block (the paper scale: the VoD / OpenPCDet PointPillars configuration,
+Loaded through `lerojd.models.registry.load_model_config`. The YAML holds a `base` block (the paper
+scale: the VoD / OpenPCDet PointPillars configuration,
 docs/pointpillars.md, section 4.1, and the LEROjD paper's Table "Parameters used for
 PointPillars") and a `scales` block whose entries override base keys (`paper: {}`, `small: {...}`).
 Unknown keys, unknown scales and inconsistent values stop with a `ConfigError` naming the key.
@@ -11,14 +12,11 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
-
-import yaml
+from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.io import plain
+from lerojd.models.config_io import DetectorConfigIO
 
 
 @dataclass(frozen=True)
@@ -41,8 +39,10 @@ DEFAULT_ANCHORS = (
 
 
 @dataclass(frozen=True)
-class ModelConfig:
+class ModelConfig(DetectorConfigIO):
     """Every hyper-parameter of the PointPillars detector; defaults are the `paper` scale."""
+
+    DETECTOR: ClassVar[str] = "pointpillars"  # its name in lerojd.models.registry
 
     # --- pillarisation (docs/pointpillars.md, sections 1.1 and 4.1) ---
     point_cloud_range: tuple[float, ...] = (0.0, -25.6, -3.0, 51.2, 25.6, 2.0)  # xmin ymin zmin xmax ymax zmax (m)
@@ -119,15 +119,9 @@ class ModelConfig:
         """Indices of `vfe_features` in the common point layout."""
         return tuple(self.feature_columns.index(f) for f in self.vfe_features)
 
-    def to_dict(self) -> dict[str, Any]:
-        """Plain dict (lists, floats) for checkpoints and metrics JSON; `from_dict` inverts it."""
-        d = dataclasses.asdict(self)
-        d.pop("feature_columns")
-        return plain(d)
-
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> ModelConfig:
-        return _build(dict(d), where="model config")
+    def from_yaml(cls, merged: dict[str, Any], where: str) -> ModelConfig:
+        return _build(dict(merged), where=where)
 
 
 def _tuple(value: Any, key: str, kind: type, length: int | None = None) -> tuple:
@@ -226,19 +220,3 @@ def _validate(cfg: ModelConfig, where: str) -> None:
         raise ConfigError(f"{where}: max points/pillars and num_dir_bins must be positive")
     if cfg.vfe_channels < 1 or not cfg.anchor_rotations:
         raise ConfigError(f"{where}: vfe_channels must be positive and anchor_rotations non-empty")
-
-
-def load_model_config(path: str | Path, scale: str) -> ModelConfig:
-    """Read `path` (base block + per-scale overrides) and return the config of `scale` ("paper", "small")."""
-    path = Path(path)
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(f"{path}: cannot read the model config: {err}") from None
-    if not isinstance(doc, dict) or set(doc) != {"base", "scales"}:
-        raise ConfigError(f"{path}: expected exactly the top-level keys 'base' and 'scales'")
-    scales = doc["scales"] or {}
-    if scale not in scales:
-        raise ConfigError(f"{path}: unknown scale {scale!r}; known: {sorted(scales)}")
-    merged = {**(doc["base"] or {}), **(scales[scale] or {})}
-    return _build(merged, where=f"{path} (scale {scale!r})")

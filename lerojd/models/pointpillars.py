@@ -105,6 +105,4 @@ class Detector(nn.Module):
                                   c.nms_post_max) for i in range(boxes.shape[0])]
 
 
-def build_detector(cfg: ModelConfig) -> Detector:
-    """The detector of `cfg` (only PointPillars so far)."""
-    return Detector(cfg)
+CONFIG = ModelConfig  # lerojd.models.registry: this module's config class

@@ -1,9 +1,10 @@
 """Every run's metrics JSONs -> one tidy table of AP values, and one of wall time and epochs.
 
-The manifest (`results/experiments.json`, written by the workflow) lists the experiments, detectors and
-seeds and where runs live (`<runs_dir>/<detector>/<experiment>/seed<N>/`). Test AP comes from
-`test_metrics.json` (`lerojd predict` -> `lerojd evaluate` on the prediction files, with the configured
-evaluation regions and recall points): that is the test AP of every table and figure. Val AP is the
+The manifest (`results/experiments.json`, written by the workflow) lists the experiments (each with the
+detectors that train it), detectors and seeds and where runs live
+(`<runs_dir>/<detector>/<experiment>/seed<N>/`). Test AP comes from `test_metrics.json` (`lerojd predict`
+-> `lerojd evaluate` on the prediction files, with the configured evaluation regions and recall points):
+that is the test AP of every table and figure. Val AP is the
 selected epoch's, from the training's `metrics.json`; the training's own test numbers are not used (they
 score unrounded boxes and differ from the prediction files' by up to ~0.2 points).
 """
@@ -42,9 +43,10 @@ def run_dir(manifest: dict, detector: str, experiment: str, seed: int) -> Path:
 
 
 def runs(manifest: dict):
-    """(experiment record, detector, seed) of every run the manifest lists."""
+    """(experiment record, detector, seed) of every run the manifest lists: each experiment for the detectors
+    that train it (its record's `detectors`; every detector of the manifest where a record names none)."""
     for exp in manifest["experiments"]:
-        for detector in manifest["detectors"]:
+        for detector in exp.get("detectors", manifest["detectors"]):
             for seed in manifest["seeds"]:
                 yield exp, detector, seed
 

@@ -27,6 +27,11 @@ def paper_label(name: str) -> str | None:
     return paper_numbers()["tables"].get(name, {}).get("label")
 
 
+def detector_tables() -> dict[str, str]:
+    """{detector: table name} of the paper's tables of one other detector's rows (a block with `detector`)."""
+    return {block["detector"]: name for name, block in paper_numbers()["tables"].items() if "detector" in block}
+
+
 def paper_curves() -> dict:
     """Fig. 3: {"region", "fractions", "curves": {strategy: {"L-mstm": [...], ...}}}."""
     return paper_numbers()["figures"]["fig3_mstm_vs_sstm"]

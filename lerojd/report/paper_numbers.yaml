@@ -107,6 +107,30 @@ tables:
       kd-RL-voxel-f4-logit: [35.6, 13.2, 45.7, 20.0, 16.8, 7.6, 44.3, 12.1]
       kd-RL-voxel-f4-label: [35.3, 14.3, 44.4, 19.4, 16.3, 10.1, 45.3, 12.5]
       kd-RL-voxel-f4-joint: [32.8, 9.7, 46.2, 15.5, 14.0, 6.4, 38.4, 7.0]
+  # The other two detectors (one table each; `detector` names the detector whose runs fill it). The source
+  # labels both tab:VoxelRCNN, so `source_caption` is a phrase of the caption that tells them apart.
+  table5_dsvt_p:
+    label: tab:VoxelRCNN
+    source_caption: utilizing DSVT-P
+    detector: dsvt_p
+    caption: "DSVT-P on radar (Table 5): R^SSTM, RL^MSTM_{1-1/16 / vox} -> R and the students of RL^SSTM_{1/4 / vox}"
+    rows:
+      sstm-R: [38.3, 13.0, 42.5, 20.2, 21.9, 12.3, 50.5, 6.6]
+      mstm-RL-voxel-f16-R: [41.5, 15.6, 47.8, 23.6, 24.5, 11.0, 52.3, 12.4]
+      kd-RL-voxel-f4-init: [38.8, 13.2, 44.9, 18.8, 23.3, 11.2, 48.2, 9.7]
+      kd-RL-voxel-f4-feature: [34.7, 11.3, 44.0, 8.8, 20.5, 2.8, 39.7, 12.7]
+  tableS_voxel_rcnn:
+    label: tab:VoxelRCNN
+    source_caption: utilizing Voxel R-CNN
+    detector: voxel_rcnn
+    caption: "Voxel R-CNN on radar (supplementary): R^SSTM, RL^MSTM_{1-1/16 / vox} -> R and the students of
+      RL^SSTM_{1/4 / vox}"
+    rows:
+      sstm-R: [36.7, 14.6, 43.2, 18.7, 20.1, 10.2, 46.7, 14.7]
+      mstm-RL-voxel-f16-R: [37.7, 15.1, 44.6, 19.6, 22.3, 10.4, 46.2, 15.2]
+      kd-RL-voxel-f4-init: [38.5, 14.5, 44.1, 20.5, 22.9, 9.1, 48.5, 13.9]
+      kd-RL-voxel-f4-feature: [39.0, 14.1, 44.3, 19.3, 23.3, 9.3, 49.3, 13.8]
+
 figures:
   fig3_mstm_vs_sstm:
     label: fig:MultistageLidarRadar

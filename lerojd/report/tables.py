@@ -1,6 +1,8 @@
 """The paper's tables from results/metrics.csv: Table 2 (MSTM -> R), Table 3 (teachers), the supplementary
 per-class KD table and lidar-SSTM tables per strategy, each with a companion beside the paper's numbers
-(Table 4, KD students per teacher and variant, is lerojd.report.table_kd).
+(Table 4, KD students per teacher and variant, is lerojd.report.table_kd). These are one detector's (the
+families' detector, PointPillars in the study). Another detector that runs a list of experiments fills its
+own table (Table 5: DSVT-P; the supplementary Voxel R-CNN table), rows in the listed order.
 
 Every cell is the mean over seeds of the test 3D AP (from `lerojd evaluate` on the prediction files),
 with the standard deviation over seeds when there are several; the best and second best mean of each
@@ -10,13 +12,13 @@ with its paired-bootstrap 95 % CI (lerojd.report.bootstrap).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
 from lerojd.report.notation import notation
-from lerojd.report.paper import paper_label, paper_table
+from lerojd.report.paper import detector_tables, paper_label, paper_numbers, paper_table
 
 COLUMNS = [("mAP", "sr"), ("mAP", "mr"), ("Car", "sr"), ("Car", "mr"), ("Pedestrian", "sr"),
            ("Pedestrian", "mr"), ("Cyclist", "sr"), ("Cyclist", "mr")]
@@ -32,15 +34,51 @@ class Table:
     rows: list[str]  # experiment ids, in order
     group_breaks: list[int]  # row indices before which a rule is drawn
     baseline: str | None = None  # experiment the differences are taken against
+    detector: str = "pointpillars"  # whose runs fill the cells
 
 
 def _strategy_key(exp: dict) -> int:
     return STRATEGY_ORDER.index(exp["strategy"]) if exp["strategy"] in STRATEGY_ORDER else len(STRATEGY_ORDER)
 
 
-def table_specs(manifest: dict) -> list[Table]:
-    """The tables the manifest's families provide (rows in the paper's order)."""
-    exps = manifest["experiments"]
+def detector_view(manifest: dict, detector: str) -> dict:
+    """The manifest restricted to the experiments `detector` trains (a record without `detectors`: all)."""
+    every = manifest.get("detectors", [detector])
+    return {**manifest, "experiments": [e for e in manifest["experiments"] if detector in e.get("detectors", every)]}
+
+
+def runs_every_family(manifest: dict, detector: str) -> bool:
+    """Whether `detector` runs every experiment of the families (not a list of its own)."""
+    return (manifest.get("detector_experiments") or {}).get(detector) is None
+
+
+def _method_group(exp: dict) -> int:
+    return {"sstm": 0, "mstm": 1}.get(exp["method"], 2)  # 2: a KD student
+
+
+def detector_table_specs(manifest: dict) -> list[Table]:
+    """The table of each detector that runs a list of experiments and has a paper table (Table 5, the
+    supplementary Voxel R-CNN table): its listed experiments, a rule between SSTM, MSTM and KD rows, the
+    differences against R^SSTM when it is a row."""
+    by_id = {e["id"]: e for e in manifest["experiments"]}
+    out = []
+    for detector, name in detector_tables().items():
+        rows = (manifest.get("detector_experiments") or {}).get(detector)
+        if detector not in manifest.get("detectors", []) or not rows:
+            continue
+        groups = [_method_group(by_id[e]) for e in rows]
+        breaks = [i for i in range(1, len(rows)) if groups[i] != groups[i - 1]]
+        out.append(Table(name, paper_numbers()["tables"][name]["caption"], list(rows), breaks,
+                         baseline="sstm-R" if "sstm-R" in rows else None, detector=detector))
+    return out
+
+
+def table_specs(manifest: dict, detector: str = "pointpillars") -> list[Table]:
+    """The tables the manifest's families provide for `detector` (rows in the paper's order), when it runs
+    every family, then the other detectors' own tables."""
+    if not runs_every_family(manifest, detector):
+        return detector_table_specs(manifest)
+    exps = detector_view(manifest, detector)["experiments"]
     ids = {e["id"] for e in exps}
     out = []
     finals = [e for e in exps if "mstm_to_radar" in e["families"] and e["modality"] == "R" and e["method"] == "mstm"]
@@ -70,7 +108,7 @@ def table_specs(manifest: dict) -> list[Table]:
         if steps:
             out.append(Table(f"tableS_lidar_sstm_{strategy}", f"Lidar-only SSTM at every thin-out step of {strategy}",
                              rows, [1] if rows[0] == "sstm-L-f1" else []))
-    return out
+    return [replace(t, detector=detector) for t in out] + detector_table_specs(manifest)
 
 
 def cell_stats(metrics: pd.DataFrame, detector: str, rows: list[str]) -> pd.DataFrame:
@@ -96,8 +134,10 @@ def _fmt(mean: float, std: float) -> str:
 
 
 def build(table: Table, manifest: dict, metrics: pd.DataFrame, bootstrap: pd.DataFrame | None,
-          detector: str = "pointpillars") -> dict:
-    """Cells of a table: {"rows": [...], "cells": {(exp, col): (mean, std)}, "deltas": {...}, "paper": {...}}."""
+          detector: str | None = None) -> dict:
+    """Cells of a table: {"rows": [...], "cells": {(exp, col): (mean, std)}, "deltas": {...}, "paper": {...}},
+    from the runs of `detector` (default: the table's)."""
+    detector = detector or table.detector
     by_id = {e["id"]: e for e in manifest["experiments"]}
     stats = cell_stats(metrics, detector, table.rows)
     cells = {}

@@ -1,10 +1,13 @@
 # Experiment grid, names in paths, wildcard constraints and input functions (all helpers live here).
+import difflib
 import json
 import re
 import sys
 from pathlib import Path
 
 import yaml
+
+from lerojd.report.paper import detector_tables
 
 # Rules call `lerojd`: the one installed beside the Python that runs Snakemake (.venv/bin), even when
 # the environment is not activated.
@@ -75,6 +78,9 @@ MODALITIES = ("L", "RL", "R")
 # The KD student variants (lerojd.kd.VARIANTS; the schema's enum of experiments.kd.variants).
 KD_VARIANTS = tuple(yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
     "experiments"]["properties"]["kd"]["properties"]["variants"]["items"]["enum"])
+# The experiment families (the schema's enum of experiments.families).
+FAMILIES = tuple(yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
+    "experiments"]["properties"]["families"]["items"]["enum"])
 # A thinned file exists for every D >= 2 a chain passes through, whatever the config lists.
 THIN_DENOMINATORS = tuple(d for d in DENOMINATORS if d > 1)
 
@@ -182,6 +188,7 @@ class Experiment:
         self.init = init  # experiment id of the previous stage (a KD student's teacher); None: a first stage
         self.dataset = self.chain[-1]
         self.families = []
+        self.detectors = []  # the detectors that train it (set once every detector's experiments are known)
 
     @property
     def stage(self):
@@ -196,7 +203,8 @@ class Experiment:
         modality, strategy, den = parse_dataset(self.dataset)
         strategies = {parse_dataset(d)[1] for d in self.chain} - {None}
         return {"id": self.id, "method": self.method, "chain": list(self.chain), "init": self.init,
-                "families": self.families, "stage": len(self.chain), "modality": modality,
+                "families": self.families, "detectors": self.detectors, "stage": len(self.chain),
+                "modality": modality,
                 "strategy": next(iter(strategies)) if strategies else None,
                 "fraction": den if modality != "R" else None}
 
@@ -287,9 +295,94 @@ def kd_teacher_datasets(templates, strategies):
     return out
 
 
-EXPERIMENTS = build_experiments(config)
+# ---------------------------------------------------------------------------------------------------
+# Detectors (a path dimension: results/runs/<detector>/...). Each has its model, training and KD configs and
+# runs either every experiment of experiments.families ("all") or a list of experiment ids plus the stages
+# they need (earlier stages of a chain, a KD student's teacher): `per_detector` in the config (schema).
 DETECTORS = config["detectors"]
 SEEDS = config["seeds"]
+CONFIGURED = build_experiments(config)  # the families of experiments.families
+# Every experiment the grid's settings can name (all families), where a detector's listed ids are resolved.
+GRID = build_experiments({**config, "experiments": {**config["experiments"], "families": list(FAMILIES)}})
+
+
+def detector_setting(detector):
+    """The detector's `per_detector` entry with the shared configs filled in where it gives none (null)."""
+    entry = config["per_detector"].get(detector) or {}
+    return {"model_config": entry.get("model_config") or config["model"]["config"],
+            "train_config": entry.get("train_config") or config["training"]["config"],
+            "kd_config": entry.get("kd_config") or config["experiments"]["kd"]["config"],
+            "experiments": entry.get("experiments", "all")}
+
+
+def model_config_detector(path):
+    """The `detector` a model YAML names (lerojd.models.registry: PointPillars when it names none)."""
+    try:
+        doc = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ValueError(f"cannot read the model config {path}: {err}") from None
+    return str((doc or {}).get("detector", "pointpillars")), bool(((doc or {}).get("base") or {}).get("anchors"))
+
+
+def needed_stages(exp_id):
+    """The ids of `exp_id` and the stages it needs, first to last (a chain's earlier stages, a student's teacher)."""
+    init = GRID[exp_id].init
+    return (needed_stages(init) if init is not None else []) + [exp_id]
+
+
+def detector_experiments(detector):
+    """The ids a detector runs, in order: every configured experiment, or the listed ids and the stages they
+    need (each once, a chain's earlier stages and a student's teacher before it)."""
+    listed = detector_setting(detector)["experiments"]
+    if listed == "all":
+        return list(CONFIGURED)
+    out = []
+    for exp_id in listed:
+        if exp_id not in GRID:
+            close = difflib.get_close_matches(exp_id, GRID, n=3)
+            raise ValueError(
+                f"config per_detector.{detector}.experiments: {exp_id!r} is not an experiment id of the study's grid "
+                f"(README, 'Experiment ids'; the grid follows thinout.* and experiments.*)"
+                + (f"; did you mean {', '.join(close)}?" if close else ""))
+        out += [e for e in needed_stages(exp_id) if e not in out]
+    return out
+
+
+def check_detectors():
+    """Each detector's config files exist and its model config describes that detector."""
+    for detector in DETECTORS:
+        setting = detector_setting(detector)
+        for key in ("model_config", "train_config", "kd_config"):
+            if not Path(repo_path(setting[key])).is_file():
+                raise ValueError(f"config per_detector.{detector}.{key}: {setting[key]!r} is not a file "
+                                 "(null takes the shared model.config, training.config or experiments.kd.config)")
+        named, _ = model_config_detector(repo_path(setting["model_config"]))
+        if named != detector:
+            raise ValueError(f"config per_detector.{detector}.model_config: {setting['model_config']} describes "
+                             f"detector {named!r}, not {detector!r} (its `detector:` key)")
+
+
+check_detectors()
+RUNS_OF = {d: detector_experiments(d) for d in DETECTORS}  # detector -> experiment ids it trains
+EXPERIMENTS = {e: CONFIGURED.get(e) or GRID[e] for ids in RUNS_OF.values() for e in ids}
+for _exp in EXPERIMENTS.values():
+    _exp.detectors = [d for d in DETECTORS if _exp.id in RUNS_OF[d]]
+# Detectors whose anchor heights are measured (`model.anchor_heights: measure`): those with anchors.
+MEASURED_DETECTORS = [d for d in DETECTORS if config["model"]["anchor_heights"] == "measure"
+                      and model_config_detector(repo_path(detector_setting(d)["model_config"]))[1]]
+# The paper table of each detector's rows (Table 5: DSVT-P; the supplementary Voxel R-CNN table), for a
+# detector that runs a list of experiments; lerojd/report/paper_numbers.yaml names them.
+DETECTOR_TABLES = {d: name for d, name in detector_tables().items()
+                   if d in DETECTORS and detector_setting(d)["experiments"] != "all"}
+
+
+def runs_all(detector):
+    return detector_setting(detector)["experiments"] == "all"
+
+
+# The detector of the families' tables and figures (Tables 2-4, Fig. 3, the qualitative figure; their
+# commands' --detector default): PointPillars, when it runs every family.
+FAMILIES_DETECTOR = "pointpillars" if "pointpillars" in DETECTORS and runs_all("pointpillars") else None
 
 
 wildcard_constraints:
@@ -297,22 +390,36 @@ wildcard_constraints:
     experiment=one_of(sorted(EXPERIMENTS, key=len, reverse=True)),
 
 
-def comparisons():
-    """{experiment: (comparison, baseline)} of the differences the tables report with bootstrap CIs:
-    table2, every MSTM chain ending on radar against R^SSTM; fig3, every MSTM stage below fraction 1 against
-    the SSTM on the same data."""
+def comparisons(detector):
+    """{experiment: (comparison, baseline)} of the differences the detector's tables report with bootstrap
+    CIs. A detector of every family: table2, every MSTM chain ending on radar against R^SSTM; fig3, every
+    MSTM stage below fraction 1 against the SSTM on the same data. A detector with a list: its table's rows
+    against R^SSTM."""
+    ids = RUNS_OF[detector]
+    if "sstm-R" in ids and detector in DETECTOR_TABLES:
+        return {e: (DETECTOR_TABLES[detector], "sstm-R") for e in detector_experiments_listed(detector)
+                if e != "sstm-R"}
     out = {}
-    for exp in EXPERIMENTS.values():
+    if not runs_all(detector):
+        return out
+    for exp_id in ids:
+        exp = EXPERIMENTS[exp_id]
         if exp.method != "mstm":
             continue
-        if "mstm_to_radar" in exp.families and exp.dataset == "R" and "sstm-R" in EXPERIMENTS:
+        if "mstm_to_radar" in exp.families and exp.dataset == "R" and "sstm-R" in ids:
             out[exp.id] = ("table2", "sstm-R")
-        elif "mstm" in exp.families and exp.dataset != "R" and f"sstm-{exp.dataset}" in EXPERIMENTS:
+        elif "mstm" in exp.families and exp.dataset != "R" and f"sstm-{exp.dataset}" in ids:
             out[exp.id] = ("fig3", f"sstm-{exp.dataset}")
     return out
 
 
-COMPARISONS = comparisons()
+def detector_experiments_listed(detector):
+    """The ids the detector's entry lists (its table's rows), or every experiment it runs."""
+    listed = detector_setting(detector)["experiments"]
+    return RUNS_OF[detector] if listed == "all" else list(listed)
+
+
+COMPARISONS = {d: comparisons(d) for d in DETECTORS}  # detector -> {experiment: (comparison, baseline)}
 
 
 def run_dir(detector, experiment, seed):
@@ -343,7 +450,7 @@ def kd_inputs(wildcards):
     """A KD student's KD configuration file (variant weights, tau, its schedule); nothing for other runs."""
     if experiment_of(wildcards).teacher is None:
         return {}
-    return {"kd_config": repo_path(config["experiments"]["kd"]["config"])}
+    return {"kd_config": repo_path(detector_setting(wildcards.detector)["kd_config"])}
 
 
 def dataset_args(wildcards, input):
@@ -366,26 +473,50 @@ def init_args(wildcards, input):
     return f"--stage refine --init {input.init}{hand_over}"
 
 
-MEASURED_MODEL_CONFIG = f"{DATA}/model/pointpillars.yaml"
+def measured_model_config(detector):
+    return f"{DATA}/model/{detector}.yaml"
 
 
 def model_config(wildcards):
-    """The detector's configuration file (one detector today; the others add theirs here): the configured
-    file, or its copy with anchor heights measured on the train split (`model.anchor_heights: measure`)."""
-    if config["model"]["anchor_heights"] == "measure":
-        return MEASURED_MODEL_CONFIG
-    return repo_path(config["model"]["config"])
+    """The detector's model configuration file: its configured file, or (`model.anchor_heights: measure`, a
+    detector with anchors) the copy with anchor heights measured on the train split."""
+    if wildcards.detector in MEASURED_DETECTORS:
+        return measured_model_config(wildcards.detector)
+    return repo_path(detector_setting(wildcards.detector)["model_config"])
+
+
+def train_config(wildcards):
+    return repo_path(detector_setting(wildcards.detector)["train_config"])
+
+
+def family_runs(detector, family):
+    """The ids of a family that the detector trains: those of the configured family; for a detector with a
+    list, the listed ids of that family (in the grid) and the stages they need."""
+    if runs_all(detector):
+        return [e for e in RUNS_OF[detector] if family in EXPERIMENTS[e].families]
+    out = []
+    for exp_id in detector_setting(detector)["experiments"]:
+        if family in GRID[exp_id].families:
+            out += [e for e in needed_stages(exp_id) if e not in out]
+    return out
 
 
 def family_targets(family, name="test_metrics.json"):
-    return [f"{run_dir(d, e.id, s)}/{name}" for e in EXPERIMENTS.values() if family in e.families
-            for d in DETECTORS for s in SEEDS]
+    return [f"{run_dir(d, e, s)}/{name}" for d in DETECTORS for e in family_runs(d, family) for s in SEEDS]
 
 
 def experiment_table():
-    """What the aggregation needs to know of every run: the manifest written by `experiment_manifest`."""
+    """Every run: (experiment record, detector, seed, folder), for the detectors that train the experiment."""
     return [{**e.record(), "detector": d, "seed": s, "dir": run_dir(d, e.id, s)}
-            for e in EXPERIMENTS.values() for d in DETECTORS for s in SEEDS]
+            for e in EXPERIMENTS.values() for d in e.detectors for s in SEEDS]
+
+
+def manifest():
+    """results/experiments.json: every experiment (with the detectors that train it), the seeds, and each
+    detector's listed experiments (its table's rows; null: every family)."""
+    return {"runs_dir": RUNS, "detectors": DETECTORS, "seeds": SEEDS,
+            "detector_experiments": {d: None if runs_all(d) else detector_experiments_listed(d) for d in DETECTORS},
+            "experiments": [e.record() for e in EXPERIMENTS.values()]}
 
 
 def all_runs(name):
@@ -397,8 +528,10 @@ PAPER_TABLES = ("table2_mstm_to_radar", "table3_teachers", "table4_kd", "tableS_
 
 
 def paper_tables():
-    """Tables whose experiments the configured families provide, each as md/tex/csv and its _vs_paper."""
-    families = config["experiments"]["families"]
+    """Tables whose experiments the configured families provide, each as md/tex/csv and its _vs_paper: the
+    families' tables are PointPillars' (when it runs every family); a detector with a list of experiments
+    has its own table (DETECTOR_TABLES)."""
+    families = config["experiments"]["families"] if FAMILIES_DETECTOR else []
     names = []
     if "mstm_to_radar" in families:
         names.append("table2_mstm_to_radar")
@@ -408,11 +541,20 @@ def paper_tables():
         names += ["table4_kd", "tableS_kd_per_class"]
     if "sstm" in families and "L" in config["experiments"]["sstm"]["modalities"]:
         names += [f"tableS_lidar_sstm_{s}" for s in config["thinout"]["strategies"]]
+    names += list(DETECTOR_TABLES.values())
     return [f"{PAPER}/{n}{suffix}.{ext}" for n in names for suffix in ("", "_vs_paper") for ext in ("md", "tex", "csv")]
 
 
+def table_caption(path):
+    """The report caption (workflow/report/<name>.rst) of a table file."""
+    name = Path(path).name
+    if any(name.startswith(t) for t in DETECTOR_TABLES.values()):
+        return "detector_tables"
+    return "kd_tables" if "_kd" in name else "tables"
+
+
 def result_figures():
-    families = config["experiments"]["families"]
+    families = config["experiments"]["families"] if FAMILIES_DETECTOR else []
     names = []
     if "sstm" in families and "mstm" in families:
         names.append("fig3_mstm_vs_sstm")
@@ -422,13 +564,13 @@ def result_figures():
 
 
 def qualitative_experiments():
-    """R^SSTM and RL^MSTM_{1-1/D/<strategy>} -> R, when the configured families have them."""
+    """R^SSTM and RL^MSTM_{1-1/D/<strategy>} -> R, when the configured families have them (PointPillars')."""
     strategy = config["report"]["qualitative_strategy"]
     if strategy not in config["thinout"]["strategies"]:
         strategy = config["thinout"]["strategies"][0]
     last = config["experiments"]["mstm_to_radar"]["denominator"]
     wanted = ["sstm-R", f"mstm-{dataset_id('RL', strategy, last)}-R"]
-    return wanted if all(w in EXPERIMENTS for w in wanted) else []
+    return wanted if FAMILIES_DETECTOR and all(w in CONFIGURED for w in wanted) else []
 
 
 def paper_figures():

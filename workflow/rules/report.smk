@@ -9,8 +9,7 @@ rule experiment_manifest:
     output:
         "results/experiments.json",
     params:
-        manifest=lambda wc: json.dumps({"runs_dir": RUNS, "detectors": DETECTORS, "seeds": SEEDS,
-                                        "experiments": [e.record() for e in EXPERIMENTS.values()]}),
+        manifest=lambda wc: json.dumps(manifest()),
     threads: 1
     resources:
         mem_mb=500,
@@ -46,8 +45,8 @@ rule aggregate:
 rule bootstrap:
     input:
         runs=lambda wc: [f"{run_dir(wc.detector, wc.experiment, s)}/predictions/test" for s in SEEDS],
-        baseline_runs=lambda wc: [f"{run_dir(wc.detector, COMPARISONS[wc.experiment][1], s)}/predictions/test"
-                                  for s in SEEDS],
+        baseline_runs=lambda wc: [
+            f"{run_dir(wc.detector, COMPARISONS[wc.detector][wc.experiment][1], s)}/predictions/test" for s in SEEDS],
         root=f"{DATA}/vod",
         test=f"{DATA}/split/test.txt",
         regions=f"{DATA}/evaluation_regions.json",
@@ -55,8 +54,8 @@ rule bootstrap:
     output:
         "results/bootstrap/{detector}/{experiment}.csv",
     params:
-        comparison=lambda wc: COMPARISONS[wc.experiment][0],
-        baseline=lambda wc: COMPARISONS[wc.experiment][1],
+        comparison=lambda wc: COMPARISONS[wc.detector][wc.experiment][0],
+        baseline=lambda wc: COMPARISONS[wc.detector][wc.experiment][1],
         resamples=config["report"]["bootstrap_resamples"],
         seed=config["report"]["bootstrap_seed"],
         recall_points=config["evaluation"]["recall_points"],
@@ -77,7 +76,7 @@ rule bootstrap:
 
 rule bootstrap_table:
     input:
-        parts=[f"results/bootstrap/{d}/{e}.csv" for d in DETECTORS for e in COMPARISONS],
+        parts=[f"results/bootstrap/{d}/{e}.csv" for d in DETECTORS for e in COMPARISONS[d]],
         code=code("lerojd/commands/bootstrap.py"),
     output:
         "results/bootstrap.csv",
@@ -101,7 +100,7 @@ if paper_tables():
             bootstrap="results/bootstrap.csv",
             code=REPORT_CODE + code("lerojd/commands/tables.py"),
         output:
-            [report(p, category="Tables", caption=f"../report/{'kd_tables' if '_kd' in p else 'tables'}.rst")
+            [report(p, category="Tables", caption=f"../report/{table_caption(p)}.rst")
              if p.endswith(".md") else p for p in paper_tables()],
         params:
             out_dir=lambda wc, output: Path(output[0]).parent,
@@ -145,7 +144,7 @@ if qualitative_experiments():
 
     rule fig_qualitative:
         input:
-            predictions=[f"{run_dir(d, e, SEEDS[0])}/predictions/test" for d in DETECTORS[:1]
+            predictions=[f"{run_dir(FAMILIES_DETECTOR, e, SEEDS[0])}/predictions/test"
                          for e in qualitative_experiments()],
             manifest="results/experiments.json",
             root=f"{DATA}/vod",

@@ -5,25 +5,29 @@
 # frozen teacher's weights and the teacher's thinned set; it starts from the teacher's weights. Only the
 # final weights and metrics are declared outputs: epoch checkpoints live in a sibling folder passed through
 # params, so a killed job resumes instead of starting over (Snakemake deletes declared outputs before a rerun).
+# Each detector trains with its own model, training and KD configuration files (`per_detector`, common.smk).
 
 
-if config["model"]["anchor_heights"] == "measure":
+if MEASURED_DETECTORS:
 
+    # One per detector with anchors (DSVT-P's centre head has none: its model config is used as it is).
     rule anchor_heights:
         input:
             root=f"{DATA}/vod",
             train=f"{DATA}/split/train.txt",
-            model_config=repo_path(config["model"]["config"]),
+            model_config=lambda wc: repo_path(detector_setting(wc.detector)["model_config"]),
             code=code("lerojd/commands/anchor_heights.py", "lerojd/models/anchors.py", "lerojd/boxes.py"),
         output:
-            MEASURED_MODEL_CONFIG,
+            measured_model_config("{detector}"),
+        wildcard_constraints:
+            detector=one_of(MEASURED_DETECTORS),
         threads: 1
         resources:
             mem_mb=1000,
         log:
-            f"{LOGS}/anchor_heights.log",
+            f"{LOGS}/anchor_heights/{{detector}}.log",
         benchmark:
-            f"{BENCH}/anchor_heights.tsv"
+            f"{BENCH}/anchor_heights/{{detector}}.tsv"
         shell:
             "lerojd anchor-heights --data-root {input.root} --frames {input.train}"
             " --model-config {input.model_config} --out {output} > {log} 2>&1"
@@ -37,7 +41,7 @@ rule train:
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
         model_config=model_config,
-        train_config=repo_path(config["training"]["config"]),
+        train_config=train_config,
         regions=f"{DATA}/evaluation_regions.json",  # val / test evaluation as in rule evaluate
         code=code_digest("train"),
     output:

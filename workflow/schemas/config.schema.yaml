@@ -26,7 +26,7 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          frames: {type: integer, minimum: 20, default: 320, description: "frames generated"}
+          frames: {type: integer, minimum: 20, default: 400, description: "frames generated"}
           seed: {type: integer, minimum: 0, default: 0, description: "generator seed"}
   split:
     type: object
@@ -116,8 +116,11 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      config: {type: string, default: config/models/pointpillars.yaml, description: "detector configuration file"}
-      scale: {enum: [small, paper], default: small}
+      config:
+        description: "model configuration file of a detector whose per_detector model_config is null (PointPillars)"
+        type: string
+        default: config/models/pointpillars.yaml
+      scale: {enum: [small, paper], default: small, description: "the model configs' scale (every detector's)"}
       anchor_heights:
         description: >
           config: the model config's anchor bottom heights (measured on the mini-VoD); measure: the per-class
@@ -130,7 +133,9 @@ properties:
     default: {}
     properties:
       config:
-        description: "training hyper-parameters, radar scans and augmentation (fields of lerojd.train_config.TrainConfig)"
+        description: >
+          training hyper-parameters, radar scans and augmentation (fields of lerojd.train_config.TrainConfig) of
+          every detector whose per_detector train_config is null
         type: string
         default: config/train/small.yaml
   seeds:
@@ -140,12 +145,73 @@ properties:
     uniqueItems: true
     default: [0]
   detectors:
-    description: "detectors the study trains (a path dimension: results/runs/<detector>/...)"
+    description: >
+      detectors the study trains (a path dimension: results/runs/<detector>/...; lerojd.models.registry names
+      them); each with its per_detector entry. A config without the key trains PointPillars only;
+      config/config.yaml and config/paper.yaml, the default and the paper study, list all three
     type: array
-    items: {enum: [pointpillars]}
+    items: {enum: [pointpillars, dsvt_p, voxel_rcnn]}
     minItems: 1
     uniqueItems: true
     default: [pointpillars]
+  per_detector:
+    description: >
+      per detector: its model, training and KD configuration files (null: the shared model.config,
+      training.config, experiments.kd.config) and the experiments it runs: all (every experiment of
+      experiments.families) or a list of experiment ids (README, "Experiment ids"), each with the stages it
+      needs (a chain's earlier stages, a KD student's teacher); a listed id may come from any family. A
+      detector with a list gets its own paper table (DSVT-P: Table 5; Voxel R-CNN: the supplementary's)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      pointpillars:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          model_config: &model_config
+            description: "the detector's model YAML (its `detector:` key must name it); null: model.config"
+            type: [string, "null"]
+            default: null
+          train_config: &train_config
+            description: "the detector's training config (config/train/*.yaml); null: training.config"
+            type: [string, "null"]
+            default: null
+          kd_config: &kd_config
+            description: "its KD students' config (config/kd/*.yaml: their schedule and LR); null: experiments.kd.config"
+            type: [string, "null"]
+            default: null
+          experiments: &detector_experiments
+            description: "all, or a list of experiment ids (with the stages they need)"
+            type: [string, array]
+            pattern: "^all$"
+            items: {type: string, pattern: "^(sstm|mstm|kd)-[A-Za-z0-9_-]+$"}
+            minItems: 1
+            uniqueItems: true
+            default: all
+      dsvt_p:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          model_config: {<<: *model_config, default: config/models/dsvt_p.yaml}
+          train_config: *train_config
+          kd_config: *kd_config
+          experiments:  # Table 5's rows
+            <<: *detector_experiments
+            default: [sstm-R, mstm-RL-voxel-f16-R, kd-RL-voxel-f4-init, kd-RL-voxel-f4-feature]
+      voxel_rcnn:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          model_config: {<<: *model_config, default: config/models/voxel_rcnn.yaml}
+          train_config: *train_config
+          kd_config: *kd_config
+          experiments:  # the supplementary Voxel R-CNN table's rows
+            <<: *detector_experiments
+            default: [sstm-R, mstm-RL-voxel-f16-R, kd-RL-voxel-f4-init, kd-RL-voxel-f4-feature]
   experiments:
     description: >
       experiment families of the study (paper Sec. 4); every family runs for every seed, detector and
@@ -220,7 +286,9 @@ properties:
             minItems: 1
             default: [init, logit, feature, label, joint]
           config:
-            description: "the KD configuration (loss weights, tau, the student's schedule): config/kd/<scale>.yaml"
+            description: >
+              the KD configuration (loss weights, tau, the student's schedule): config/kd/<scale>.yaml, of every
+              detector whose per_detector kd_config is null
             type: string
             default: config/kd/small.yaml
   report:

@@ -1,7 +1,7 @@
 """The embedded mini-VoD: a generator that writes the exact View-of-Delft layout that `VodLayout` reads.
 
-`generate(out_root, n_frames=320, seed=0)` lays out sequences of consecutive frames (one Delft-like
-street each, with ego motion; about 20 % of the frames, by whole sequences, form the official "val"
+`generate(out_root, n_frames=400, seed=0)` lays out sequences of consecutive frames (one Delft-like
+street each, with ego motion; about 30 % of the frames, by whole sequences, form the official "val"
 set that our pipeline uses as test), simulates per frame a 64-beam lidar sweep (`lidar.py`), a 5-scan
 imaging radar (`radar.py`) and KITTI labels (`labels.py`) with the VoD-like rig of `sensors.py`, and
 writes `lidar/`, `radar/`, `radar_5frames/` (each with `ImageSets/{train,val}.txt` and
@@ -41,7 +41,9 @@ class SynthSpec:
     """Everything a generated tree depends on besides the seed and the frame count."""
 
     mean_sequence_frames: int = 30  # frames per sequence on average (VoD's sequences are longer)
-    val_share: float = 0.2  # share of frames, by whole sequences, in the official val (our test) set
+    # share of frames, by whole sequences, in the official val (our test) set: VoD's is about 20 %; the
+    # mini-VoD's is larger so that its few test sequences give a steadier mAP (docs/vod.md, section 8)
+    val_share: float = 0.3
     scene: SceneSpec = field(default_factory=SceneSpec)
     lidar: LidarSpec = field(default_factory=LidarSpec)
     radar: RadarSpec = field(default_factory=RadarSpec)
@@ -107,7 +109,7 @@ def _tree_bytes(root: Path) -> int:
     return sum(p.stat().st_size for p in root.rglob("*") if p.is_file())
 
 
-def generate(out_root: str | os.PathLike, n_frames: int = 320, seed: int = 0, *, spec: SynthSpec | None = None,
+def generate(out_root: str | os.PathLike, n_frames: int = 400, seed: int = 0, *, spec: SynthSpec | None = None,
              workers: int = 1, overwrite: bool = False) -> dict:
     """Write a mini-VoD tree at out_root; returns the summary (also stored in out_root/synth.json).
 

@@ -50,6 +50,18 @@ def ray_grid(spec: LidarSpec, phase: float = 0.0) -> tuple[np.ndarray, np.ndarra
     return dirs, el, az
 
 
+def return_probability(t: np.ndarray, strength: np.ndarray, spec: LidarSpec) -> np.ndarray:
+    """Probability that a return at range t (m) from a surface of effective reflectance `strength` (the
+    reflectance times a Lambertian incidence factor) reaches the receiver's threshold.
+
+    The lidar equation for an extended Lambertian target gives a received power proportional to
+    reflectance * cos(incidence) / range^2 (docs/vod.md, section 8, "Sensor models"). A return is detected with
+    probability 1 - 2^-(P / P_half), P_half being the power of a surface of reflectance `half_reflectance` at
+    `half_range`; a base `dropout` loses any return (spray, timing). Dark, far and grazing surfaces thin out."""
+    power = (strength / spec.half_reflectance) * (spec.half_range / np.maximum(t, 1e-3)) ** 2
+    return (1.0 - np.exp2(-power)) * (1.0 - spec.dropout)
+
+
 def slab(origin: np.ndarray, dirs: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Ray / axis-aligned box intersection in the box frame (slab method).
 
@@ -220,8 +232,8 @@ def scan(T_world_lidar: np.ndarray, static: BoxSet, parts: BoxSet, part_owner: n
     normal[ax == 1, :2] = np.column_stack([-np.sin(yaw), np.cos(yaw)])[ax == 1]
     incidence = np.abs(np.sum(normal * d_world, axis=1))
 
-    lost = rng.random(len(t)) < spec.dropout + spec.far_dropout * (t / spec.max_range) ** 2 * (1 - refl)
-    keep = ~lost
+    kept = return_probability(t, refl * (0.2 + 0.8 * incidence), spec)
+    keep = rng.random(len(t)) < kept
     t_noisy = t + rng.normal(0.0, spec.range_sigma, len(t))
     intensity = np.clip(refl * (0.45 + 0.55 * incidence) * (1 + rng.normal(0, 0.08, len(t))), 0.0, 1.0)
     xyz = dirs[rows, cols] * t_noisy[:, None]

@@ -22,6 +22,10 @@ from lerojd.data.synth.actors import RIDER_SEAT_HEIGHT, parts, rack_size, sample
 
 FRAME_DT = 0.1  # s between frames (VoD's lidar runs at 10 Hz)
 SIDEWALK_HEIGHT = 0.12  # m
+# near-infrared (905 nm) reflectance ranges of the actors' main surfaces: car paint, and clothing, which is
+# darker on average (dark fabrics reflect 5-10 %); the lidar loses dark surfaces first (docs/vod.md, section 8.2)
+PAINT_REFL = (0.15, 0.6)
+CLOTHING_REFL = (0.06, 0.45)
 
 # Surface kinds of static boxes (ground is the plane z = 0, not a box).
 SIDEWALK, BUILDING, POLE, TRUNK, CROWN = range(1, 6)
@@ -122,9 +126,10 @@ class SceneSpec:
     cyclist_gap: float = 14.0  # between cyclists on one bike lane
     moped_share: float = 0.07  # share of bike-lane riders on a moped (labelled moped_scooter + rider)
     ped_gap: float = 12.0  # between pedestrians (or pairs) on one sidewalk
-    crossing_peds: float = 2.0  # mean number of pedestrians crossing the street ahead, per sequence
+    crossing_peds: float = 5.0  # mean number of pedestrians crossing the street ahead, per sequence
+    crossing_cyclists: float = 2.0  # mean number of cyclists crossing the street ahead (side streets), per sequence
     pair_prob: float = 0.3  # a pedestrian walks with a companion
-    bicycle_gap: float = 30.0  # between single parked bicycles on one verge
+    bicycle_gap: float = 10.0  # between single parked bicycles on one verge (Delft's verges are full of them)
     depiction_gap: float = 120.0  # between statues / life-size figures (human_depiction)
     pole_gap: float = 18.0  # between lamp posts on one verge
     tree_gap: float = 10.0  # between trees on a tree-lined verge
@@ -190,7 +195,8 @@ class _Builder:
     def actor(self, name: str, x: float, y: float, yaw: float, speed: float = 0.0, z0: float = 0.0,
               size=None, refl: float | None = None, crossing: bool = False) -> np.ndarray:
         size = sample_size(self.rng, name) if size is None else np.asarray(size, dtype=np.float64)
-        refl = self.rng.uniform(0.15, 0.6) if refl is None else refl
+        if refl is None:  # near-infrared reflectance of the main surface: paint, or clothing (often dark)
+            refl = self.rng.uniform(*(CLOTHING_REFL if name in ("Pedestrian", "Cyclist", "rider") else PAINT_REFL))
         velocity = (speed * np.cos(yaw), speed * np.sin(yaw), 0.0)
         self.actors.append((name, size, (x, y, z0), velocity, yaw, parts(name, size, refl)))
         if crossing:
@@ -198,7 +204,7 @@ class _Builder:
         return size
 
     def drop_conflicts(self, times: np.ndarray, ego: tuple) -> None:
-        """Remove crossing pedestrians that any car or truck, or the ego, would pass through at `times` (s).
+        """Remove crossing actors that any car or truck, or the ego, would pass through at `times` (s).
 
         ego: (t, s, y, yaw) samples of the ego's street-frame trajectory."""
         vehicles = [a for a in self.actors if a[0] in ("Car", "truck")]
@@ -272,16 +278,19 @@ def build_scene(rng: np.random.Generator, n_frames: int, origin=(0.0, 0.0), head
         b.actor("truck" if rng.random() < 0.03 else "Car", x, lane / 2 + rng.normal(0, 0.15),
                 np.pi + rng.normal(0, 0.02), flow + rng.uniform(-0.1, 0.1))
 
-    # 3. Pedestrians crossing the street ahead of where the ego will be (at a zebra crossing), kept only
-    # where no vehicle and not the ego pass through them.
+    # 3. Pedestrians and cyclists crossing the street ahead of where the ego will be (zebra crossings, side
+    # streets): in Delft they share the road with the cars, so the driving corridor holds them too. Each is
+    # kept only where no vehicle and not the ego pass through it.
     road = lane + 2.0
-    for _ in range(rng.poisson(spec.crossing_peds)):
-        x = ego_s.max() + rng.uniform(8.0, 40.0)
-        direction = rng.choice([-1.0, 1.0])
-        size = sample_size(rng, "Pedestrian")
-        y0 = rng.uniform(-road, road)
-        b.actor("Pedestrian", x, y0, direction * np.pi / 2 + rng.normal(0, 0.1), rng.uniform(1.0, 1.5), size=size,
-                crossing=True)
+    for name, mean, speed in (("Pedestrian", spec.crossing_peds, (1.0, 1.5)),
+                              ("Cyclist", spec.crossing_cyclists, (3.0, 5.0))):
+        for _ in range(rng.poisson(mean)):
+            x = ego_s.max() + rng.uniform(8.0, 40.0)
+            direction = rng.choice([-1.0, 1.0])
+            size = sample_size(rng, name)
+            y0 = rng.uniform(-road, road)
+            b.actor(name, x, y0, direction * np.pi / 2 + rng.normal(0, 0.1), rng.uniform(*speed), size=size,
+                    crossing=True)
     b.drop_conflicts(np.arange(-0.5, duration + 0.11, 0.1), (t, ego_s, ego_y, ego_yaw))
 
     static, actors = b.build(origin, heading)

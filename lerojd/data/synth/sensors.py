@@ -98,7 +98,10 @@ class LidarSpec:
     min_range: float = 2.0  # m, closer returns (the ego's own roof and bonnet) are dropped
     range_sigma: float = 0.02  # m, range noise (1 sigma)
     dropout: float = 0.02  # base probability that a return is lost
-    far_dropout: float = 0.35  # extra loss probability at max range for a black surface (grows with range^2)
+    # lidar link budget (lidar.return_probability): a surface of effective reflectance 0.35 returns half of its
+    # beams at 50 m, a pale one (0.6) 70 %; dark cars and clothes thin out past 30 m, as in VoD's HDL-64 clouds
+    half_reflectance: float = 0.35
+    half_range: float = 50.0  # m
     crown_porosity: float = 0.55  # probability that a ray passes through a tree crown
 
     @property
@@ -124,9 +127,22 @@ class RadarSpec:
     fov_elevation_deg: float = 15.0  # half field of view in elevation
     max_range: float = 60.0  # m
     min_range: float = 1.0  # m
-    reference_range: float = 12.0  # m; detections per object fall as reference_range / range beyond it
-    range_sigma: float = 0.10  # m
-    azimuth_sigma_deg: float = 0.6  # angular noise in azimuth (1 sigma)
+    # radar equation and CFAR (radar.snr_db, radar.detection_probability): a 1 m^2 target at 10 m on boresight
+    # gives 34 dB; detections need 13 dB (a CFAR threshold for a false-alarm rate near 1e-6, Skolnik's
+    # Radar Handbook); the two-way antenna gain is 3 dB down at 40 deg off boresight
+    snr_1m2_at_10m_db: float = 34.0
+    cfar_threshold_db: float = 13.0
+    gain_3db_azimuth_deg: float = 40.0
+    occlusion_loss_db: float = 15.0  # a centre hidden from the lidar (multipath and diffraction still reach it)
+    # resolution cells (radar.merge_cells) and angle accuracy (radar.angle_sigma): the order of magnitude of a
+    # 77 GHz imaging radar such as VoD's ZF FRGen21 (docs/vod.md, section 8), not its calibration
+    range_resolution: float = 0.2  # m
+    azimuth_resolution_deg: float = 1.5
+    elevation_resolution_deg: float = 3.0
+    range_sigma: float = 0.05  # m
+    azimuth_sigma_deg: float = 0.5  # calibration floor of the azimuth error (1 sigma)
     elevation_sigma_deg: float = 1.5  # elevation is the imaging radar's weakest axis
+    rcs_sigma_db: float = 1.0  # error of the RCS estimate
     velocity_sigma: float = 0.05  # m/s on v_r
-    false_alarms_per_scan: float = 5.0  # mean clutter / ghost detections per scan
+    false_alarms_per_scan: float = 20.0  # mean clutter / ghost detections per scan, uniform over the view
+    facade_ghosts_per_scan: float = 10.0  # mean multipath ghosts near the facades in view

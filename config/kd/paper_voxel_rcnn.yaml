@@ -1,0 +1,19 @@
+# Knowledge distillation of Voxel R-CNN students at paper scale: config/kd/paper.yaml with the
+# student's learning rate 0.01, Voxel R-CNN's (docs/voxel_rcnn.md, section 6; config/train/paper_voxel_rcnn.yaml).
+# Every key is a field of lerojd.kd.config.KDConfig (documented there); unknown keys are errors.
+variant: joint
+weights:                     # the paper's supplementary table "Weighting of knowledge distillation losses"
+  reg: 1.0
+  cls: 1.0
+  feat: 0.1
+  l_reg: 0.3
+  l_cls: 0.001
+tau: [0.6, 0.5, 0.5]         # label-KD score thresholds Car, Pedestrian, Cyclist (the release)
+label_duplicate_iou: 0.1     # a teacher box overlapping a GT box by more is that object: dropped
+logit_score_thresh: 0.5      # logit-KD regression on anchors the teacher scores >= 0.5
+roi_grid: 7                  # feature-KD: 7 x 7 rotated RoI-align bins per GT box (SparseKD)
+teacher_bn_eval: true        # the release ran its teacher's BatchNorm in train mode
+# The student's schedule: the paper trains every SSTM for at most 125 epochs with early stopping; the
+# release's student config kept that 125-epoch schedule (but broke off its KD loop at epoch 100).
+epochs: 125
+lr: 0.01                     # Voxel R-CNN's paper learning rate (its training config)

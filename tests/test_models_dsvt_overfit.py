@@ -1,0 +1,68 @@
+"""DSVT-P overfits a few frames: AP >= 90 through `lerojd.evaluate` (issue 12).
+
+Six frames of the learnable VoD (tests/learnable.py: the four train scenes and the two unseen test scenes,
+so 42 objects of each class; with fewer than 37 objects a class the devkit's 41-point threshold sampling
+caps R11 AP below 90 even for perfect detections), read as training reads them (RL, radar frame), fitted
+with the `small` scale over the fixture's range. Detections go through `predict_labels` into camera-frame
+labels and are scored against the label files on disk.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from lerojd.data.vod import VodLayout, read_labels
+from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
+from lerojd.evaluate import evaluate
+from lerojd.models import build_detector, collate, load_model_config, model_config_from_dict
+from lerojd.train import predict_labels
+from tests.learnable import MODEL, write_learnable_vod
+
+REPO = Path(__file__).resolve().parents[1]
+STEPS = 100
+
+
+@pytest.fixture(scope="module")
+def fitted(tmp_path_factory):
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        vod = write_learnable_vod(tmp_path_factory.mktemp("dsvt_overfit") / "vod")
+        cfg = load_model_config(REPO / "config/models/dsvt_p.yaml", "small")
+        cfg = model_config_from_dict({**cfg.to_dict(), "point_cloud_range": MODEL["point_cloud_range"],
+                                      "bn_momentum": 0.1})  # statistics that catch up within the fit
+        frames = vod["frames"]["train"] + vod["frames"]["test"][2:]
+        assembler = FrameAssembler(VodLayout(vod["root"]), "RL", base=load_index_set(vod["base"]))
+        dataset = DetectionDataset(assembler, frames, point_range=cfg.point_cloud_range)
+        torch.manual_seed(0)
+        model = build_detector(cfg)
+        batch = collate([dataset[i] for i in range(len(dataset))])
+        optimizer = torch.optim.AdamW(model.parameters(), lr=3e-3, weight_decay=0.0)
+        model.train()
+        first = None
+        for _ in range(STEPS):
+            loss, parts = model.loss(model(batch), batch)
+            first = first or parts
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
+            optimizer.step()
+        predicted = predict_labels(model, dataset, torch.device("cpu"), batch_size=len(frames))
+        labels = {f: read_labels(assembler.layout.label(f)) for f in frames}
+        yield {"first": first, "last": parts, "metrics": evaluate(labels, predicted)}
+    finally:
+        torch.set_num_threads(threads)
+
+
+def test_losses_fall(fitted):
+    for name in ("hm", "loc", "iou_reg"):
+        assert fitted["last"][name] < 0.3 * fitted["first"][name], (name, fitted["first"], fitted["last"])
+
+
+def test_ap_of_the_fitted_frames_is_at_least_90(fitted):
+    entire = fitted["metrics"]["entire"]
+    assert entire["mAP"]["3d"] >= 90.0, entire
+    assert min(entire[c]["3d"] for c in ("Car", "Pedestrian", "Cyclist")) >= 80.0, entire
