@@ -4,6 +4,9 @@ planned once, MSTM chains wired stage to stage, `--config` values typed against 
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 import yaml
@@ -65,6 +68,32 @@ def test_paper_config_is_valid():
     paper = yaml.safe_load((REPO / "config/paper.yaml").read_text())
     validate(paper, str(SCHEMA), set_default=True)
     assert paper["model"]["scale"] == "paper" and paper["seeds"] == [0, 1, 2]
+
+
+DIGESTED_COMMANDS = {  # code digest (workflow/rules/code.smk) -> what its rule's jobs import
+    "train": "import lerojd.commands.train",
+    "predict": "import lerojd.commands.predict",
+    "evaluate": "import lerojd.commands.evaluate",
+    "bootstrap": "import lerojd.commands.bootstrap",
+}
+
+
+@pytest.mark.parametrize("name", sorted(DIGESTED_COMMANDS))
+def test_each_code_digest_covers_every_module_its_jobs_import(tmp_path, name):
+    """A change to any module a training imports (the detectors' subpackages, loaded through the registry,
+    included) must re-run the trainings: Snakemake sees code changes only through the digest's inputs."""
+    detectors = ("from lerojd.models import registry; [registry.detector_module(n) for n in registry.DETECTORS]; "
+                 if name in ("train", "predict") else "")
+    probe = (f"{DIGESTED_COMMANDS[name]}; import sys; {detectors}"
+             "print('\\n'.join(sorted(m.__file__ for m in list(sys.modules.values()) "
+             "if m.__name__.startswith('lerojd') and getattr(m, '__file__', None))))")
+    imported = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True,
+                              cwd=REPO).stdout.split()
+    write_config(tmp_path, {})
+    out = snakemake(tmp_path, f"results/code/{name}.sha256", "--dry-run", "--printshellcmds").stdout
+    inputs = set(re.search(r"input: (.*)", out).group(1).split(", "))
+    missing = sorted(str(Path(p).relative_to(REPO)) for p in set(imported) - inputs)
+    assert not missing, f"{name}: modules missing from its code digest: {missing}"
 
 
 def test_default_dag_plans_the_whole_study(tmp_path):

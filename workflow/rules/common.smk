@@ -29,33 +29,30 @@ def code(*paths):
 
 
 def code_dirs(*folders):
-    """Every module of the given package folders, as inputs."""
-    return sorted(str(p) for folder in folders for p in (REPO / folder).glob("*.py"))
+    """Every module of the given package folders and their subpackages (the detectors'), as inputs."""
+    return sorted(str(p) for folder in folders for p in (REPO / folder).rglob("*.py"))
 
 
-# The package code a training runs (its data readers, model, engine, and the evaluator that scores val and
-# test): a change to it re-runs the trainings (Snakemake does not see imports by itself).
+# The package code each per-run rule's jobs import (tests/test_workflow_dag.py checks the lists against the
+# imports): a change to it re-runs the rule's jobs (Snakemake does not see imports by itself).
+BASE_CODE = code("lerojd/__init__.py", "lerojd/errors.py", "lerojd/io.py", "lerojd/data/__init__.py",
+                 "lerojd/commands/__init__.py")
 READER_CODE = code("lerojd/data/vod.py", "lerojd/data/calib.py", "lerojd/data/features.py",
                    "lerojd/data/indexsets.py", "lerojd/boxes.py")
-EVAL_CODE = code_dirs("lerojd/evaluation", "lerojd/ops") + code("lerojd/predictions.py")
+# the evaluator, and the dataset assembly whose config it shares with training
+EVAL_CODE = BASE_CODE + READER_CODE + code_dirs("lerojd/evaluation", "lerojd/ops") + code(
+    "lerojd/predictions.py", "lerojd/evaluate.py", "lerojd/datasets.py", "lerojd/augment.py", "lerojd/train_config.py",
+    "lerojd/schedule.py", "lerojd/precision.py")
 MODEL_CODE = code_dirs("lerojd/models") + code("lerojd/checkpoint.py")
-TRAIN_CODE = READER_CODE + EVAL_CODE + MODEL_CODE + code(
-    "lerojd/train.py",
-    "lerojd/train_config.py",
-    "lerojd/datasets.py",
-    "lerojd/augment.py",
-    "lerojd/schedule.py",
-    "lerojd/evaluate.py",
-    "lerojd/io.py",
-) + [p for p in code("lerojd/precision.py") if Path(p).exists()]  # the engine's precision setting, when present
+# the engine (training and `lerojd predict` share it), with every detector and knowledge distillation
+TRAIN_CODE = EVAL_CODE + MODEL_CODE + code_dirs("lerojd/kd") + code("lerojd/train.py", "lerojd/weight_average.py")
 
 
 # The code of the per-run rules, each behind one digest file (rule code_digest, workflow/rules/code.smk).
 RUN_CODE = {
-    "train": TRAIN_CODE + code_dirs("lerojd/kd") + code("lerojd/commands/train.py"),
-    "predict": READER_CODE + MODEL_CODE + code("lerojd/predictions.py", "lerojd/datasets.py", "lerojd/train.py",
-                                               "lerojd/commands/predict.py"),
-    "evaluate": EVAL_CODE + code("lerojd/data/vod.py", "lerojd/commands/evaluate.py"),
+    "train": TRAIN_CODE + code("lerojd/commands/train.py"),
+    "predict": TRAIN_CODE + code("lerojd/commands/predict.py"),
+    "evaluate": EVAL_CODE + code("lerojd/commands/evaluate.py"),
     "bootstrap": code_dirs("lerojd/report") + EVAL_CODE + code("lerojd/commands/bootstrap.py"),
 }
 
