@@ -1,7 +1,7 @@
 """DSVT-P's algorithms against slow references and their defining properties (docs/dsvt.md).
 
 The set partition is checked against a loop over windows that applies DSVT's Eq. 3 directly, and for the
-properties issue 12 asks: every pillar is in exactly one set of each partition as a *non-padding* member
+properties it must have: every pillar is in exactly one set of each partition as a *non-padding* member
 (padding slots repeat the previous slot's pillar and are masked), sets have equal size, a set never
 crosses a window, and the shifted hybrid partition differs from the plain one. The VFE, the gaussian
 targets, the IoU terms and the decoding are compared with loops or hand-computed values; the detector is

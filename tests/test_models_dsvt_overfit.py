@@ -1,4 +1,4 @@
-"""DSVT-P overfits a few frames: AP >= 90 through `lerojd.evaluate` (issue 12).
+"""DSVT-P overfits a few frames: AP >= 90 through `lerojd.evaluate`.
 
 Six frames of the learnable VoD (tests/learnable.py: the four train scenes and the two unseen test scenes,
 so 42 objects of each class; with fewer than 37 objects a class the devkit's 41-point threshold sampling
