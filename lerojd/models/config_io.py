@@ -30,8 +30,4 @@ class DetectorConfigIO:
         name = d.pop("detector", cls.DETECTOR)
         if name != cls.DETECTOR:
             raise ConfigError(f"model config: detector {name!r} is not {cls.DETECTOR!r}")
-        return cls.from_yaml(d, where="model config")
-
-    @classmethod
-    def from_yaml(cls, merged: dict[str, Any], where: str) -> Any:
-        raise NotImplementedError
+        return cls.from_yaml(d, where="model config")  # type: ignore[attr-defined]  (each detector's own)
