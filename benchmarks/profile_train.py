@@ -94,7 +94,7 @@ def staged_loss(model, preds, batch, timer: Timer):
         labels, box_targets = targets.assign_targets(model.anchors, model.anchor_grid, model.anchor_classes,
                                                      batch["gt_boxes"], model.matched, model.unmatched)
     with timer("loss"):
-        cls_preds, box_preds, dir_preds = model._flat(preds)
+        cls_preds, box_preds, dir_preds = losses.flat_anchor_maps(preds, model.cfg.num_classes, model.cfg.num_dir_bins)
         c = model.cfg
         total, _ = losses.detection_loss(
             cls_preds.float(), box_preds.float(), dir_preds.float(), labels, box_targets, model.anchors,

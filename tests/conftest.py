@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import torch
 
+from lerojd import torch_threads
 from lerojd.data.calib import FrameCalib, SensorCalib
 from tests.rig import P2, sensor_pose
 
@@ -20,7 +20,5 @@ def frame_calib() -> FrameCalib:
 @pytest.fixture
 def one_torch_thread():
     """Run a test with one torch intra-op thread, restoring the previous count afterwards."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+    with torch_threads.one_torch_thread():
+        yield

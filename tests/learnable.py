@@ -28,10 +28,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from lerojd.data.calib import SensorCalib, format_calib
+from lerojd.data.calib import SensorCalib
 from lerojd.data.indexsets import IndexSet
-from lerojd.data.vod import Labels, VodLayout, frame_id, write_frame_ids, write_labels, write_points
-from tests.rig import P2, sensor_pose
+from lerojd.data.vod import Labels, VodLayout, frame_id, write_frame_ids, write_labels
+from tests.rig import P2, sensor_pose, write_sensor_files
 
 REPO = Path(__file__).resolve().parents[1]
 RADAR_YAW = 0.15  # rad; the radar's yaw against the camera
@@ -151,13 +151,7 @@ def write_frame(layout: VodLayout, frame: str, labels: Labels, surfaces: list[np
     radar_xyz = _to_sensor(RADAR, np.concatenate([o[:10] for o in objects]))
     n = len(radar_xyz)
     radar = np.column_stack([radar_xyz, np.full(n, 5.0), np.zeros(n), np.zeros(n), -(np.arange(n) % 5)])
-    write_points(layout.lidar_bin(frame), lidar)
-    write_points(layout.radar_bin(frame), radar)
-    write_points(layout.radar_bin(frame, scans=1), radar[radar[:, 6] == 0])
-    for path, calib in ((layout.lidar_calib(frame), LIDAR), (layout.radar_calib(frame), RADAR),
-                        (layout.radar_calib(frame, scans=1), RADAR)):
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(format_calib(calib))
+    write_sensor_files(layout, frame, lidar, radar, LIDAR, RADAR)
     write_labels(layout.label(frame), labels, with_score=False)
 
 

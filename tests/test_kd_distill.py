@@ -4,6 +4,7 @@ and the adapter only, the teacher never changes, and the teacher sees the studen
 from __future__ import annotations
 
 import copy
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,9 +18,12 @@ from lerojd.datasets import AssemblyConfig, DetectionDataset, FrameAssembler
 from lerojd.errors import ConfigError, DataError
 from lerojd.kd import Distiller, KDConfig, Teacher, collate_with_teacher, kd_losses, rotated_roi_align
 from lerojd.kd.losses import gt_rois
-from lerojd.models import build_detector
+from lerojd.kd_terms import VARIANTS, offered_variants
+from lerojd.models import build_detector, load_model_config
 from tests.test_kd_losses import identity_adapter, random_batch, tiny_model_config
 from tests.tiny_vod import write_tiny_vod
+
+REPO = Path(__file__).resolve().parents[1]
 
 pytestmark = pytest.mark.usefixtures("one_torch_thread")
 RANGE = (0.0, -25.6, -3.0, 51.2, 25.6, 2.0)
@@ -138,6 +142,17 @@ def test_setup_errors(student_net, teacher_net):
     with pytest.raises(ConfigError, match="teacher cloud"):
         collate_with_teacher([{"frame": "00000", "points": np.zeros((0, 9), np.float32),
                                "gt_boxes": np.zeros((0, 7), np.float32), "gt_labels": np.zeros(0, np.int64)}])
+
+
+def test_a_variant_the_detector_does_not_offer_is_refused(teacher_net):
+    dsvt = load_model_config(REPO / "config/models/dsvt_p.yaml", "small")
+    teacher = Teacher(copy.deepcopy(teacher_net))
+    for variant, missing in (("logit", "logit"), ("label", "label"), ("joint", "label and logit")):
+        with pytest.raises(ConfigError, match=f"KD variant '{variant}' needs the {missing} term\\(s\\), which the "
+                                              "student's detector 'dsvt_p' does not offer; it trains "
+                                              r"\['init', 'feature'\]"):
+            Distiller(KDConfig(variant=variant), dsvt, teacher)
+    assert offered_variants("pointpillars") == list(VARIANTS) == offered_variants("voxel_rcnn")
 
 
 def test_feature_kd_across_widths_and_map_sizes(student_net):

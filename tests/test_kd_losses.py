@@ -24,12 +24,12 @@ from lerojd.kd import (
     logit_reg_loss,
     merge_teacher_boxes,
     student_train_config,
-    weighted_detection_loss,
 )
 from lerojd.kd.losses import confident_anchors
 from lerojd.models import build_detector, collate
 from lerojd.models.config import ModelConfig
-from lerojd.models.losses import add_sin_difference, smooth_l1
+from lerojd.models.losses import add_sin_difference, detection_loss, flat_anchor_maps, smooth_l1
+from lerojd.models.targets import assign_targets
 from lerojd.train_config import TrainConfig
 
 REPO = Path(__file__).resolve().parents[1]
@@ -275,18 +275,24 @@ def test_merged_set_without_gt_or_detections():
         merge_teacher_boxes(gt, [], torch.tensor([0.6, 0.5, 0.5]), 0.1)
 
 
-def test_weighted_detection_loss_is_the_detector_loss_at_unit_lambdas(model):
+def test_weighted_loss_scales_the_parts_of_the_plain_detection_loss(model):
     net = copy.deepcopy(model).train()
     batch = random_batch(2)
     preds = net(batch)
-    total, parts = net.loss(preds, batch)
-    ours, our_parts = weighted_detection_loss(net, preds, batch["gt_boxes"], 1.0, 1.0)
-    assert float(ours.detach()) == pytest.approx(float(total.detach()), rel=1e-7)
-    half, half_parts = weighted_detection_loss(net, preds, batch["gt_boxes"], 0.5, 2.0)
-    assert float(half_parts["cls"].detach()) == pytest.approx(0.5 * parts["cls"], rel=1e-6)
-    assert float(half_parts["loc"].detach()) == pytest.approx(2.0 * parts["loc"], rel=1e-6)
-    assert float(half_parts["dir"].detach()) == pytest.approx(2.0 * parts["dir"], rel=1e-6)
-
+    c = net.cfg
+    cls_preds, box_preds, dir_preds = flat_anchor_maps(preds, c.num_classes, c.num_dir_bins)
+    labels, box_targets = assign_targets(net.anchors, net.anchor_grid, net.anchor_classes, batch["gt_boxes"],
+                                         net.matched, net.unmatched)
+    reference, ref_parts = detection_loss(
+        cls_preds, box_preds, dir_preds, labels, box_targets, net.anchors, num_classes=c.num_classes,
+        focal_alpha=c.focal_alpha, focal_gamma=c.focal_gamma, smooth_l1_beta=c.smooth_l1_beta,
+        code_weights=net.code_weights, dir_offset=c.dir_offset, num_dir_bins=c.num_dir_bins,
+        cls_weight=c.cls_weight, loc_weight=c.loc_weight, dir_weight=c.dir_weight)
+    ours, _ = net.weighted_loss(preds, batch["gt_boxes"], 1.0, 1.0)
+    assert float(ours.detach()) == pytest.approx(float(reference.detach()), rel=1e-7)
+    _, half_parts = net.weighted_loss(preds, batch["gt_boxes"], 0.5, 2.0)
+    for key, factor in (("cls", 0.5), ("loc", 2.0), ("dir", 2.0)):
+        assert float(half_parts[key].detach()) == pytest.approx(factor * float(ref_parts[key].detach()), rel=1e-6)
 
 # ---------------------------------------------------------------------------------------------- KD config
 

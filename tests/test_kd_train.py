@@ -17,6 +17,7 @@ from lerojd.cli import main as cli_main
 from lerojd.errors import ConfigError
 from lerojd.kd import KDConfig, KDSpec, student_train_config
 from lerojd.models import load_model_config
+from lerojd.torch_threads import one_torch_thread
 from lerojd.train import RunSpec, train
 from lerojd.train_config import load_train_config
 from tests.run_checks import assert_same_weights, comparable
@@ -39,10 +40,8 @@ TINY_KD = {"epochs": 2, "lr": 0.002, "logit_score_thresh": 0.05, "tau": [0.1, 0.
 def one_thread_for_the_module():
     """One torch thread for every run of the module, the module-scoped ones included (thread counts change
     the order of float reductions, and the runs here are compared bit for bit)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+    with one_torch_thread():
+        yield
 
 
 @pytest.fixture(scope="module")

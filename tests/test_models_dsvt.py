@@ -30,6 +30,7 @@ from lerojd.models.dsvt.center_head import (
 from lerojd.models.dsvt.center_targets import center_targets, gaussian_radius
 from lerojd.models.dsvt.sets import X_MAJOR, Y_MAJOR, pooling_index, set_partition, window_partition
 from lerojd.models.dsvt.vfe import DynamicPillarVFE, dynamic_pillars
+from lerojd.torch_threads import one_torch_thread
 
 REPO = Path(__file__).resolve().parents[1]
 YAML = REPO / "config/models/dsvt_p.yaml"
@@ -37,10 +38,8 @@ YAML = REPO / "config/models/dsvt_p.yaml"
 
 @pytest.fixture(autouse=True)
 def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+    with one_torch_thread():
+        yield
 
 
 def random_pillars(seed: int, grid=(50, 40), samples=2) -> torch.Tensor:

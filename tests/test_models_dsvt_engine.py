@@ -8,7 +8,6 @@ import json
 from pathlib import Path
 
 import pytest
-import torch
 import yaml
 
 from lerojd import checkpoint
@@ -17,6 +16,7 @@ from lerojd.data.vod import read_frame_ids
 from lerojd.models import build_detector, load_model_config, model_config_from_dict
 from lerojd.models.dsvt import DSVTConfig
 from lerojd.predictions import read_prediction_dir
+from lerojd.torch_threads import one_torch_thread
 from tests.learnable import MODEL, TRAIN, write_learnable_vod
 
 REPO = Path(__file__).resolve().parents[1]
@@ -24,9 +24,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with one_torch_thread():
         root = tmp_path_factory.mktemp("dsvt_engine")
         vod = write_learnable_vod(root / "vod")
         doc = yaml.safe_load((REPO / "config/models/dsvt_p.yaml").read_text())
@@ -42,8 +40,6 @@ def run(tmp_path_factory):
                 str(out / "ckpt"), "--no-progress"]
         assert cli_main(args) == 0
         yield {"vod": vod, "out": out, "model_yaml": model_yaml}
-    finally:
-        torch.set_num_threads(threads)
 
 
 def test_train_writes_weights_and_metrics_of_the_dsvt_model(run):

@@ -18,7 +18,9 @@ from lerojd.data.vod import VodLayout, read_labels
 from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
 from lerojd.evaluate import evaluate
 from lerojd.models import build_detector, collate, load_model_config, model_config_from_dict
+from lerojd.torch_threads import one_torch_thread
 from lerojd.train import predict_labels
+from tests.fitting import fit_batches
 from tests.learnable import MODEL, write_learnable_vod
 
 REPO = Path(__file__).resolve().parents[1]
@@ -27,9 +29,7 @@ STEPS = 100
 
 @pytest.fixture(scope="module")
 def fitted(tmp_path_factory):
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with one_torch_thread():
         vod = write_learnable_vod(tmp_path_factory.mktemp("dsvt_overfit") / "vod")
         cfg = load_model_config(REPO / "config/models/dsvt_p.yaml", "small")
         cfg = model_config_from_dict({**cfg.to_dict(), "point_cloud_range": MODEL["point_cloud_range"],
@@ -40,21 +40,10 @@ def fitted(tmp_path_factory):
         torch.manual_seed(0)
         model = build_detector(cfg)
         batch = collate([dataset[i] for i in range(len(dataset))])
-        optimizer = torch.optim.AdamW(model.parameters(), lr=3e-3, weight_decay=0.0)
-        model.train()
-        first = None
-        for _ in range(STEPS):
-            loss, parts = model.loss(model(batch), batch)
-            first = first or parts
-            optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
-            optimizer.step()
+        first, parts = fit_batches(model, [batch], STEPS)
         predicted = predict_labels(model, dataset, torch.device("cpu"), batch_size=len(frames))
         labels = {f: read_labels(assembler.layout.label(f)) for f in frames}
         yield {"first": first, "last": parts, "metrics": evaluate(labels, predicted)}
-    finally:
-        torch.set_num_threads(threads)
 
 
 def test_losses_fall(fitted):

@@ -20,7 +20,9 @@ from lerojd.data.vod import VodLayout, read_labels
 from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
 from lerojd.models import ModelConfig, build_detector, collate, load_model_config
 from lerojd.predictions import detections_to_labels
+from lerojd.torch_threads import one_torch_thread
 from lerojd.train import predict_labels
+from tests.fitting import fit_batches
 from tests.learnable import write_configs, write_learnable_vod
 
 STEPS = 60
@@ -50,12 +52,8 @@ def match_by_centre(gt, det) -> np.ndarray:
 def fitted(request, tmp_path_factory):
     """The fit in each precision (lerojd.precision): both must learn every box with its heading."""
     # one intra-op thread: on a small, shared CPU two threads are many times slower for these sizes
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with one_torch_thread():
         yield fit(tmp_path_factory, request.param)
-    finally:
-        torch.set_num_threads(threads)
 
 
 def fit(tmp_path_factory, precision: str) -> dict:
@@ -70,14 +68,7 @@ def fit(tmp_path_factory, precision: str) -> dict:
     model = build_detector(cfg)
     model.precision = precision
     batch = collate([dataset[i] for i in range(len(dataset))])
-    optimizer = torch.optim.AdamW(model.parameters(), lr=3e-3, weight_decay=0.0)
-    model.train()
-    for _ in range(STEPS):
-        loss, parts = model.loss(model(batch), batch)
-        optimizer.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
-        optimizer.step()
+    _, parts = fit_batches(model, [batch], STEPS)
     predicted = predict_labels(model, dataset, torch.device("cpu"), batch_size=4)
     labels = {f: read_labels(assembler.layout.label(f)) for f in dataset.frames}
     return {"parts": parts, "predicted": predicted, "labels": labels, "model": model,

@@ -36,6 +36,7 @@ from lerojd.ops.voxel_roi_pool import (
     voxel_centres,
     voxel_query,
 )
+from lerojd.torch_threads import one_torch_thread
 from tests.learnable import REPO
 
 YAML = REPO / "config/models/voxel_rcnn.yaml"
@@ -45,10 +46,8 @@ VOXEL = (0.25, 0.25, 0.25)
 
 @pytest.fixture(scope="module", autouse=True)
 def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+    with one_torch_thread():
+        yield
 
 
 # --- voxel RoI pooling ---------------------------------------------------------------------------------------

@@ -18,7 +18,9 @@ from lerojd.data.vod import VodLayout
 from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
 from lerojd.evaluate import evaluate
 from lerojd.models import build_detector, collate, load_model_config, model_config_from_dict
+from lerojd.torch_threads import one_torch_thread
 from lerojd.train import ground_truth, predict_labels
+from tests.fitting import fit_batches
 from tests.learnable import MODEL, REPO, write_learnable_vod
 
 STEPS = 50
@@ -26,9 +28,7 @@ STEPS = 50
 
 @pytest.fixture(scope="module")
 def fitted(tmp_path_factory):
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with one_torch_thread():
         vod = write_learnable_vod(tmp_path_factory.mktemp("vrcnn_overfit") / "vod")
         cfg = load_model_config(REPO / "config/models/voxel_rcnn.yaml", "small")
         cfg = model_config_from_dict({**cfg.to_dict(), "point_cloud_range": MODEL["point_cloud_range"],
@@ -39,19 +39,9 @@ def fitted(tmp_path_factory):
         batches = [collate([dataset[i] for i in range(k, k + 4)]) for k in (0, 4)]
         torch.manual_seed(0)
         model = build_detector(cfg)
-        optimizer = torch.optim.AdamW(model.parameters(), lr=3e-3, weight_decay=0.0)
-        model.train()
-        for step in range(STEPS):
-            batch = batches[step % 2]
-            loss, parts = model.loss(model(batch), batch)
-            optimizer.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(model.parameters(), 10.0)
-            optimizer.step()
+        _, parts = fit_batches(model, batches, STEPS)
         predicted = predict_labels(model, dataset, torch.device("cpu"), batch_size=4)
         yield {"parts": parts, "metrics": evaluate(ground_truth(dataset), predicted)}
-    finally:
-        torch.set_num_threads(threads)
 
 
 def test_both_stages_learn(fitted):

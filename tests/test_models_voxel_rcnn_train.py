@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 
 import pytest
-import torch
 import yaml
 
 from lerojd import checkpoint
@@ -15,14 +14,13 @@ from lerojd.cli import main as cli_main
 from lerojd.models import model_config_from_dict
 from lerojd.models.voxel_rcnn import VoxelRCNNConfig
 from lerojd.predictions import read_prediction_dir
+from lerojd.torch_threads import one_torch_thread
 from tests.learnable import MODEL, REPO, TRAIN, write_learnable_vod
 
 
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory):
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with one_torch_thread():
         root = tmp_path_factory.mktemp("vrcnn_train")
         vod = write_learnable_vod(root / "vod")
         doc = yaml.safe_load((REPO / "config/models/voxel_rcnn.yaml").read_text())
@@ -44,8 +42,6 @@ def trained(tmp_path_factory):
                          "--split-dir", str(vod["split_dir"]), "--split", "val", "--base", str(vod["base"]),
                          "--out-dir", str(pred_dir), "--device", "cpu"]) == 0
         yield {"out": out, "pred_dir": pred_dir, "vod": vod}
-    finally:
-        torch.set_num_threads(threads)
 
 
 def test_train_writes_weights_and_metrics_of_a_voxel_rcnn(trained):

@@ -12,6 +12,7 @@ from lerojd import precision as prec
 from lerojd.errors import ConfigError
 from lerojd.models import build_detector, collate, load_model_config
 from lerojd.models import load_model_config as load_cfg
+from lerojd.torch_threads import one_torch_thread
 from lerojd.train import RunSpec, train
 from lerojd.train_config import TrainConfig, load_train_config
 from tests.learnable import write_configs, write_learnable_vod
@@ -83,12 +84,8 @@ def run(learnable, out: Path, precision: str) -> dict:
                    model_config=load_cfg(learnable["model_yaml"], "learnable"), train_config=cfg,
                    weights_out=out / "weights.pt", metrics_out=out / "metrics.json", log=out / "train.log",
                    checkpoint_dir=out / "ckpt", progress=False, seed=0, device="cpu")
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with one_torch_thread():
         return train(spec)
-    finally:
-        torch.set_num_threads(threads)
 
 
 @pytest.mark.slow

@@ -48,6 +48,17 @@ def dense_reference(x: SparseVolume, conv: SparseConv3d, out_coords, stride, pad
     return feats, weight, out
 
 
+def assert_same_values_and_gradients(out, ref, feats, ref_feats, conv, ref_weight):
+    """The sparse output equals the dense reference at the active sites, and so do the gradients of the input
+    features and of the weight under the same upstream gradient."""
+    torch.testing.assert_close(out, ref)
+    upstream = torch.randn_like(out)
+    (out * upstream).sum().backward()
+    (ref * upstream).sum().backward()
+    torch.testing.assert_close(feats.grad, ref_feats.grad)
+    torch.testing.assert_close(conv.weight_as_conv3d_grad(), ref_weight.grad)
+
+
 @pytest.mark.parametrize("kernel", [3, (3, 1, 1), (1, 3, 5)])
 def test_submanifold_equals_dense_conv3d_at_the_active_sites(kernel, index_mode):
     x = random_volume(0)
@@ -58,12 +69,7 @@ def test_submanifold_equals_dense_conv3d_at_the_active_sites(kernel, index_mode)
     out = conv(x.with_features(feats), rules).features
     k = sc.as_triple(kernel)
     ref_feats, ref_weight, ref = dense_reference(x, conv, x.coords, 1, tuple(n // 2 for n in k))
-    torch.testing.assert_close(out, ref)
-    upstream = torch.randn_like(out)
-    (out * upstream).sum().backward()
-    (ref * upstream).sum().backward()
-    torch.testing.assert_close(feats.grad, ref_feats.grad)
-    torch.testing.assert_close(conv.weight_as_conv3d_grad(), ref_weight.grad)
+    assert_same_values_and_gradients(out, ref, feats, ref_feats, conv, ref_weight)
 
 
 @pytest.mark.parametrize("kernel, stride, padding", [(3, 2, 1), (3, 2, (0, 1, 1)), ((3, 1, 1), (2, 1, 1), 0),
@@ -80,12 +86,7 @@ def test_strided_equals_dense_conv3d_and_activates_what_conv3d_reaches(kernel, s
     feats = x.features.clone().requires_grad_()
     out = conv(x.with_features(feats), rules).features
     ref_feats, ref_weight, ref = dense_reference(x, conv, rules.out_coords, stride, padding)
-    torch.testing.assert_close(out, ref)
-    upstream = torch.randn_like(out)
-    (out * upstream).sum().backward()
-    (ref * upstream).sum().backward()
-    torch.testing.assert_close(feats.grad, ref_feats.grad)
-    torch.testing.assert_close(conv.weight_as_conv3d_grad(), ref_weight.grad)
+    assert_same_values_and_gradients(out, ref, feats, ref_feats, conv, ref_weight)
 
 
 def test_samples_do_not_mix():

@@ -28,6 +28,7 @@ from lerojd.errors import ConfigError, LerojdError
 from lerojd.evaluate import DEFAULT_REGIONS, evaluate, load_regions_file
 from lerojd.models import load_model_config
 from lerojd.predictions import read_prediction_dir
+from lerojd.torch_threads import one_torch_thread
 from lerojd.train import RunSpec, keep_training, train
 from lerojd.train_config import TrainConfig, load_train_config
 from tests.learnable import write_configs, write_learnable_vod
@@ -41,10 +42,8 @@ STEPS_PER_EPOCH = 4  # 4 train frames, batch 1
 def one_thread():
     """One torch thread for the in-process trainings (as the subprocess gets through OMP_NUM_THREADS):
     on a small, shared CPU two threads are many times slower for this model."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+    with one_torch_thread():
+        yield
 
 
 @pytest.fixture(scope="module")

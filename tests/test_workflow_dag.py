@@ -330,6 +330,11 @@ def test_config_overrides_on_the_command_line_are_typed(tmp_path):
         ({"detectors": ["dsvt_p"], "per_detector": {"dsvt_p": {"experiments": ["mstm-RL-voxel-f16R"]}}},
          r"per_detector\.dsvt_p\.experiments: 'mstm-RL-voxel-f16R' is not an experiment id of the study's grid .*"
          r"did you mean mstm-RL-voxel-f16-R"),
+        ({"detectors": ["dsvt_p"], "per_detector": {"dsvt_p": {"experiments": ["kd-RL-voxel-f4-logit"]}}},
+         r"per_detector\.dsvt_p\.experiments: 'kd-RL-voxel-f4-logit' is a 'logit' KD student, which detector "
+         r"'dsvt_p' cannot train \(it offers the variants \['init', 'feature'\]"),
+        ({"detectors": ["dsvt_p"], "per_detector": {"dsvt_p": {"experiments": "all"}}},
+         r"experiments\.kd\.variants: 'kd-L-f1-logit' is a 'logit' KD student, which detector 'dsvt_p' cannot"),
         ({"detectors": ["voxel_rcnn"], "per_detector": {"voxel_rcnn": {"model_config": "config/models/dsvt_p.yaml"}}},
          r"per_detector\.voxel_rcnn\.model_config: config/models/dsvt_p\.yaml describes detector 'dsvt_p', "
          r"not 'voxel_rcnn'"),

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 
 from lerojd.boxes import box_corners, sensor_to_camera
-from lerojd.data.calib import SensorCalib, format_calib, project_to_image, transform_points
+from lerojd.data.calib import SensorCalib, project_to_image, transform_points
 from lerojd.data.indexsets import IndexSet
-from lerojd.data.vod import Labels, VodLayout, frame_id, write_frame_ids, write_labels, write_points
-from tests.rig import P2, sensor_pose
+from lerojd.data.vod import Labels, VodLayout, frame_id, write_frame_ids, write_labels
+from tests.rig import P2, sensor_pose, write_sensor_files
 
 GROUND_Z = -0.5  # ground height in the radar frame (m)
 
@@ -77,13 +77,7 @@ def write_tiny_vod(root: Path, n_frames: int = 8, seed: int = 0, split=(4, 2, 2)
         n = len(radar_xyz)
         radar = np.column_stack([radar_xyz, rng.normal(0, 5, n), rng.normal(0, 2, n), rng.normal(0, 1, n),
                                  -rng.integers(0, 5, n)])
-        write_points(layout.lidar_bin(frame), lidar)
-        write_points(layout.radar_bin(frame), radar)
-        write_points(layout.radar_bin(frame, scans=1), radar[radar[:, 6] == 0])
-        for path, calib in ((layout.lidar_calib(frame), LIDAR), (layout.radar_calib(frame), RADAR),
-                            (layout.radar_calib(frame, scans=1), RADAR)):
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(format_calib(calib))
+        write_sensor_files(layout, frame, lidar, radar, LIDAR, RADAR)
         write_labels(layout.label(frame), to_labels(boxes, names), with_score=False)
     split_dir = Path(root) / "split"
     a, b, _ = split

@@ -23,6 +23,7 @@ import torch
 
 from lerojd.data.vod import Labels
 from lerojd.ops.rotated_iou import bev_corners, iou_from_intersection, quad_intersection_area
+from lerojd.torch_threads import one_torch_thread
 
 DT_ROTATION_OFFSET = 0.01  # rad, added to detections' ry for BEV and 3D overlap (devkit quirk, kept)
 
@@ -119,12 +120,8 @@ def _one_thread(device) -> Iterator[None]:
     if torch.device(device).type != "cpu":
         yield
         return
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
+    with one_torch_thread():
         yield
-    finally:
-        torch.set_num_threads(threads)
 
 
 def pair_overlaps(gt: FlatBoxes, dt: FlatBoxes, trig: str = "libm", device: str | torch.device = "cpu",

@@ -10,7 +10,7 @@ in `losses`; the rotated RoI align of feature-KD is `roi_align`.
 """
 
 from lerojd.kd.config import VARIANTS, KDConfig, KDWeights, load_kd_config, student_train_config
-from lerojd.kd.distill import Distiller, kd_losses, weighted_detection_loss
+from lerojd.kd.distill import Distiller, kd_losses
 from lerojd.kd.engine import KDSpec, build_distiller, teacher_assembler
 from lerojd.kd.losses import (
     feature_loss,
@@ -25,5 +25,4 @@ __all__ = [
     "VARIANTS", "Distiller", "FeatureAdapter", "KDConfig", "KDSpec", "KDWeights", "Teacher", "build_distiller",
     "collate_with_teacher", "feature_loss", "kd_losses", "load_kd_config", "logit_cls_loss", "logit_reg_loss",
     "merge_teacher_boxes", "rotated_roi_align", "student_train_config", "teacher_assembler",
-    "weighted_detection_loss",
 ]

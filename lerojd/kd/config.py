@@ -16,18 +16,8 @@ from typing import Any
 
 from lerojd.errors import ConfigError
 from lerojd.io import plain
+from lerojd.kd_terms import VARIANT_TERMS, VARIANTS  # "init": the teacher's weights and the detection loss alone
 from lerojd.train_config import STAGES, TrainConfig, build_dataclass, read_config_yaml
-
-# "init": the student starts from the teacher's weights and trains with the detection loss alone (paper
-# Table 4, "Init only"); the other variants add their KD terms (paper Sec. 3.1, eq. 1).
-VARIANTS = ("init", "logit", "feature", "label", "joint")
-VARIANT_TERMS = {  # which KD terms each variant uses
-    "init": frozenset(),
-    "logit": frozenset({"logit"}),
-    "feature": frozenset({"feature"}),
-    "label": frozenset({"label"}),
-    "joint": frozenset({"logit", "feature", "label"}),
-}
 
 
 @dataclass(frozen=True)

@@ -21,10 +21,9 @@ from lerojd.errors import ConfigError
 from lerojd.kd.config import KDConfig
 from lerojd.kd.losses import feature_loss, logit_cls_loss, logit_reg_loss, merge_teacher_boxes
 from lerojd.kd.teacher import FeatureAdapter, Teacher
+from lerojd.kd_terms import offered_variants, unsupported_terms
 from lerojd.models import Detector
 from lerojd.models.config import ModelConfig
-from lerojd.models.losses import detection_loss
-from lerojd.models.targets import assign_targets
 
 
 def kd_losses(student_preds: dict[str, Tensor], teacher_preds: dict[str, Tensor], batch: dict[str, Any],
@@ -50,30 +49,14 @@ def kd_losses(student_preds: dict[str, Tensor], teacher_preds: dict[str, Tensor]
     return out
 
 
-def weighted_detection_loss(model: Detector, preds: dict[str, Tensor], gt_boxes: Tensor, lambda_cls: float,
-                            lambda_reg: float) -> tuple[Tensor, dict[str, Tensor]]:
-    """`Detector.loss` against `gt_boxes` (B, G, 8) with its cls part scaled by lambda_cls and its loc and
-    dir parts by lambda_reg; returns (scalar, {"cls", "loc", "dir"} tensors). A detector with a head of another
-    kind (lerojd.models.registry) scales its own parts in its `weighted_loss`."""
-    if hasattr(model, "weighted_loss"):
-        return model.weighted_loss(preds, gt_boxes, lambda_cls, lambda_reg)
-    c = model.cfg
-    b = preds["cls"].shape[0]
-    cls_preds = preds["cls"].reshape(b, -1, c.num_classes)
-    box_preds, dir_preds = preds["box"].reshape(b, -1, 7), preds["dir"].reshape(b, -1, c.num_dir_bins)
-    with torch.no_grad():
-        labels, box_targets = assign_targets(model.anchors, model.anchor_grid, model.anchor_classes, gt_boxes,
-                                             model.matched, model.unmatched)
-    return detection_loss(
-        cls_preds, box_preds, dir_preds, labels, box_targets, model.anchors, num_classes=c.num_classes,
-        focal_alpha=c.focal_alpha, focal_gamma=c.focal_gamma, smooth_l1_beta=c.smooth_l1_beta,
-        code_weights=model.code_weights, dir_offset=c.dir_offset, num_dir_bins=c.num_dir_bins,
-        cls_weight=c.cls_weight * lambda_cls, loc_weight=c.loc_weight * lambda_reg,
-        dir_weight=c.dir_weight * lambda_reg)
-
-
 def check_compatible(student: ModelConfig, teacher: ModelConfig, cfg: KDConfig) -> None:
     """ConfigError unless the teacher's model can distil into the student's for the variant's terms."""
+    for role, model_cfg in (("student", student), ("teacher", teacher)):
+        missing = unsupported_terms(model_cfg.DETECTOR, cfg.variant)
+        if missing:
+            raise ConfigError(f"KD variant {cfg.variant!r} needs the {' and '.join(missing)} term(s), which the "
+                              f"{role}'s detector {model_cfg.DETECTOR!r} does not offer; it trains "
+                              f"{offered_variants(model_cfg.DETECTOR)} (lerojd/kd_terms.py)")
     if len(cfg.tau) != student.num_classes:
         raise ConfigError(f"kd config key 'tau': {len(cfg.tau)} thresholds for {student.num_classes} classes")
     if cfg.terms and teacher.class_names != student.class_names:
@@ -121,13 +104,13 @@ class Distiller(nn.Module):
             self.adapter.train(model.training)  # the adapter's BN follows the student's mode
         w, gt = self.cfg.weights, batch["gt_boxes"]
         if not self.cfg.needs_teacher:
-            total, parts = weighted_detection_loss(model, preds, gt, w.cls, w.reg)
+            total, parts = model.weighted_loss(preds, gt, w.cls, w.reg)
             return total, {k: float(v.detach()) for k, v in parts.items()}
         teacher_preds = self.teacher(batch)
         if "label" in self.cfg.terms:
             tau = torch.tensor(self.cfg.tau, dtype=gt.dtype)
             gt = merge_teacher_boxes(gt, self.teacher.detections(teacher_preds), tau, self.cfg.label_duplicate_iou)
-        total, parts = weighted_detection_loss(model, preds, gt, w.cls, w.reg)
+        total, parts = model.weighted_loss(preds, gt, w.cls, w.reg)
         kd = kd_losses(preds, teacher_preds, batch, self.cfg, self.adapter, self.student_cfg)
         for value in kd.values():
             total = total + value

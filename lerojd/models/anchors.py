@@ -7,6 +7,8 @@ Flattened order: (y, x, class, rotation), matching the head's channel layout (A 
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import torch
 from torch import Tensor
@@ -45,6 +47,26 @@ def anchor_class_ids(feature_map_size: tuple[int, int], num_classes: int, num_ro
     h, w = feature_map_size
     ids = torch.arange(num_classes, device=device).view(1, num_classes, 1)
     return ids.expand(h * w, num_classes, num_rotations).reshape(-1)
+
+
+def register_anchor_buffers(module: torch.nn.Module, cfg: Any) -> None:
+    """Give an anchor-head detector its anchors and per-anchor matching constants, derived from `cfg` (an
+    AnchorHeadConfig with feature_map_size, point_cloud_range, code_weights): `anchors` (H*W*A, 7),
+    `anchor_grid` (H, W, A), `anchor_classes`, `matched` / `unmatched` IoU thresholds per class and
+    `code_weights`. Non-persistent buffers: not saved in checkpoints, they move with .to(device); lerojd.kd
+    reads them by these names."""
+    sizes = torch.tensor([a.size for a in cfg.anchors], dtype=torch.float32)
+    bottoms = torch.tensor([a.bottom_height for a in cfg.anchors], dtype=torch.float32)
+    rotations = torch.tensor(cfg.anchor_rotations, dtype=torch.float32)
+    anchors = generate_anchors(cfg.feature_map_size, cfg.point_cloud_range, sizes, bottoms, rotations)
+    module.register_buffer("anchors", anchors.view(-1, 7), persistent=False)
+    module.anchor_grid = (*cfg.feature_map_size, cfg.anchors_per_location)
+    module.register_buffer("anchor_classes", anchor_class_ids(cfg.feature_map_size, cfg.num_classes,
+                                                              len(cfg.anchor_rotations)), persistent=False)
+    module.register_buffer("matched", torch.tensor([a.matched_threshold for a in cfg.anchors]), persistent=False)
+    module.register_buffer("unmatched", torch.tensor([a.unmatched_threshold for a in cfg.anchors]),
+                           persistent=False)
+    module.register_buffer("code_weights", torch.tensor(cfg.code_weights), persistent=False)
 
 
 def anchor_bottom_heights_from_boxes(boxes: np.ndarray, labels: np.ndarray, num_classes: int) -> np.ndarray:

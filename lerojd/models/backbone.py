@@ -19,7 +19,9 @@ def _conv_bn_relu(c_in: int, c_out: int, stride: int, eps: float, momentum: floa
 
 
 class BaseBEVBackbone(nn.Module):
-    """Stage 4: BEV canvas -> multi-scale feature map at the head's stride."""
+    """Stage 4: BEV canvas -> multi-scale feature map at the head's stride.
+
+    Subclasses change what a level is (`level`); the upsampling and concatenation stay."""
 
     def __init__(self, in_channels: int, layer_nums: tuple[int, ...], layer_strides: tuple[int, ...],
                  num_filters: tuple[int, ...], upsample_strides: tuple[int, ...],
@@ -30,16 +32,21 @@ class BaseBEVBackbone(nn.Module):
         c_in = in_channels
         for n, s, c, up, c_up in zip(layer_nums, layer_strides, num_filters, upsample_strides,
                                      num_upsample_filters, strict=True):
-            layers = _conv_bn_relu(c_in, c, s, bn_eps, bn_momentum)
-            for _ in range(n):
-                layers += _conv_bn_relu(c, c, 1, bn_eps, bn_momentum)
-            self.blocks.append(nn.Sequential(*layers))
+            self.blocks.append(self.level(c_in, c, s, n, bn_eps, bn_momentum))
             self.deblocks.append(nn.Sequential(
                 nn.ConvTranspose2d(c, c_up, up, stride=up, bias=False),
                 nn.BatchNorm2d(c_up, eps=bn_eps, momentum=bn_momentum), nn.ReLU(),
             ))
             c_in = c
         self.out_channels = sum(num_upsample_filters)
+
+    @staticmethod
+    def level(c_in: int, c_out: int, stride: int, layer_num: int, eps: float, momentum: float) -> nn.Sequential:
+        """One strided Conv + BN + ReLU, then `layer_num` unstrided ones."""
+        layers = _conv_bn_relu(c_in, c_out, stride, eps, momentum)
+        for _ in range(layer_num):
+            layers += _conv_bn_relu(c_out, c_out, 1, eps, momentum)
+        return nn.Sequential(*layers)
 
     def forward(self, x: Tensor) -> Tensor:
         """x (B, C_in, ny, nx) -> (B, sum(num_upsample_filters), ny / stride, nx / stride)."""

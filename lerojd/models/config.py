@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.config_io import DetectorConfigIO
+from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, grid_size
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ DEFAULT_ANCHORS = (
 
 
 @dataclass(frozen=True)
-class ModelConfig(DetectorConfigIO):
+class ModelConfig(AnchorHeadConfig, DetectorConfigIO):
     """Every hyper-parameter of the PointPillars detector; defaults are the `paper` scale."""
 
     DETECTOR: ClassVar[str] = "pointpillars"  # its name in lerojd.models.registry
@@ -87,9 +87,8 @@ class ModelConfig(DetectorConfigIO):
     # --- derived values ---
     @property
     def grid_size(self) -> tuple[int, int, int]:
-        """Pillars along (x, y, z): round((max - min) / size) as OpenPCDet."""
-        r, s = self.point_cloud_range, self.pillar_size
-        return tuple(int(round((r[i + 3] - r[i]) / s[i])) for i in range(3))  # type: ignore[return-value]
+        """Pillars along (x, y, z)."""
+        return grid_size(self.point_cloud_range, self.pillar_size)
 
     @property
     def feature_stride(self) -> int:
@@ -101,23 +100,6 @@ class ModelConfig(DetectorConfigIO):
         """(H, W) of the BEV feature map the head runs on: rows along y, columns along x."""
         nx, ny, _ = self.grid_size
         return ny // self.feature_stride, nx // self.feature_stride
-
-    @property
-    def class_names(self) -> tuple[str, ...]:
-        return tuple(a.name for a in self.anchors)
-
-    @property
-    def num_classes(self) -> int:
-        return len(self.anchors)
-
-    @property
-    def anchors_per_location(self) -> int:
-        return len(self.anchors) * len(self.anchor_rotations)
-
-    @property
-    def vfe_columns(self) -> tuple[int, ...]:
-        """Indices of `vfe_features` in the common point layout."""
-        return tuple(self.feature_columns.index(f) for f in self.vfe_features)
 
     @classmethod
     def from_yaml(cls, merged: dict[str, Any], where: str) -> ModelConfig:

@@ -1,4 +1,5 @@
-"""What every detector config shares: its plain-dict form for checkpoints and metrics JSON, and back.
+"""What every detector config shares: its plain-dict form for checkpoints and metrics JSON, and back; the
+grid and point-layout arithmetic; and, for the anchor-based detectors, the per-class anchor counts.
 
 A detector's frozen config dataclass inherits `DetectorConfigIO`, sets the class attribute DETECTOR (its name
 in lerojd.models.registry) and defines `from_yaml(merged, where)`, its validating constructor from YAML
@@ -14,8 +15,22 @@ from lerojd.errors import ConfigError
 from lerojd.io import plain
 
 
+def grid_size(point_cloud_range: tuple[float, ...], cell_size: tuple[float, ...]) -> tuple[int, int, int]:
+    """Cells along (x, y, z): round((max - min) / size), as OpenPCDet (a size that does not divide the range
+    drops the remainder, e.g. Voxel R-CNN's 0.036 m over 51.2 m gives 1422 voxels)."""
+    r, s = point_cloud_range, cell_size
+    return tuple(int(round((r[i + 3] - r[i]) / s[i])) for i in range(3))  # type: ignore[return-value]
+
+
 class DetectorConfigIO:
     DETECTOR: ClassVar[str]
+    vfe_features: tuple[str, ...]
+    feature_columns: tuple[str, ...]
+
+    @property
+    def vfe_columns(self) -> tuple[int, ...]:
+        """Indices of `vfe_features` in the common point layout."""
+        return tuple(self.feature_columns.index(f) for f in self.vfe_features)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (lists, floats) with "detector": DETECTOR; `from_dict` inverts it."""
@@ -31,3 +46,23 @@ class DetectorConfigIO:
         if name != cls.DETECTOR:
             raise ConfigError(f"model config: detector {name!r} is not {cls.DETECTOR!r}")
         return cls.from_yaml(d, where="model config")  # type: ignore[attr-defined]  (each detector's own)
+
+
+class AnchorHeadConfig:
+    """The derived counts of an anchor head: one anchor class per entry of `anchors` (in label order), each at
+    every yaw of `anchor_rotations` (PointPillars' head, Voxel R-CNN's RPN)."""
+
+    anchors: tuple[Any, ...]
+    anchor_rotations: tuple[float, ...]
+
+    @property
+    def class_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.anchors)
+
+    @property
+    def num_classes(self) -> int:
+        return len(self.anchors)
+
+    @property
+    def anchors_per_location(self) -> int:
+        return len(self.anchors) * len(self.anchor_rotations)

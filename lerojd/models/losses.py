@@ -15,7 +15,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor
 
-from lerojd.models.targets import limit_period
+from lerojd.models.targets import assign_targets, limit_period
 
 
 def sigmoid_focal_loss(logits: Tensor, targets: Tensor, alpha: float, gamma: float) -> Tensor:
@@ -118,3 +118,28 @@ def detection_loss(cls_preds: Tensor, box_preds: Tensor, dir_preds: Tensor, labe
 
     parts = {"cls": cls_loss * cls_weight, "loc": loc_loss * loc_weight, "dir": dir_loss * dir_weight}
     return parts["cls"] + parts["loc"] + parts["dir"], parts
+
+
+def flat_anchor_maps(preds: dict[str, Tensor], num_classes: int, num_dir_bins: int) -> tuple[Tensor, Tensor, Tensor]:
+    """An anchor head's maps -> (B, N_anchors, K), (B, N_anchors, 7), (B, N_anchors, bins) in the anchor order."""
+    b = preds["cls"].shape[0]
+    return (preds["cls"].reshape(b, -1, num_classes), preds["box"].reshape(b, -1, 7),
+            preds["dir"].reshape(b, -1, num_dir_bins))
+
+
+def anchor_head_loss(model: torch.nn.Module, preds: dict[str, Tensor], gt_boxes: Tensor, lambda_cls: float = 1.0,
+                     lambda_reg: float = 1.0) -> tuple[Tensor, dict[str, Tensor]]:
+    """`detection_loss` of an anchor-head detector (its buffers from lerojd.models.anchors.register_anchor_buffers,
+    its config `model.cfg`) against gt_boxes (B, G, 8), the cls part scaled by lambda_cls and the loc and dir
+    parts by lambda_reg (lerojd.kd's L_cls and L_reg; 1 and 1 for plain training)."""
+    c = model.cfg
+    cls_preds, box_preds, dir_preds = flat_anchor_maps(preds, c.num_classes, c.num_dir_bins)
+    with torch.no_grad():
+        labels, box_targets = assign_targets(model.anchors, model.anchor_grid, model.anchor_classes, gt_boxes,
+                                             model.matched, model.unmatched)
+    return detection_loss(
+        cls_preds, box_preds, dir_preds, labels, box_targets, model.anchors, num_classes=c.num_classes,
+        focal_alpha=c.focal_alpha, focal_gamma=c.focal_gamma, smooth_l1_beta=c.smooth_l1_beta,
+        code_weights=model.code_weights, dir_offset=c.dir_offset, num_dir_bins=c.num_dir_bins,
+        cls_weight=c.cls_weight * lambda_cls, loc_weight=c.loc_weight * lambda_reg,
+        dir_weight=c.dir_weight * lambda_reg)

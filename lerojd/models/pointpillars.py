@@ -12,15 +12,14 @@ from typing import Any
 import torch
 from torch import Tensor, nn
 
-from lerojd.models.anchors import anchor_class_ids, generate_anchors
+from lerojd.models.anchors import register_anchor_buffers
 from lerojd.models.backbone import BaseBEVBackbone
 from lerojd.models.config import ModelConfig
 from lerojd.models.head import AnchorHead
-from lerojd.models.losses import detection_loss
+from lerojd.models.losses import anchor_head_loss, flat_anchor_maps
 from lerojd.models.pillars import Pillarizer
 from lerojd.models.postprocess import decode_with_direction, select_detections
 from lerojd.models.scatter import PointPillarScatter
-from lerojd.models.targets import assign_targets
 from lerojd.models.vfe import PillarVFE
 from lerojd.precision import autocast
 
@@ -41,19 +40,7 @@ class Detector(nn.Module):
         self.backbone.to(memory_format=torch.channels_last)  # matches the canvas; ~30 % faster on a CPU
         self.head = AnchorHead(self.backbone.out_channels, cfg.anchors_per_location, cfg.num_classes,
                                cfg.num_dir_bins, cfg.cls_prior)
-        sizes = torch.tensor([a.size for a in cfg.anchors], dtype=torch.float32)
-        bottoms = torch.tensor([a.bottom_height for a in cfg.anchors], dtype=torch.float32)
-        rotations = torch.tensor(cfg.anchor_rotations, dtype=torch.float32)
-        anchors = generate_anchors(cfg.feature_map_size, cfg.point_cloud_range, sizes, bottoms, rotations)
-        # derived from the config, so not saved in checkpoints (persistent=False); they move with .to(device)
-        self.register_buffer("anchors", anchors.view(-1, 7), persistent=False)
-        self.anchor_grid = (*cfg.feature_map_size, cfg.anchors_per_location)  # (H, W, A) of `anchors`
-        self.register_buffer("anchor_classes", anchor_class_ids(cfg.feature_map_size, cfg.num_classes,
-                                                                len(cfg.anchor_rotations)), persistent=False)
-        self.register_buffer("matched", torch.tensor([a.matched_threshold for a in cfg.anchors]), persistent=False)
-        self.register_buffer("unmatched", torch.tensor([a.unmatched_threshold for a in cfg.anchors]),
-                             persistent=False)
-        self.register_buffer("code_weights", torch.tensor(cfg.code_weights), persistent=False)
+        register_anchor_buffers(self, cfg)
         # "fp32" or "bf16" (lerojd.precision): set by whoever runs the model, not part of the weights
         self.precision = "fp32"
 
@@ -73,31 +60,22 @@ class Detector(nn.Module):
         out = {k: v.to(torch.float32, memory_format=torch.contiguous_format) for k, v in out.items()}
         return {**out, "bev_features": bev}
 
-    def _flat(self, preds: dict[str, Tensor]) -> tuple[Tensor, Tensor, Tensor]:
-        """Head maps -> (B, N_anchors, K), (B, N_anchors, 7), (B, N_anchors, bins) in the anchor order."""
-        b = preds["cls"].shape[0]
-        return (preds["cls"].reshape(b, -1, self.cfg.num_classes), preds["box"].reshape(b, -1, 7),
-                preds["dir"].reshape(b, -1, self.cfg.num_dir_bins))
+    def weighted_loss(self, preds: dict[str, Tensor], gt_boxes: Tensor, lambda_cls: float = 1.0,
+                      lambda_reg: float = 1.0) -> tuple[Tensor, dict[str, Tensor]]:
+        """Detection loss against gt_boxes (B, G, 8) radar frame, its cls part scaled by lambda_cls and its loc
+        and dir parts by lambda_reg -> (scalar, {"cls", "loc", "dir"} tensors)."""
+        return anchor_head_loss(self, preds, gt_boxes, lambda_cls, lambda_reg)
 
     def loss(self, preds: dict[str, Tensor], batch: dict[str, Any]) -> tuple[Tensor, dict[str, float]]:
         """Detection loss against batch["gt_boxes"] (B, G, 8) radar frame -> (scalar, {"cls", "loc", "dir"})."""
-        cls_preds, box_preds, dir_preds = self._flat(preds)
-        with torch.no_grad():
-            labels, box_targets = assign_targets(self.anchors, self.anchor_grid, self.anchor_classes, batch["gt_boxes"],
-                                                 self.matched, self.unmatched)
-        c = self.cfg
-        total, parts = detection_loss(
-            cls_preds, box_preds, dir_preds, labels, box_targets, self.anchors, num_classes=c.num_classes,
-            focal_alpha=c.focal_alpha, focal_gamma=c.focal_gamma, smooth_l1_beta=c.smooth_l1_beta,
-            code_weights=self.code_weights, dir_offset=c.dir_offset, num_dir_bins=c.num_dir_bins,
-            cls_weight=c.cls_weight, loc_weight=c.loc_weight, dir_weight=c.dir_weight)
+        total, parts = self.weighted_loss(preds, batch["gt_boxes"])
         return total, {k: float(v.detach()) for k, v in parts.items()}
 
     @torch.no_grad()
     def decode(self, preds: dict[str, Tensor]) -> list[dict[str, Tensor]]:
         """Raw outputs -> one dict per frame {"boxes": (D, 7) radar frame, "scores": (D,), "labels": (D,) 0..K-1}
         after the score threshold, top-k and class-agnostic rotated NMS."""
-        cls_preds, box_preds, dir_preds = self._flat(preds)
+        cls_preds, box_preds, dir_preds = flat_anchor_maps(preds, self.cfg.num_classes, self.cfg.num_dir_bins)
         c = self.cfg
         boxes = decode_with_direction(box_preds.float(), dir_preds, self.anchors, c.dir_offset, c.dir_limit_offset,
                                       c.num_dir_bins)

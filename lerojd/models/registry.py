@@ -7,8 +7,12 @@ existing config and checkpoint keeps working). Each detector module exposes
                values, with "detector": DETECTOR), `from_dict(d)` (its inverse; a dict without "detector"
                is accepted) and `from_yaml(merged_dict, where)` (validates, raises ConfigError)
     Detector   an nn.Module(cfg) with forward(batch) -> dict (incl. "bev_features"),
-               loss(preds, batch) -> (scalar, parts), decode(preds) -> list of per-frame dicts,
-               and a `precision` attribute ("fp32" | "bf16", lerojd.precision)
+               loss(preds, batch) -> (scalar, parts), weighted_loss(preds, gt_boxes, lambda_cls, lambda_reg)
+               -> (scalar, parts as tensors) (the same loss with its classification and regression terms
+               scaled, lerojd.kd's L_cls and L_reg), decode(preds) -> list of per-frame dicts, and a
+               `precision` attribute ("fp32" | "bf16", lerojd.precision)
+
+The KD variants each detector can train are in lerojd/kd_terms.py (torch-free, read while planning).
 
 Modules are imported lazily, so a detector's dependencies load only when it is used.
 """

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import yaml
 
+from lerojd.kd_terms import offered_variants, unsupported_terms
 from lerojd.report.paper import detector_tables
 
 # Rules call `lerojd`: the one installed beside the Python that runs Snakemake (.venv/bin), even when
@@ -42,10 +43,11 @@ READER_CODE = code("lerojd/data/vod.py", "lerojd/data/calib.py", "lerojd/data/fe
 # the evaluator, and the dataset assembly whose config it shares with training
 EVAL_CODE = BASE_CODE + READER_CODE + code_dirs("lerojd/evaluation", "lerojd/ops") + code(
     "lerojd/predictions.py", "lerojd/evaluate.py", "lerojd/datasets.py", "lerojd/augment.py", "lerojd/train_config.py",
-    "lerojd/schedule.py", "lerojd/precision.py")
+    "lerojd/schedule.py", "lerojd/precision.py", "lerojd/torch_threads.py")
 MODEL_CODE = code_dirs("lerojd/models") + code("lerojd/checkpoint.py")
 # the engine (training and `lerojd predict` share it), with every detector and knowledge distillation
-TRAIN_CODE = EVAL_CODE + MODEL_CODE + code_dirs("lerojd/kd") + code("lerojd/train.py", "lerojd/weight_average.py")
+TRAIN_CODE = EVAL_CODE + MODEL_CODE + code_dirs("lerojd/kd") + code("lerojd/kd_terms.py", "lerojd/train.py",
+                                                                  "lerojd/weight_average.py")
 
 
 # The code of the per-run rules, each behind one digest file (rule code_digest, workflow/rules/code.smk).
@@ -345,6 +347,19 @@ def detector_experiments(detector):
     return out
 
 
+def check_kd_variants(detector, exp_ids):
+    """ValueError naming the config key when a detector is to train a KD variant it does not offer
+    (lerojd/kd_terms.py; e.g. DSVT-P has no anchor head for logit-KD)."""
+    for exp_id in exp_ids:
+        method = GRID[exp_id].method
+        if method in KD_VARIANTS and unsupported_terms(detector, method):
+            listed = detector_setting(detector)["experiments"]
+            key = "experiments.kd.variants" if listed == "all" else f"per_detector.{detector}.experiments"
+            raise ValueError(f"config {key}: {exp_id!r} is a {method!r} KD student, which detector {detector!r} "
+                             f"cannot train (it offers the variants {offered_variants(detector)}; "
+                             "lerojd/kd_terms.py)")
+
+
 def check_detectors():
     """Each detector's config files exist and its model config describes that detector."""
     for detector in DETECTORS:
@@ -361,6 +376,8 @@ def check_detectors():
 
 check_detectors()
 RUNS_OF = {d: detector_experiments(d) for d in DETECTORS}  # detector -> experiment ids it trains
+for _detector, _ids in RUNS_OF.items():
+    check_kd_variants(_detector, _ids)
 EXPERIMENTS = {e: CONFIGURED.get(e) or GRID[e] for ids in RUNS_OF.values() for e in ids}
 for _exp in EXPERIMENTS.values():
     _exp.detectors = [d for d in DETECTORS if _exp.id in RUNS_OF[d]]

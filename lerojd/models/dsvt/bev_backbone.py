@@ -13,6 +13,8 @@ from __future__ import annotations
 import torch
 from torch import Tensor, nn
 
+from lerojd.models.backbone import BaseBEVBackbone
+
 
 class BasicBlock(nn.Module):
     """ResNet basic block; `project` adds a strided 1x1 conv + BN on the shortcut."""
@@ -29,28 +31,12 @@ class BasicBlock(nn.Module):
         return torch.relu(self.body(x) + self.shortcut(x))
 
 
-class BEVResBackbone(nn.Module):
-    """BEV canvas (B, C_in, ny, nx) -> (B, sum(num_upsample_filters), ny / stride, nx / stride)."""
+class BEVResBackbone(BaseBEVBackbone):
+    """BEV canvas (B, C_in, ny, nx) -> (B, sum(num_upsample_filters), ny / stride, nx / stride); a level is a
+    projecting BasicBlock with the level's stride, then `layer_num` plain BasicBlocks."""
 
-    def __init__(self, in_channels: int, layer_nums: tuple[int, ...], layer_strides: tuple[int, ...],
-                 num_filters: tuple[int, ...], upsample_strides: tuple[int, ...],
-                 num_upsample_filters: tuple[int, ...], bn_eps: float, bn_momentum: float):
-        super().__init__()
-        self.blocks, self.deblocks = nn.ModuleList(), nn.ModuleList()
-        c_in = in_channels
-        for n, s, c, up, c_up in zip(layer_nums, layer_strides, num_filters, upsample_strides,
-                                     num_upsample_filters, strict=True):
-            blocks = [BasicBlock(c_in, c, s, True, bn_eps, bn_momentum)]
-            blocks += [BasicBlock(c, c, 1, False, bn_eps, bn_momentum) for _ in range(n)]
-            self.blocks.append(nn.Sequential(*blocks))
-            self.deblocks.append(nn.Sequential(nn.ConvTranspose2d(c, c_up, up, stride=up, bias=False),
-                                               nn.BatchNorm2d(c_up, bn_eps, bn_momentum), nn.ReLU()))
-            c_in = c
-        self.out_channels = sum(num_upsample_filters)
-
-    def forward(self, x: Tensor) -> Tensor:
-        ups = []
-        for block, deblock in zip(self.blocks, self.deblocks, strict=True):
-            x = block(x)
-            ups.append(deblock(x))
-        return torch.cat(ups, dim=1)
+    @staticmethod
+    def level(c_in: int, c_out: int, stride: int, layer_num: int, eps: float, momentum: float) -> nn.Sequential:
+        blocks = [BasicBlock(c_in, c_out, stride, True, eps, momentum)]
+        blocks += [BasicBlock(c_out, c_out, 1, False, eps, momentum) for _ in range(layer_num)]
+        return nn.Sequential(*blocks)

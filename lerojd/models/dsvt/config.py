@@ -14,7 +14,7 @@ from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.config_io import DetectorConfigIO
+from lerojd.models.config_io import DetectorConfigIO, grid_size
 from lerojd.train_config import build_dataclass
 
 HEAD_CODES = {"center": 2, "center_z": 1, "dim": 3, "rot": 2}  # regression maps of the CenterHead, in code order
@@ -81,9 +81,8 @@ class DSVTConfig(DetectorConfigIO):
     # --- derived values ---
     @property
     def grid_size(self) -> tuple[int, int, int]:
-        """Pillars along (x, y, z), the sparse shape of the first stage: round((max - min) / size)."""
-        r, s = self.point_cloud_range, self.pillar_size
-        return tuple(int(round((r[i + 3] - r[i]) / s[i])) for i in range(3))  # type: ignore[return-value]
+        """Pillars along (x, y, z), the sparse shape of the first stage."""
+        return grid_size(self.point_cloud_range, self.pillar_size)
 
     @property
     def num_stages(self) -> int:
@@ -117,11 +116,6 @@ class DSVTConfig(DetectorConfigIO):
     @property
     def num_classes(self) -> int:
         return len(self.class_names)
-
-    @property
-    def vfe_columns(self) -> tuple[int, ...]:
-        """Indices of `vfe_features` in the common point layout."""
-        return tuple(self.feature_columns.index(f) for f in self.vfe_features)
 
     def __post_init__(self) -> None:
         _validate(self)

@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
 from lerojd.models.config import DEFAULT_ANCHORS, AnchorClass, _anchor, _scalar, _tuple
-from lerojd.models.config_io import DetectorConfigIO
+from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, grid_size
 from lerojd.ops.sparse_conv import conv_output_shape
 
 LEVEL_STRIDES = {1: 1, 2: 2, 3: 4, 4: 8}  # nominal stride of x_conv1..x_conv4 (OpenPCDet's multi_scale_3d_strides)
@@ -40,7 +40,7 @@ DEFAULT_POOL = (
 
 
 @dataclass(frozen=True)
-class VoxelRCNNConfig(DetectorConfigIO):
+class VoxelRCNNConfig(AnchorHeadConfig, DetectorConfigIO):
     """Every hyper-parameter of the Voxel R-CNN detector; defaults are the `paper` scale."""
 
     DETECTOR: ClassVar[str] = "voxel_rcnn"  # its name in lerojd.models.registry
@@ -116,10 +116,8 @@ class VoxelRCNNConfig(DetectorConfigIO):
     # --- derived values ---
     @property
     def grid_size(self) -> tuple[int, int, int]:
-        """Voxels along (x, y, z): round((max - min) / size), as OpenPCDet (the paper's 0.036 m does not divide
-        51.2 m: 1422 voxels, the last 8 mm of the range are dropped)."""
-        r, s = self.point_cloud_range, self.voxel_size
-        return tuple(int(round((r[i + 3] - r[i]) / s[i])) for i in range(3))  # type: ignore[return-value]
+        """Voxels along (x, y, z) (the paper's 0.036 m does not divide 51.2 m: the last 8 mm are dropped)."""
+        return grid_size(self.point_cloud_range, self.voxel_size)
 
     @property
     def sparse_shape(self) -> tuple[int, int, int]:
@@ -147,22 +145,6 @@ class VoxelRCNNConfig(DetectorConfigIO):
         """(H, W) of the BEV map the RPN runs on (level 4's y, x; BEV backbone output at the same size)."""
         _, h, w = self.level_shapes[5]
         return h, w
-
-    @property
-    def class_names(self) -> tuple[str, ...]:
-        return tuple(a.name for a in self.anchors)
-
-    @property
-    def num_classes(self) -> int:
-        return len(self.anchors)
-
-    @property
-    def anchors_per_location(self) -> int:
-        return len(self.anchors) * len(self.anchor_rotations)
-
-    @property
-    def vfe_columns(self) -> tuple[int, ...]:
-        return tuple(self.feature_columns.index(f) for f in self.vfe_features)
 
     @classmethod
     def from_yaml(cls, merged: dict[str, Any], where: str) -> VoxelRCNNConfig:

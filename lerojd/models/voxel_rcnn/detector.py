@@ -14,12 +14,11 @@ from typing import Any
 import torch
 from torch import Tensor, nn
 
-from lerojd.models.anchors import anchor_class_ids, generate_anchors
+from lerojd.models.anchors import register_anchor_buffers
 from lerojd.models.backbone import BaseBEVBackbone
 from lerojd.models.head import AnchorHead
-from lerojd.models.losses import detection_loss
+from lerojd.models.losses import anchor_head_loss, flat_anchor_maps
 from lerojd.models.postprocess import decode_with_direction
-from lerojd.models.targets import assign_targets
 from lerojd.models.voxel_rcnn.backbone3d import MeanVFE, VoxelBackbone8x, height_compression
 from lerojd.models.voxel_rcnn.config import VoxelRCNNConfig
 from lerojd.models.voxel_rcnn.proposals import bounded_rotated_nms, roi_targets, sample_rois, select_proposals
@@ -44,26 +43,9 @@ class Detector(nn.Module):
         self.head = AnchorHead(self.backbone.out_channels, cfg.anchors_per_location, cfg.num_classes,
                                cfg.num_dir_bins, cfg.cls_prior)
         self.roi_head = RoIHead(cfg)
-        sizes = torch.tensor([a.size for a in cfg.anchors], dtype=torch.float32)
-        bottoms = torch.tensor([a.bottom_height for a in cfg.anchors], dtype=torch.float32)
-        rotations = torch.tensor(cfg.anchor_rotations, dtype=torch.float32)
-        anchors = generate_anchors(cfg.feature_map_size, cfg.point_cloud_range, sizes, bottoms, rotations)
-        # derived from the config, not saved in checkpoints; the same names as PointPillars' (lerojd.kd reads them)
-        self.register_buffer("anchors", anchors.view(-1, 7), persistent=False)
-        self.anchor_grid = (*cfg.feature_map_size, cfg.anchors_per_location)
-        self.register_buffer("anchor_classes", anchor_class_ids(cfg.feature_map_size, cfg.num_classes,
-                                                                len(cfg.anchor_rotations)), persistent=False)
-        self.register_buffer("matched", torch.tensor([a.matched_threshold for a in cfg.anchors]), persistent=False)
-        self.register_buffer("unmatched", torch.tensor([a.unmatched_threshold for a in cfg.anchors]),
-                             persistent=False)
-        self.register_buffer("code_weights", torch.tensor(cfg.code_weights), persistent=False)
+        register_anchor_buffers(self, cfg)
         self.register_buffer("rcnn_code_weights", torch.tensor(cfg.rcnn_code_weights), persistent=False)
         self.precision = "fp32"  # "fp32" or "bf16" (lerojd.precision), set by whoever runs the model
-
-    def _flat(self, preds: dict[str, Tensor]) -> tuple[Tensor, Tensor, Tensor]:
-        b = preds["cls"].shape[0]
-        return (preds["cls"].reshape(b, -1, self.cfg.num_classes), preds["box"].reshape(b, -1, 7),
-                preds["dir"].reshape(b, -1, self.cfg.num_dir_bins))
 
     def forward(self, batch: dict[str, Any]) -> dict[str, Tensor]:
         """batch["points"] (N, 10) [sample index, common layout] radar frame (and, in training,
@@ -93,7 +75,7 @@ class Detector(nn.Module):
         """RoIs (B, P, 7), their classes (B, P) and validity (B, P): NMS of the RPN boxes, then (training) the
         RoI sampling."""
         c = self.cfg
-        cls_preds, box_preds, dir_preds = self._flat(rpn)
+        cls_preds, box_preds, dir_preds = flat_anchor_maps(rpn, self.cfg.num_classes, self.cfg.num_dir_bins)
         boxes = decode_with_direction(box_preds, dir_preds, self.anchors, c.dir_offset, c.dir_limit_offset,
                                       c.num_dir_bins)
         if not self.training:
@@ -115,19 +97,11 @@ class Detector(nn.Module):
         lambda_cls and the regression terms (RPN box + direction, RoI residual + corner) by lambda_reg
         (lerojd.kd's L_cls and L_reg) -> (scalar, {"cls", "loc", "dir", "rcnn_cls", "rcnn_reg", "rcnn_corner"})."""
         c = self.cfg
-        cls_preds, box_preds, dir_preds = self._flat(preds)
         with torch.no_grad():
-            labels, box_targets = assign_targets(self.anchors, self.anchor_grid, self.anchor_classes, gt_boxes,
-                                                 self.matched, self.unmatched)
             targets = roi_targets(preds["rois"], preds["roi_labels"], preds["roi_batch"], gt_boxes,
                                   reg_fg_thresh=c.reg_fg_thresh, cls_fg_thresh=c.cls_fg_thresh,
                                   cls_bg_thresh=c.cls_bg_thresh)
-        _, parts = detection_loss(
-            cls_preds, box_preds, dir_preds, labels, box_targets, self.anchors, num_classes=c.num_classes,
-            focal_alpha=c.focal_alpha, focal_gamma=c.focal_gamma, smooth_l1_beta=c.smooth_l1_beta,
-            code_weights=self.code_weights, dir_offset=c.dir_offset, num_dir_bins=c.num_dir_bins,
-            cls_weight=c.cls_weight * lambda_cls, loc_weight=c.loc_weight * lambda_reg,
-            dir_weight=c.dir_weight * lambda_reg)
+        _, parts = anchor_head_loss(self, preds, gt_boxes, lambda_cls, lambda_reg)
         rcnn = rcnn_loss(preds["rcnn_cls"], preds["rcnn_reg"], preds["rois"], targets, c, self.rcnn_code_weights)
         parts = {**parts, "rcnn_cls": rcnn["rcnn_cls"] * lambda_cls, "rcnn_reg": rcnn["rcnn_reg"] * lambda_reg,
                  "rcnn_corner": rcnn["rcnn_corner"] * lambda_reg}
