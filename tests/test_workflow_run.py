@@ -4,8 +4,10 @@ results/metrics.csv; re-run triggers."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
+import re
 import shutil
 
 import numpy as np
@@ -63,6 +65,22 @@ def test_every_experiment_ran_once(study):
     chain = json.loads((study / f"{RUNS}/mstm-RL-voxel-f4-R/seed0/metrics.json").read_text())
     assert chain["stage"] == "refine" and chain["init"].endswith("mstm-RL-voxel-f4/seed0/weights.pt")
     assert planned_jobs(study) == {}  # a second run has nothing to do
+
+
+@pytest.mark.slow
+def test_study_time_counts_every_job_of_the_run(study, capsys):
+    spec = importlib.util.spec_from_file_location("study_time", REPO / "benchmarks/study_time.py")
+    study_time = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study_time)
+    assert study_time.main(["--results", str(study / "results")]) == 0
+    out = capsys.readouterr().out
+    trains = re.search(r"^train\s+(\d+)\s", out, flags=re.MULTILINE)
+    assert trains and int(trains.group(1)) == len(EXPERIMENTS), out
+    families = dict(re.findall(r"^\s*(?:pointpillars)?\s+(sstm|mstm|mstm_to_radar|kd)\s+(\d+)\s", out,
+                               flags=re.MULTILINE))
+    # shared stages once, under their first family: 7 SSTM (R, L/RL at 1, 1/2, 1/4), 4 MSTM stages past the
+    # first, the 3 stages of Table 2's chains that no other family holds, 2 KD students
+    assert families == {"sstm": "7", "mstm": "4", "mstm_to_radar": "3", "kd": "2"}, out
 
 
 @pytest.mark.slow

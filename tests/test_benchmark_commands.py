@@ -1,0 +1,56 @@
+"""Every benchmark command the docs show is accepted by its script, as typed: a dry run.
+
+A benchmark takes minutes and times things, so the suite does not run it; it runs the script up to its
+argument parser with the documented arguments. The script's imports load, its parser accepts every
+documented option (a renamed or dropped flag fails here), and nothing after the parser runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import runpy
+import shlex
+import sys
+
+import pytest
+
+from tests.workflow_helpers import REPO
+
+SOURCES = ["README.md", "environment.md", *(f"docs/{p.name}" for p in sorted((REPO / "docs").glob("*.md"))),
+           *(f"benchmarks/{p.name}" for p in sorted((REPO / "benchmarks").glob("*.py")))]
+COMMAND = re.compile(r"(?:PYTHONPATH=\. )?\.venv/bin/python (benchmarks/\w+\.py)((?: +[^\s`|#\[][^\s`]*)*)")
+
+
+def documented_commands() -> list[tuple[str, str, list[str]]]:
+    """(source, script, arguments) of every `.venv/bin/python benchmarks/...` command in the sources."""
+    found = {}
+    for source in SOURCES:
+        text = (REPO / source).read_text().replace("\\\n", " ")
+        for match in COMMAND.finditer(text):
+            found.setdefault((match.group(1), match.group(2).strip()), source)
+    return [(source, script, shlex.split(args)) for (script, args), source in sorted(found.items())]
+
+
+class Parsed(Exception):
+    """Raised by the patched parser once the arguments are parsed."""
+
+
+def test_the_docs_show_benchmark_commands():
+    scripts = {script for _, script, _ in documented_commands()}
+    assert {"benchmarks/train.py", "benchmarks/baselines.py", "benchmarks/study_time.py"} <= scripts
+
+
+@pytest.mark.parametrize(("source", "script", "args"), documented_commands(),
+                         ids=lambda v: " ".join(v) if isinstance(v, list) else str(v))
+def test_documented_benchmark_command_parses(monkeypatch, source, script, args):
+    parse = argparse.ArgumentParser.parse_args
+
+    def parse_then_stop(self, args=None, namespace=None):
+        raise Parsed(parse(self, args, namespace))
+
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_args", parse_then_stop)
+    monkeypatch.setattr(sys, "argv", [script, *args])
+    monkeypatch.syspath_prepend(str(REPO))
+    with pytest.raises(Parsed):
+        runpy.run_path(str(REPO / script), run_name="__main__")
