@@ -262,4 +262,5 @@ def test_tables_command_writes_each_detectors_table_and_companion(tmp_path):
     assert list(table5["experiment"]) == manifest["detector_experiments"]["dsvt_p"]
     assert list(table5["mAP_sr_mean"]) == [10.0, 12.0, 14.0, 15.0]  # each experiment's DSVT-P value
     companion = (tmp_path / "paper/table5_dsvt_p_vs_paper.md").read_text()
-    assert "10.0 (38.3)" in companion and "paper numbers from the source's `tab:VoxelRCNN`" in companion
+    assert "10.0 (38.3)" in companion
+    assert "paper numbers from the source's `tab:VoxelRCNN` (the one captioned \"utilizing DSVT-P\")" in companion

@@ -27,6 +27,11 @@ def paper_label(name: str) -> str | None:
     return paper_numbers()["tables"].get(name, {}).get("label")
 
 
+def paper_caption_phrase(name: str) -> str | None:
+    """A phrase of the source table's caption, for labels the source gives twice (tab:VoxelRCNN)."""
+    return paper_numbers()["tables"].get(name, {}).get("source_caption")
+
+
 def detector_tables() -> dict[str, str]:
     """{detector: table name} of the paper's tables of one other detector's rows (a block with `detector`)."""
     return {block["detector"]: name for name, block in paper_numbers()["tables"].items() if "detector" in block}

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from lerojd.report.notation import notation
-from lerojd.report.paper import detector_tables, paper_label, paper_numbers, paper_table
+from lerojd.report.paper import detector_tables, paper_caption_phrase, paper_label, paper_numbers, paper_table
 
 COLUMNS = [("mAP", "sr"), ("mAP", "mr"), ("Car", "sr"), ("Car", "mr"), ("Pedestrian", "sr"),
            ("Pedestrian", "mr"), ("Cyclist", "sr"), ("Cyclist", "mr")]
@@ -264,7 +264,10 @@ def vs_paper_frame(built: dict) -> pd.DataFrame:
 
 def _source(built: dict) -> str:
     label = built["label"]
-    return f"paper numbers from the source's `{label}`" if label else "the paper publishes no such table"
+    if not label:
+        return "the paper publishes no such table"
+    phrase = paper_caption_phrase(built["table"].name)
+    return f"paper numbers from the source's `{label}`" + (f' (the one captioned "{phrase}")' if phrase else "")
 
 
 def vs_paper_markdown(built: dict) -> str:
