@@ -140,23 +140,26 @@ def _anchor(d: Any, i: int) -> AnchorClass:
     return a
 
 
-def _build(d: dict[str, Any], where: str) -> ModelConfig:
-    """Dict of YAML values -> validated ModelConfig (unknown keys are errors)."""
-    fields = {f.name: f for f in dataclasses.fields(ModelConfig) if f.name != "feature_columns"}
+def build_config(cls: type, d: dict[str, Any], where: str, *, structured: dict[str, Any],
+                 fixed_length: dict[str, int]) -> Any:
+    """Dict of YAML values -> `cls(**values)`, each value checked against its field's default: tuples element
+    by element (`fixed_length` names the keys of a set length), booleans, scalars. `structured` maps the keys
+    that hold a non-empty list of entries to the maker of one entry, called as maker(entry, index). Unknown
+    keys are errors; the point layout `feature_columns` is fixed."""
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.name != "feature_columns"}
     unknown = sorted(set(d) - set(fields))
     if unknown:
         raise ConfigError(f"{where}: unknown key(s) {unknown}; known: {sorted(fields)}")
     kw: dict[str, Any] = {}
     for name, value in d.items():
         default = fields[name].default
-        if name == "anchors":
+        if name in structured:
             if not isinstance(value, list | tuple) or not value:
-                raise ConfigError(f"{where}: 'anchors' must be a non-empty list")
-            kw[name] = tuple(_anchor(a, i) for i, a in enumerate(value))
+                raise ConfigError(f"{where}: {name!r} must be a non-empty list")
+            kw[name] = tuple(structured[name](a, i) for i, a in enumerate(value))
         elif isinstance(default, tuple):
             kind = str if name == "vfe_features" else type(default[0]) if default else float
-            length = len(default) if name in ("point_cloud_range", "pillar_size", "code_weights") else None
-            kw[name] = _tuple(value, name, kind, length)
+            kw[name] = _tuple(value, name, kind, fixed_length.get(name))
         elif isinstance(default, bool):
             if not isinstance(value, bool):
                 raise ConfigError(f"{where}: key {name!r} must be true or false, got {value!r}")
@@ -166,7 +169,13 @@ def _build(d: dict[str, Any], where: str) -> ModelConfig:
                 kw[name] = _scalar(value, type(default), name)
             except (TypeError, ValueError):
                 raise ConfigError(f"{where}: key {name!r} must be a {type(default).__name__}, got {value!r}") from None
-    cfg = ModelConfig(**kw)
+    return cls(**kw)
+
+
+def _build(d: dict[str, Any], where: str) -> ModelConfig:
+    """Dict of YAML values -> validated ModelConfig (unknown keys are errors)."""
+    cfg = build_config(ModelConfig, d, where, structured={"anchors": _anchor},
+                       fixed_length={"point_cloud_range": 6, "pillar_size": 3, "code_weights": 7})
     _validate(cfg, where)
     return cfg
 

@@ -14,7 +14,7 @@ from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.config import DEFAULT_ANCHORS, AnchorClass, _anchor, _scalar, _tuple
+from lerojd.models.config import DEFAULT_ANCHORS, AnchorClass, _anchor, _scalar, _tuple, build_config
 from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, grid_size
 from lerojd.ops.sparse_conv import conv_output_shape
 
@@ -174,31 +174,8 @@ def _pool_group(d: Any, i: int) -> PoolGroup:
 
 def _build(d: dict[str, Any], where: str) -> VoxelRCNNConfig:
     """Dict of YAML values -> validated config (unknown keys are errors)."""
-    fields = {f.name: f for f in dataclasses.fields(VoxelRCNNConfig) if f.name != "feature_columns"}
-    unknown = sorted(set(d) - set(fields))
-    if unknown:
-        raise ConfigError(f"{where}: unknown key(s) {unknown}; known: {sorted(fields)}")
-    kw: dict[str, Any] = {}
-    for name, value in d.items():
-        default = fields[name].default
-        if name in ("anchors", "roi_pool"):
-            if not isinstance(value, list | tuple) or not value:
-                raise ConfigError(f"{where}: {name!r} must be a non-empty list")
-            make = _anchor if name == "anchors" else _pool_group
-            kw[name] = tuple(make(a, i) for i, a in enumerate(value))
-        elif isinstance(default, tuple):
-            kind = str if name == "vfe_features" else type(default[0]) if default else float
-            kw[name] = _tuple(value, name, kind, _FIXED_LENGTH.get(name))
-        elif isinstance(default, bool):
-            if not isinstance(value, bool):
-                raise ConfigError(f"{where}: key {name!r} must be true or false, got {value!r}")
-            kw[name] = value
-        else:
-            try:
-                kw[name] = _scalar(value, type(default), name)
-            except (TypeError, ValueError):
-                raise ConfigError(f"{where}: key {name!r} must be a {type(default).__name__}, got {value!r}") from None
-    cfg = VoxelRCNNConfig(**kw)
+    cfg = build_config(VoxelRCNNConfig, d, where, structured={"anchors": _anchor, "roi_pool": _pool_group},
+                       fixed_length=_FIXED_LENGTH)
     _validate(cfg, where)
     return cfg
 
