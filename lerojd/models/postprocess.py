@@ -49,17 +49,24 @@ def rotated_nms(boxes: Tensor, scores: Tensor, iou_thresh: float, max_keep: int 
         return order
     bev = bev_from_sensor_boxes(boxes[order].float())
     over = (rotated_iou_bev(bev, bev, robust=True) > iou_thresh).cpu().numpy()
-    removed = np.zeros(n, dtype=bool)
-    keep: list[int] = []
-    limit = n if max_keep is None else max_keep
-    for i in range(n):
-        if removed[i]:
-            continue
-        keep.append(i)
-        if len(keep) >= limit:
-            break
-        removed |= over[i]
+    keep = greedy_keep(over, n if max_keep is None else max_keep)
     return order[torch.tensor(keep, dtype=torch.long, device=order.device)]
+
+
+def greedy_keep(suppresses, max_keep: int) -> list[int]:
+    """The greedy pass of NMS over boxes in score order: box k is kept unless a kept box suppressed it, and
+    then suppresses `suppresses[k]` (a boolean row over all boxes, or the indices of the boxes it overlaps);
+    at most `max_keep` boxes. -> kept positions, in order."""
+    removed = np.zeros(len(suppresses), dtype=bool)
+    keep: list[int] = []
+    for k in range(len(suppresses)):
+        if removed[k]:
+            continue
+        keep.append(k)
+        if len(keep) >= max_keep:
+            break
+        removed[suppresses[k]] = True
+    return keep
 
 
 def select_detections(boxes: Tensor, cls_logits: Tensor, score_thresh: float, nms_pre_max: int,

@@ -21,6 +21,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from lerojd.models.postprocess import greedy_keep
 from lerojd.ops.rotated_iou import bev_from_sensor_boxes, rotated_intersection_bev, rotated_iou_bev_aligned
 from lerojd.ops.voxel_roi_pool import rotate_z
 
@@ -77,15 +78,7 @@ def bounded_rotated_nms(boxes: Tensor, scores: Tensor, iou_thresh: float, max_ke
     over = rotated_iou_bev_aligned(bev[i], bev[j], robust=True) > iou_thresh if i.numel() else i.bool()
     i, j = i[over].cpu().numpy(), j[over].cpu().numpy()
     suppresses = np.split(j, np.searchsorted(i, np.arange(1, n)))  # pairs are ordered by i
-    removed = np.zeros(n, dtype=bool)
-    keep: list[int] = []
-    for k in range(n):
-        if removed[k]:
-            continue
-        keep.append(k)
-        if len(keep) >= max_keep:
-            break
-        removed[suppresses[k]] = True
+    keep = greedy_keep(suppresses, max_keep)
     return order[torch.tensor(keep, dtype=torch.long, device=order.device)]
 
 
