@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor, nn
 
-from lerojd.data.features import COLUMN
+from lerojd.models.pillars import pillarize
 
 
 @dataclass(frozen=True)
@@ -39,25 +39,11 @@ def dynamic_pillars(points: Tensor, point_cloud_range: tuple[float, ...], pillar
     outside), as the pillariser of PointPillars decides. Within a pillar, radar points come first, then
     lidar points, each in input order; `max_points` > 0 keeps only the first that many of each pillar.
     """
-    feats = points[:, 1:]
-    lo = feats.new_tensor(point_cloud_range[:3])
-    size = feats.new_tensor(pillar_size)
-    grid = [int(round((point_cloud_range[i + 3] - point_cloud_range[i]) / pillar_size[i])) for i in range(3)]
-    nx, ny, _ = grid
-    cell = torch.floor((feats[:, :3] - lo) / size).long()
-    inside = ((cell >= 0) & (cell < torch.tensor(grid, device=points.device))).all(dim=1)
-    key = (points[:, 0].long() * ny + cell[:, 1]) * nx + cell[:, 0]
-    lidar = (feats[:, COLUMN["is_radar"]] < 0.5).long()
-    key, lidar, idx = key[inside], lidar[inside], torch.nonzero(inside).squeeze(1)
-    order = torch.sort(key * 2 + lidar, stable=True).indices  # by pillar, radar first, then input order
-    key, idx = key[order], idx[order]
-    pillar_key, counts = torch.unique_consecutive(key, return_counts=True)
-    if max_points > 0 and counts.numel() and int(counts.max()) > max_points:
-        slot = torch.arange(key.numel(), device=key.device) - torch.repeat_interleave(torch.cumsum(counts, 0) - counts,
-                                                                                      counts)
-        idx, counts = idx[slot < max_points], counts.clamp(max=max_points)
-    coords = torch.stack([pillar_key // (ny * nx), (pillar_key // nx) % ny, pillar_key % nx], dim=1)
-    return DynamicPillars(features=feats[idx], counts=counts, coords=coords)
+    # the PointPillars pillariser with no pillar cap (and, for max_points 0, no point cap either)
+    everything = max(1, points.shape[0])
+    pillars = pillarize(points, point_cloud_range, pillar_size, max_points if max_points > 0 else everything,
+                        max_pillars=everything, radar_priority=True)
+    return DynamicPillars(features=pillars.features, counts=pillars.num_points, coords=pillars.coords)
 
 
 class PFNLayer(nn.Module):
