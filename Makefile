@@ -17,8 +17,14 @@ $(STAMP): pyproject.toml
 		(apt-get update -qq && apt-get install -y -qq libusb-1.0-0) || \
 		{ echo "error: open3d needs the system library libusb-1.0-0; install it (apt-get install libusb-1.0-0)"; exit 1; }; \
 	fi
+	@# Measured: a fresh install peaks at ~11 GB (wheels held while unpacking) and leaves .venv at ~7.2 GB.
+	@free_gb=$$(df -Pk . | awk 'NR==2 {print int($$4 / 1048576)}'); \
+	if [ "$$free_gb" -lt 11 ]; then \
+		echo "warning: installing .venv needs about 11 GB free on the disk of $$(pwd); $$free_gb GB are free"; \
+	fi
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet -e '.[test]'
+	@# --no-cache-dir: torch's CUDA wheels are ~3.5 GB; a cached copy beside the installed 7 GB can fill a small disk.
+	$(BIN)/pip install --no-cache-dir --quiet -e '.[test]'
 	touch $(STAMP)
 
 reproduce: $(STAMP)
