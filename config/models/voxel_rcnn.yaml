@@ -103,3 +103,6 @@ scales:
     shared_fc: [128, 128]
     cls_fc: [128, 128]
     reg_fc: [128, 128]
+    # The IoU branch scores radar VRUs low at this size: 0.3 (OpenPCDet's KITTI value, kept at paper scale)
+    # dropped most of them (docs/voxel_rcnn.md, section 7, with the measurement).
+    score_thresh: 0.1
