@@ -9,6 +9,7 @@ import torch
 from lerojd.data.vod import Labels
 from lerojd.errors import ConfigError, DataError
 from lerojd.evaluate import DEFAULT_REGIONS, KITTI_IOU, VOD_IOU, Region, evaluate, iou_set, regions_from_config
+from lerojd.evaluation.core import prepare, score
 from lerojd.evaluation.matching import get_thresholds
 
 # KITTI's sampling fills all 41 PR points only with more than 40 counted boxes of a class: fewer,
@@ -285,6 +286,33 @@ def test_frames_default_to_the_predictions():
     two_gt = {f: gt[f] for f in only_two}
     assert evaluate(gt, only_two) == evaluate(two_gt, only_two)  # other ground-truth frames are not evaluated
     assert ap(evaluate(gt, only_two, frames=list(gt))) < 100.0  # ... unless listed: then they are misses
+
+
+def noisy_detections(gt: dict[str, Labels], seed: int) -> dict[str, Labels]:
+    """Some boxes dropped, the rest moved and scored at random; every 7th frame has no detections."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for i, (frame, lab) in enumerate(gt.items()):
+        det = lab.select(rng.random(len(lab)) < 0.8)
+        det.loc = det.loc + rng.normal(0.0, 0.3, det.loc.shape)
+        det.score = rng.random(len(det))
+        out[frame] = det if i % 7 else Labels()
+    return out
+
+
+def test_a_taken_frame_set_scores_as_the_evaluator_on_those_frames():
+    gt = scene(24)
+    preds = noisy_detections(gt, seed=5)
+    frames = list(gt)
+    picks = np.random.default_rng(6).integers(0, len(frames), size=len(frames))
+    picks[:3] = 4  # a frame drawn three times counts three times
+    keys = [f"{frames[j]}#{i}" for i, j in enumerate(picks)]
+    expected = evaluate({k: gt[frames[j]] for k, j in zip(keys, picks, strict=True)},
+                        {k: preds[frames[j]] for k, j in zip(keys, picks, strict=True)}, frames=keys)
+    frame_set = prepare(gt, preds, frames=frames)
+    assert score(frame_set.take(picks)) == expected
+    assert score(frame_set.take(np.arange(len(frames)))) == score(frame_set) == evaluate(gt, preds, frames=frames)
+    assert ap(expected) != ap(evaluate(gt, preds, frames=frames))  # the resample is not the original set
 
 
 def shifted_scene() -> tuple[dict[str, Labels], dict[str, Labels]]:

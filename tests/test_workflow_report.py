@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 from lerojd.data.vod import Labels
+from lerojd.evaluate import evaluate
 from lerojd.report.bootstrap import paired_bootstrap
 from lerojd.report.notation import notation, parse_dataset
 from lerojd.report.table_kd import build_kd, kd_table_spec, to_latex_kd, to_markdown_kd, vs_paper_frame_kd
@@ -81,6 +82,38 @@ def test_bootstrap_sees_a_better_model_and_is_seeded(scene):
     assert car == b[("entire", "Car", "3d")]
     assert car["diff"] > 0 and car["ci_low"] <= car["diff"] <= car["ci_high"]
     assert car["ci_low"] > 0  # every resample still favours the perfect model
+
+
+def _naive_bootstrap(gt, runs_a, runs_b, frames, resamples, seed, key):
+    """The definition, evaluating every resample's relabelled frames from scratch (no shared overlaps)."""
+    region, cls, kind = key
+
+    def mean_ap(runs, picks, seeds):
+        keys = [f"{frames[j]}#{i}" for i, j in enumerate(picks)]
+        resampled_gt = {k: gt[frames[j]] for k, j in zip(keys, picks, strict=True)}
+        return np.mean([evaluate(resampled_gt, {k: runs[s][frames[j]] for k, j in zip(keys, picks, strict=True)},
+                                 frames=keys)[region][cls][kind] for s in seeds])
+
+    everything = np.arange(len(frames))
+    diff = mean_ap(runs_a, everything, range(len(runs_a))) - mean_ap(runs_b, everything, range(len(runs_b)))
+    rng = np.random.default_rng(seed)
+    draws = []
+    for _ in range(resamples):
+        picks = rng.integers(0, len(frames), size=len(frames))
+        seeds_a = rng.integers(0, len(runs_a), size=len(runs_a))
+        seeds_b = rng.integers(0, len(runs_b), size=len(runs_b))
+        draws.append(mean_ap(runs_a, picks, seeds_a) - mean_ap(runs_b, picks, seeds_b))
+    return {"diff": diff, "ci_low": float(np.percentile(draws, 2.5)), "ci_high": float(np.percentile(draws, 97.5))}
+
+
+def test_bootstrap_over_seeds_equals_the_definition(scene):
+    frames, gt, perfect, worse = scene
+    shifted = {f: _labels(3, 10.6, np.array([0.5, 0.9, 0.7])) for f in frames}
+    runs_a, runs_b = [perfect, shifted, worse], [worse, shifted]
+    result = paired_bootstrap(gt, runs_a, runs_b, frames, resamples=12, seed=4, regions=("entire", "sr"))
+    for key in [("entire", "Car", "3d"), ("sr", "Car", "bev"), ("entire", "mAP", "3d")]:
+        assert result[key] == pytest.approx(_naive_bootstrap(gt, runs_a, runs_b, frames, 12, 4, key), abs=1e-12)
+    assert result[("entire", "Car", "3d")]["ci_low"] < result[("entire", "Car", "3d")]["ci_high"]
 
 
 def test_ranks_mark_best_and_second_distinct_values():

@@ -10,13 +10,14 @@ The same function serves model selection during training and `lerojd evaluate`.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from lerojd.data.vod import DETECTION_CLASSES, Labels
 from lerojd.errors import ConfigError, DataError
 from lerojd.evaluation.matching import NEIGHBOURS, class_ap, dt_ignore_flags, gt_ignore_flags
-from lerojd.evaluation.overlaps import flatten, pair_overlaps
+from lerojd.evaluation.overlaps import FlatBoxes, PairOverlaps, flatten, pair_overlaps, take_frames, take_pairs
 from lerojd.evaluation.protocol import DEFAULT_REGIONS, METRICS, VOD_IOU, Region, iou_set, regions_from_config
 
 
@@ -39,24 +40,31 @@ def _resolve_regions(regions) -> dict[str, Region]:
     return regions_from_config(regions)
 
 
-def evaluate(gt: Mapping[str, Labels], predictions: Mapping[str, Labels], regions=DEFAULT_REGIONS,
-             recall_points: int = 11, iou=VOD_IOU, min_height: float = 40.0, max_occlusion: float = 4,
-             classes: Sequence[str] = DETECTION_CLASSES, frames: Sequence[str] | None = None,
-             trig: str = "libm", device: str = "cpu") -> dict:
-    """AP in percent: {region: {class: {"3d": AP, "bev": AP}, "mAP": {"3d": .., "bev": ..}}}.
+@dataclass
+class FrameSet:
+    """What `evaluate` computes before regions and thresholds come in: the ground truth and detections of
+    the evaluated frames as flat arrays, their pair overlaps, and the evaluated classes.
 
-    gt, predictions: frame id -> camera-frame Labels (predictions with scores). The frames evaluated
-    are `frames`, by default the keys of `predictions`; a frame without predictions counts as no
-    detections, a frame without ground truth is an error. regions: name -> Region, or a config
-    mapping (`regions_from_config`); iou: "vod", "kitti", "Car=0.7,..." or a mapping (`iou_set`);
-    recall_points: 11 or 40. Ground-truth boxes whose height is <= min_height px or occlusion >
-    max_occlusion are ignored, and so are detections lower than min_height px (any class).
-    trig="libm" makes every overlap bit-identical to the devkit's (`lerojd.ops.rotated_iou`).
+    `take(picks)` is the frame set of the frames `picks` (indices into this set, repeats allowed) in that
+    order. It recomputes no overlap: overlaps are per frame, so they equal those `prepare` computes for
+    the same frames (the paired bootstrap scores hundreds of resamples of one set this way).
     """
-    if recall_points not in (11, 40):
-        raise ConfigError(f"recall_points must be 11 or 40, got {recall_points!r}")
-    regions = _resolve_regions(regions)
-    thresholds = iou_set(iou, tuple(classes))
+
+    gt: FlatBoxes
+    dt: FlatBoxes
+    pairs: PairOverlaps
+    classes: tuple[str, ...]
+
+    def take(self, picks: Sequence[int] | np.ndarray) -> FrameSet:
+        picks = np.asarray(picks, dtype=np.int64)
+        gt, dt = take_frames(self.gt, picks), take_frames(self.dt, picks)
+        return FrameSet(gt=gt, dt=dt, pairs=take_pairs(self.pairs, self.gt, self.dt, picks),
+                        classes=self.classes)
+
+
+def prepare(gt: Mapping[str, Labels], predictions: Mapping[str, Labels], frames: Sequence[str] | None = None,
+            classes: Sequence[str] = DETECTION_CLASSES, trig: str = "libm", device: str = "cpu") -> FrameSet:
+    """Check and flatten the frames' labels and compute their pair overlaps (arguments as `evaluate`)."""
     frames = list(predictions) if frames is None else list(frames)
     missing_gt = [f for f in frames if f not in gt]
     if missing_gt:
@@ -68,12 +76,23 @@ def evaluate(gt: Mapping[str, Labels], predictions: Mapping[str, Labels], region
         _check_predictions(frame, labels)
     gt_boxes = flatten([gt[f] for f in frames], detections=False)
     dt_boxes = flatten(dt_frames, detections=True)
-
     # Overlaps once per metric, shared by every region and class (the devkit recomputes them per call).
     # Only boxes of an evaluated or neighbour class take part in matching (all others are -1).
     relevant = np.isin(gt_boxes.name, [n for c in classes for n in (c.lower(), NEIGHBOURS.get(c.lower()))
                                        if n is not None])
     pairs = pair_overlaps(gt_boxes, dt_boxes, trig=trig, device=device, gt_mask=relevant)
+    return FrameSet(gt=gt_boxes, dt=dt_boxes, pairs=pairs, classes=tuple(classes))
+
+
+def score(frame_set: FrameSet, regions=DEFAULT_REGIONS, recall_points: int = 11, iou=VOD_IOU,
+          min_height: float = 40.0, max_occlusion: float = 4) -> dict:
+    """AP of a prepared frame set per region and class (arguments and result as `evaluate`)."""
+    if recall_points not in (11, 40):
+        raise ConfigError(f"recall_points must be 11 or 40, got {recall_points!r}")
+    regions = _resolve_regions(regions)
+    classes = frame_set.classes
+    thresholds = iou_set(iou, classes)
+    gt_boxes, dt_boxes, pairs = frame_set.gt, frame_set.dt, frame_set.pairs
     overlap = {"bev": pairs.bev, "3d": pairs.d3}
     results: dict = {}
     for name, region in regions.items():
@@ -91,6 +110,30 @@ def evaluate(gt: Mapping[str, Labels], predictions: Mapping[str, Labels], region
     return results
 
 
+def evaluate(gt: Mapping[str, Labels], predictions: Mapping[str, Labels], regions=DEFAULT_REGIONS,
+             recall_points: int = 11, iou=VOD_IOU, min_height: float = 40.0, max_occlusion: float = 4,
+             classes: Sequence[str] = DETECTION_CLASSES, frames: Sequence[str] | None = None,
+             trig: str = "libm", device: str = "cpu") -> dict:
+    """AP in percent: {region: {class: {"3d": AP, "bev": AP}, "mAP": {"3d": .., "bev": ..}}}.
+
+    gt, predictions: frame id -> camera-frame Labels (predictions with scores). The frames evaluated
+    are `frames`, by default the keys of `predictions`; a frame without predictions counts as no
+    detections, a frame without ground truth is an error. regions: name -> Region, or a config
+    mapping (`regions_from_config`); iou: "vod", "kitti", "Car=0.7,..." or a mapping (`iou_set`);
+    recall_points: 11 or 40. Ground-truth boxes whose height is <= min_height px or occlusion >
+    max_occlusion are ignored, and so are detections lower than min_height px (any class).
+    trig="libm" makes every overlap bit-identical to the devkit's (`lerojd.ops.rotated_iou`).
+    `prepare` + `score` are its two halves.
+    """
+    if recall_points not in (11, 40):  # before the overlaps: a bad argument fails at once
+        raise ConfigError(f"recall_points must be 11 or 40, got {recall_points!r}")
+    regions = _resolve_regions(regions)
+    iou_set(iou, tuple(classes))
+    frame_set = prepare(gt, predictions, frames=frames, classes=classes, trig=trig, device=device)
+    return score(frame_set, regions=regions, recall_points=recall_points, iou=iou, min_height=min_height,
+                 max_occlusion=max_occlusion)
+
+
 def _mean(values: list[float]) -> float:
     total = 0.0
     for v in values:
@@ -98,4 +141,4 @@ def _mean(values: list[float]) -> float:
     return total / len(values) if values else 0.0
 
 
-__all__ = ["evaluate", "METRICS"]
+__all__ = ["FrameSet", "METRICS", "evaluate", "prepare", "score"]

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import torch
@@ -77,6 +77,21 @@ def flatten(frames: Sequence[Labels], detections: bool) -> FlatBoxes:
         ry=cat("ry", (), np.float64),
         score=cat("score", (), np.float64) if detections else np.full(len(names), np.nan),
     )
+
+
+def _frame_rows(start: np.ndarray, picks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, new start): the rows of frames `picks` in that order (frame f owns start[f]:start[f+1])
+    and where each picked frame starts among them."""
+    counts = np.diff(start)[picks]
+    new_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    rows = np.repeat(start[picks] - new_start[:-1], counts) + np.arange(new_start[-1])
+    return rows, new_start
+
+
+def take_frames(boxes: FlatBoxes, picks: np.ndarray) -> FlatBoxes:
+    """The boxes of frames `picks` (indices, repeats allowed) in that order."""
+    rows, start = _frame_rows(boxes.start, picks)
+    return FlatBoxes(start=start, **{f.name: getattr(boxes, f.name)[rows] for f in fields(boxes) if f.name != "start"})
 
 
 @dataclass
@@ -171,3 +186,21 @@ def _pair_overlaps(gt: FlatBoxes, dt: FlatBoxes, rows, trig: str, device, chunk_
         d3 = np.where(ok, inc / (vol_d + vol_g - inc), 0.0)
     return PairOverlaps(gt=g, dt=d, bev=bev.cpu().numpy().astype(np.float64),
                         d3=d3.astype(np.float32).astype(np.float64))
+
+
+def take_pairs(pairs: PairOverlaps, gt: FlatBoxes, dt: FlatBoxes, picks: np.ndarray) -> PairOverlaps:
+    """The pair overlaps of frames `picks` of (gt, dt), with row indices into `take_frames(gt / dt, picks)`.
+
+    The pairs of a frame are contiguous (sorted by gt row, and gt rows by frame), so the pairs of the
+    picked frames keep the gt-then-dt order.
+    """
+    pair_start = np.searchsorted(pairs.gt, gt.start)
+    rows, new_pair_start = _frame_rows(pair_start, picks)
+    counts = np.diff(new_pair_start)
+
+    def moved(index: np.ndarray, start: np.ndarray) -> np.ndarray:
+        new_start = np.concatenate([[0], np.cumsum(np.diff(start)[picks])])
+        return index[rows] + np.repeat(new_start[:-1] - start[picks], counts)
+
+    return PairOverlaps(gt=moved(pairs.gt, gt.start), dt=moved(pairs.dt, dt.start), bev=pairs.bev[rows],
+                        d3=pairs.d3[rows])

@@ -3,8 +3,10 @@
 The paper reports no error bars. For a comparison "experiment A against baseline B" we resample the test
 frames with replacement (the same frames for A and B: paired) and, with several seeds, the seeds of each
 experiment with replacement; each resample's statistic is mean-over-seeds AP(A) - mean-over-seeds AP(B)
-on the resampled frames, evaluated by the same KITTI/VoD evaluator as every table. The point estimate is
-that difference on the original frames; the interval is the 2.5 / 97.5 percentiles of the resamples.
+on the resampled frames, evaluated by the same KITTI/VoD evaluator as every table (its overlaps computed
+once per run, `lerojd.evaluation.core.FrameSet.take`: the same numbers, a third less time). The point
+estimate is that difference on the original frames; the interval is the 2.5 / 97.5 percentiles of the
+resamples.
 """
 
 from __future__ import annotations
@@ -14,26 +16,21 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from lerojd.data.vod import Labels
-from lerojd.evaluate import evaluate
+from lerojd.evaluation.core import FrameSet, prepare, score
 
-
-def _resampled(frames: Sequence[str], picks: np.ndarray, labels: Mapping[str, Labels]) -> dict[str, Labels]:
-    """Frame labels under new keys `<frame>#<i>`, so a frame drawn twice counts twice."""
-    empty = Labels()
-    return {f"{frames[j]}#{i}": labels.get(frames[j], empty) for i, j in enumerate(picks)}
+PREPARE_KEYS = ("classes", "trig", "device")  # the keys of evaluate_kw that `prepare` takes; `score` the rest
 
 
 def _ap_table(metrics: dict, regions: Sequence[str]) -> dict[tuple[str, str, str], float]:
     return {(r, c, k): float(v) for r in regions for c, kinds in metrics[r].items() for k, v in kinds.items()}
 
 
-def _mean_ap(gt, runs: Sequence[Mapping[str, Labels]], frames, picks, seed_picks, regions, evaluate_kw):
-    """{(region, class, kind): mean over the picked seeds of AP on the picked frames}."""
-    gt_r = _resampled(frames, picks, gt)
-    keys = list(gt_r)
-    tables = [_ap_table(evaluate(gt_r, _resampled(frames, picks, runs[s]), frames=keys, **evaluate_kw), regions)
-              for s in seed_picks]
-    return {key: float(np.mean([t[key] for t in tables])) for key in tables[0]}
+def _mean_ap(sets: Sequence[FrameSet], picks, seed_picks, regions, score_kw) -> dict[tuple[str, str, str], float]:
+    """{(region, class, kind): mean over the picked seeds of AP on the picked frames}; a seed drawn
+    twice is scored once (the same numbers)."""
+    tables = {s: _ap_table(score(sets[s].take(picks), **score_kw), regions) for s in sorted(set(seed_picks))}
+    picked = [tables[s] for s in seed_picks]
+    return {key: float(np.mean([t[key] for t in picked])) for key in picked[0]}
 
 
 def paired_bootstrap(gt: Mapping[str, Labels], runs_a: Sequence[Mapping[str, Labels]],
@@ -53,19 +50,23 @@ def paired_bootstrap(gt: Mapping[str, Labels], runs_a: Sequence[Mapping[str, Lab
     kw = dict(evaluate_kw or {})
     if isinstance(kw.get("regions"), Mapping):  # score only the reported regions (the matching dominates)
         kw["regions"] = {name: region for name, region in kw["regions"].items() if name in regions}
+    prepare_kw = {key: kw.pop(key) for key in PREPARE_KEYS if key in kw}
     frames = list(frames)
     n = len(frames)
+    # Overlaps once per run; each resample only gathers its frames' rows (FrameSet.take).
+    sets_a = [prepare(gt, run, frames=frames, **prepare_kw) for run in runs_a]
+    sets_b = [prepare(gt, run, frames=frames, **prepare_kw) for run in runs_b]
     everything = np.arange(n)
-    point_a = _mean_ap(gt, runs_a, frames, everything, range(len(runs_a)), regions, kw)
-    point_b = _mean_ap(gt, runs_b, frames, everything, range(len(runs_b)), regions, kw)
+    point_a = _mean_ap(sets_a, everything, range(len(runs_a)), regions, kw)
+    point_b = _mean_ap(sets_b, everything, range(len(runs_b)), regions, kw)
     rng = np.random.default_rng(seed)
     draws = {key: np.empty(resamples) for key in point_a}
     for i in range(resamples):
         picks = rng.integers(0, n, size=n)
         seeds_a = rng.integers(0, len(runs_a), size=len(runs_a))
         seeds_b = rng.integers(0, len(runs_b), size=len(runs_b))
-        a = _mean_ap(gt, runs_a, frames, picks, seeds_a, regions, kw)
-        b = _mean_ap(gt, runs_b, frames, picks, seeds_b, regions, kw)
+        a = _mean_ap(sets_a, picks, seeds_a, regions, kw)
+        b = _mean_ap(sets_b, picks, seeds_b, regions, kw)
         for key in draws:
             draws[key][i] = a[key] - b[key]
     return {key: {"diff": point_a[key] - point_b[key], "ci_low": float(np.percentile(draws[key], 2.5)),
