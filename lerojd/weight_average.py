@@ -27,7 +27,8 @@ def warmup_decay(decay: float, updates: int) -> float:
 
 
 class WeightAverage:
-    """EMA of `model`'s state; `averaged` is a frozen copy of the model holding it."""
+    """EMA of `model`'s state; `averaged` is a frozen copy of the model holding it. A checkpoint keeps
+    `averaged`'s state as its "model" and `updates` as "ema_updates" (lerojd.train restores both)."""
 
     def __init__(self, model: nn.Module, decay: float):
         if not 0.0 < decay < 1.0:
@@ -57,10 +58,3 @@ class WeightAverage:
         for a, c in exact:
             a.copy_(c)
         self.updates += 1
-
-    def state_dict(self) -> dict:
-        return {"updates": self.updates, "decay": self.decay, "model": self.averaged.state_dict()}
-
-    def load_state_dict(self, state: dict) -> None:
-        self.updates = int(state["updates"])
-        self.averaged.load_state_dict(state["model"])

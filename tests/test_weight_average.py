@@ -44,15 +44,8 @@ def test_update_is_the_exponential_average_of_every_float_tensor_and_copies_inte
     assert ema.updates == 5 and not any(p.requires_grad for p in ema.averaged.parameters())
 
 
-def test_state_round_trips_and_bad_decays_are_refused():
+def test_bad_decays_are_refused():
     model = tiny()
-    ema = WeightAverage(model, 0.5)
-    ema.update(model)
-    other = WeightAverage(tiny(), 0.5)
-    other.load_state_dict(ema.state_dict())
-    assert other.updates == 1
-    for k, v in ema.averaged.state_dict().items():
-        assert torch.equal(other.averaged.state_dict()[k], v)
     for bad in (0.0, 1.0, -0.1):
         with pytest.raises(ValueError, match="ema decay"):
             WeightAverage(model, bad)
