@@ -24,7 +24,10 @@ $(STAMP): pyproject.toml
 	fi
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	@# --no-cache-dir: torch's CUDA wheels are ~3.5 GB; a cached copy beside the installed 7 GB can fill a small disk.
-	$(BIN)/pip install --no-cache-dir --quiet -e '.[test]'
+	@# pip's temporary files go to .venv/pip-tmp, on the disk checked above, not to a /tmp that may be small.
+	mkdir -p $(VENV)/pip-tmp
+	TMPDIR=$(CURDIR)/$(VENV)/pip-tmp $(BIN)/pip install --no-cache-dir --quiet -e '.[test]'
+	rm -rf $(VENV)/pip-tmp
 	touch $(STAMP)
 
 reproduce: $(STAMP)
