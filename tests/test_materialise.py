@@ -95,6 +95,8 @@ def test_thin_is_deterministic_and_seeded(vod_root, tmp_path):
     first = IndexSet.load(tmp_path / "random2.npz")
     run_thin(vod_root, tmp_path, "random", 2)
     np.testing.assert_array_equal(IndexSet.load(tmp_path / "random2.npz").indices, first.indices)
+    run_thin(vod_root, tmp_path, "random", 2, None, "--workers", "2")  # the workers do not change the draw
+    np.testing.assert_array_equal(IndexSet.load(tmp_path / "random2.npz").indices, first.indices)
     run_thin(vod_root, tmp_path, "random", 2, None, "--seed", "1")
     assert not np.array_equal(IndexSet.load(tmp_path / "random2.npz").indices, first.indices)
 

@@ -111,7 +111,9 @@ rule thin:
         strategy_args=thin_params,
         parent=thin_parent_arg,
         plugins=lambda wc, input: " ".join(f"--plugin {p}" for p in input.plugins),
-    threads: 2
+    # One thread locally: a thin-out takes seconds, and with 2 it waited for two free cores while one-core
+    # trainings kept starting (the Voxel R-CNN rows ran with one core idle for minutes). SLURM sets 8.
+    threads: 1
     resources:
         mem_mb=8000,
     log:
