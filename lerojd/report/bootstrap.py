@@ -4,7 +4,7 @@ The paper reports no error bars. For a comparison "experiment A against baseline
 frames with replacement (the same frames for A and B: paired) and, with several seeds, the seeds of each
 experiment with replacement; each resample's statistic is mean-over-seeds AP(A) - mean-over-seeds AP(B)
 on the resampled frames, evaluated by the same KITTI/VoD evaluator as every table (its overlaps computed
-once per run, `lerojd.evaluation.core.FrameSet.take`: the same numbers, a third less time). The point
+once per run, `lerojd.evaluation.core.FrameSet.take`: the same numbers, about 40 % less CPU). The point
 estimate is that difference on the original frames; the interval is the 2.5 / 97.5 percentiles of the
 resamples.
 """
