@@ -58,7 +58,7 @@ class FrameSet:
     def take(self, picks: Sequence[int] | np.ndarray) -> FrameSet:
         picks = np.asarray(picks, dtype=np.int64)
         gt, dt = take_frames(self.gt, picks), take_frames(self.dt, picks)
-        return FrameSet(gt=gt, dt=dt, pairs=take_pairs(self.pairs, self.gt, self.dt, picks),
+        return FrameSet(gt=gt, dt=dt, pairs=take_pairs(self.pairs, self.gt, self.dt, gt, dt, picks),
                         classes=self.classes)
 
 
@@ -84,14 +84,18 @@ def prepare(gt: Mapping[str, Labels], predictions: Mapping[str, Labels], frames:
     return FrameSet(gt=gt_boxes, dt=dt_boxes, pairs=pairs, classes=tuple(classes))
 
 
+def _scoring_args(regions, recall_points: int, iou, classes: Sequence[str]) -> tuple[dict[str, Region], dict]:
+    """The checked regions and IoU thresholds of a scoring (ConfigError on a bad argument)."""
+    if recall_points not in (11, 40):
+        raise ConfigError(f"recall_points must be 11 or 40, got {recall_points!r}")
+    return _resolve_regions(regions), iou_set(iou, tuple(classes))
+
+
 def score(frame_set: FrameSet, regions=DEFAULT_REGIONS, recall_points: int = 11, iou=VOD_IOU,
           min_height: float = 40.0, max_occlusion: float = 4) -> dict:
     """AP of a prepared frame set per region and class (arguments and result as `evaluate`)."""
-    if recall_points not in (11, 40):
-        raise ConfigError(f"recall_points must be 11 or 40, got {recall_points!r}")
-    regions = _resolve_regions(regions)
     classes = frame_set.classes
-    thresholds = iou_set(iou, classes)
+    regions, thresholds = _scoring_args(regions, recall_points, iou, classes)
     gt_boxes, dt_boxes, pairs = frame_set.gt, frame_set.dt, frame_set.pairs
     overlap = {"bev": pairs.bev, "3d": pairs.d3}
     results: dict = {}
@@ -125,10 +129,7 @@ def evaluate(gt: Mapping[str, Labels], predictions: Mapping[str, Labels], region
     trig="libm" makes every overlap bit-identical to the devkit's (`lerojd.ops.rotated_iou`).
     `prepare` + `score` are its two halves.
     """
-    if recall_points not in (11, 40):  # before the overlaps: a bad argument fails at once
-        raise ConfigError(f"recall_points must be 11 or 40, got {recall_points!r}")
-    regions = _resolve_regions(regions)
-    iou_set(iou, tuple(classes))
+    regions, _ = _scoring_args(regions, recall_points, iou, classes)  # before the overlaps: fail at once
     frame_set = prepare(gt, predictions, frames=frames, classes=classes, trig=trig, device=device)
     return score(frame_set, regions=regions, recall_points=recall_points, iou=iou, min_height=min_height,
                  max_occlusion=max_occlusion)

@@ -188,19 +188,19 @@ def _pair_overlaps(gt: FlatBoxes, dt: FlatBoxes, rows, trig: str, device, chunk_
                         d3=d3.astype(np.float32).astype(np.float64))
 
 
-def take_pairs(pairs: PairOverlaps, gt: FlatBoxes, dt: FlatBoxes, picks: np.ndarray) -> PairOverlaps:
-    """The pair overlaps of frames `picks` of (gt, dt), with row indices into `take_frames(gt / dt, picks)`.
+def take_pairs(pairs: PairOverlaps, gt: FlatBoxes, dt: FlatBoxes, taken_gt: FlatBoxes, taken_dt: FlatBoxes,
+               picks: np.ndarray) -> PairOverlaps:
+    """The pair overlaps of frames `picks` of (gt, dt), with row indices into taken_gt / taken_dt, which are
+    `take_frames(gt, picks)` / `take_frames(dt, picks)`.
 
     The pairs of a frame are contiguous (sorted by gt row, and gt rows by frame), so the pairs of the
-    picked frames keep the gt-then-dt order.
+    picked frames keep the gt-then-dt order; a pair moves by its frame's shift of rows.
     """
-    pair_start = np.searchsorted(pairs.gt, gt.start)
-    rows, new_pair_start = _frame_rows(pair_start, picks)
+    rows, new_pair_start = _frame_rows(np.searchsorted(pairs.gt, gt.start), picks)
     counts = np.diff(new_pair_start)
 
-    def moved(index: np.ndarray, start: np.ndarray) -> np.ndarray:
-        new_start = np.concatenate([[0], np.cumsum(np.diff(start)[picks])])
-        return index[rows] + np.repeat(new_start[:-1] - start[picks], counts)
+    def moved(index: np.ndarray, start: np.ndarray, taken_start: np.ndarray) -> np.ndarray:
+        return index[rows] + np.repeat(taken_start[:-1] - start[picks], counts)
 
-    return PairOverlaps(gt=moved(pairs.gt, gt.start), dt=moved(pairs.dt, dt.start), bev=pairs.bev[rows],
-                        d3=pairs.d3[rows])
+    return PairOverlaps(gt=moved(pairs.gt, gt.start, taken_gt.start), dt=moved(pairs.dt, dt.start, taken_dt.start),
+                        bev=pairs.bev[rows], d3=pairs.d3[rows])
