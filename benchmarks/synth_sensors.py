@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import camera_to_sensor, points_in_boxes
+from lerojd.boxes import label_boxes_in_radar, points_in_boxes
 from lerojd.data.synth import generate
 from lerojd.data.vod import VodLayout, read_frame_ids, read_labels, read_lidar, read_radar
 
@@ -37,7 +37,7 @@ def object_counts(root: Path) -> dict:
         radar = read_radar(layout.radar_bin(frame, 5))
         lidar_xyz = read_lidar(layout.lidar_bin(frame))[::2, :3]  # VoD writes every return twice
         lidar_in_radar = (calib.T_radar_lidar[:3, :3] @ lidar_xyz.T).T + calib.T_radar_lidar[:3, 3]
-        boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, calib.T_radar_cam)
+        boxes = label_boxes_in_radar(labels, calib)
         grown = boxes + np.array([0, 0, 0, 0.6, 0.6, 0.6, 0])
         n_radar = points_in_boxes(radar[:, :3], grown).sum(axis=0)
         n_lidar = points_in_boxes(lidar_in_radar, boxes).sum(axis=0)

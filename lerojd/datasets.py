@@ -26,7 +26,7 @@ import numpy as np
 import torch
 
 from lerojd import augment
-from lerojd.boxes import box_corners, camera_to_sensor
+from lerojd.boxes import box_corners, label_boxes_in_radar
 from lerojd.data.calib import fov_mask, transform_points
 from lerojd.data.features import lidar_features, radar_features
 from lerojd.data.indexsets import IndexSet
@@ -105,7 +105,7 @@ class FrameAssembler:
         keep = np.isin(labels.name.astype(str), DETECTION_CLASSES)
         labels = labels.select(keep)
         calib = self.layout.calib(frame)
-        boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, calib.T_radar_cam).reshape(-1, 7)
+        boxes = label_boxes_in_radar(labels, calib)
         ids = np.array([DETECTION_CLASSES.index(str(n)) for n in labels.name], dtype=np.int64)
         return boxes, ids
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import box_corners, sensor_to_camera
+from lerojd.boxes import box_corners, radar_boxes_to_camera
 from lerojd.data.calib import IMAGE_SIZE, FrameCalib, project_to_image, transform_points
 from lerojd.data.vod import DETECTION_CLASSES, Labels, format_labels, read_labels
 from lerojd.errors import DataError
@@ -59,7 +59,7 @@ def detections_to_labels(boxes: np.ndarray, scores: np.ndarray, class_ids: np.nd
                          f"{len(class_ids)}")
     if len(class_ids) and (class_ids.min() < 0 or class_ids.max() >= len(DETECTION_CLASSES)):
         raise ValueError(f"class ids must lie in 0..{len(DETECTION_CLASSES) - 1}, got {np.unique(class_ids)}")
-    loc, dims_hwl, ry = sensor_to_camera(boxes, calib.T_cam_radar)
+    loc, dims_hwl, ry = radar_boxes_to_camera(boxes, calib)
     alpha = ry - np.arctan2(loc[:, 0], loc[:, 2])
     alpha = (alpha + np.pi) % (2 * np.pi) - np.pi
     k = len(boxes)

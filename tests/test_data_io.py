@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
-from lerojd.boxes import camera_to_sensor, points_in_boxes, sensor_to_camera
+from lerojd.boxes import camera_to_sensor, label_boxes_in_radar, points_in_boxes, sensor_to_camera
 from lerojd.data.calib import format_calib, fov_mask, read_calib, transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import (
     Labels,
+    camera_position,
     parse_labels,
     read_frame_ids,
     read_labels,
@@ -105,31 +108,94 @@ def test_fov_mask(frame_calib):
     np.testing.assert_array_equal(fov_mask(xyz, frame_calib.T_cam_radar, frame_calib.P2), [True, False, False])
 
 
-def test_box_frames_round_trip(frame_calib):
+def tilted_frames(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """T_cam_lidar of a camera pitched 7 deg (as VoD's is), and a radar tilted a few degrees against the lidar."""
+    def rot(axis, angle):
+        c, s = np.cos(angle), np.sin(angle)
+        i, j = [k for k in range(3) if k != axis]
+        R = np.eye(3)
+        R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+        return R
+    T_cam_lidar, T_radar_lidar = np.eye(4), np.eye(4)
+    T_cam_lidar[:3, :3] = rot(0, np.deg2rad(7.0)) @ np.array([[0.0, -1, 0], [0, 0, -1], [1, 0, 0]])
+    T_cam_lidar[:3, 3] = [0.15, -0.46, -0.9]
+    T_radar_lidar[:3, :3] = rot(2, rng.uniform(-0.1, 0.1)) @ rot(1, rng.uniform(-0.05, 0.05)) @ rot(0, 0.03)
+    T_radar_lidar[:3, 3] = [-2.5, -0.2, 0.9]
+    return T_cam_lidar, T_radar_lidar
+
+
+def test_box_frames_round_trip():
     rng = np.random.default_rng(2)
+    T_cam_lidar, T_radar_lidar = tilted_frames(rng)
     loc = np.column_stack([rng.uniform(-10, 10, 50), rng.uniform(1, 2, 50), rng.uniform(2, 50, 50)])
     dims = rng.uniform(0.5, 4, size=(50, 3))
     ry = rng.uniform(-np.pi, np.pi, 50)
-    boxes = camera_to_sensor(loc, dims, ry, frame_calib.T_radar_cam)
-    loc2, dims2, ry2 = sensor_to_camera(boxes, frame_calib.T_cam_radar)
-    np.testing.assert_allclose(loc2, loc, atol=1e-4)
-    np.testing.assert_allclose(dims2, dims, atol=1e-5)
-    np.testing.assert_allclose(np.angle(np.exp(1j * (ry2 - ry))), 0, atol=1e-5)
+    boxes = camera_to_sensor(loc, dims, ry, T_cam_lidar, T_radar_lidar)
+    loc2, dims2, ry2 = sensor_to_camera(boxes, T_cam_lidar, T_radar_lidar)
+    np.testing.assert_allclose(loc2, loc, atol=1e-5)  # the boxes are float32
+    np.testing.assert_allclose(dims2, dims, atol=1e-6)
+    np.testing.assert_allclose(np.angle(np.exp(1j * (ry2 - ry))), 0, atol=1e-6)
+    # and from the sensor side: a float32 box survives camera and back to float32 rounding
+    again = camera_to_sensor(loc2, dims2, ry2, T_cam_lidar, T_radar_lidar)
+    np.testing.assert_allclose(again[:, :6], boxes[:, :6], atol=1e-5)
+    np.testing.assert_allclose(np.angle(np.exp(1j * (again[:, 6] - boxes[:, 6]))), 0, atol=1e-6)
+
+
+def test_boxes_are_upright_in_the_lidar_frame():
+    """VoD's definition: the box stands on `loc` along the lidar's z axis, heading -(ry + pi/2) about lidar z."""
+    T_cam_lidar, _ = tilted_frames(np.random.default_rng(3))
+    loc, dims, ry = np.array([[1.0, 1.2, 15.0]]), np.array([[1.6, 1.8, 4.2]]), np.array([0.3])
+    box = camera_to_sensor(loc, dims, ry, T_cam_lidar)[0]
+    bottom = transform_points(np.linalg.inv(T_cam_lidar), loc)[0]
+    np.testing.assert_allclose(box[:3], bottom + [0, 0, 0.8], atol=1e-5)
+    assert box[6] == pytest.approx(-(0.3 + np.pi / 2), abs=1e-6)
+    # a camera-upright reading (centre h/2 above loc along camera -y) would be 7 deg off vertical: 0.1 m here
+    camera_upright = transform_points(np.linalg.inv(T_cam_lidar), loc - [[0, 0.8, 0]])[0]
+    assert np.linalg.norm(camera_upright - box[:3]) > 0.09
 
 
 def test_box_yaw_follows_kitti_convention(frame_calib):
     # a car facing camera +x (ry = 0) heads to the sensor's right: yaw ~ -pi/2 (+ the radar's 0.02 yaw)
-    boxes = camera_to_sensor(np.array([[0.0, 1.0, 10.0]]), np.array([[1.5, 1.6, 3.9]]), np.array([0.0]),
-                             frame_calib.T_radar_cam)
+    labels = Labels(name=np.array(["Car"], dtype=object), truncated=np.zeros(1), occluded=np.zeros(1, dtype=np.int64),
+                    alpha=np.zeros(1), bbox=np.zeros((1, 4)), dims_hwl=np.array([[1.5, 1.6, 3.9]]),
+                    loc=np.array([[0.0, 1.0, 10.0]]), ry=np.array([0.0]), score=np.ones(1))
+    boxes = label_boxes_in_radar(labels, frame_calib)
     assert boxes[0, 6] == pytest.approx(-np.pi / 2 - 0.02, abs=1e-5)
     inside = points_in_boxes(boxes[:, :3], boxes)
     assert inside[0, 0]
 
 
 def test_pose_round_trip(tmp_path):
-    T = np.arange(16, dtype=float).reshape(4, 4)
+    rng = np.random.default_rng(4)
+    transforms = {key: rng.normal(size=(4, 4)) for key in ("UTMToCamera", "odomToCamera", "mapToCamera")}
+    write_pose(tmp_path / "p.json", transforms)
+    lines = (tmp_path / "p.json").read_text().splitlines()
+    assert [next(iter(json.loads(line))) for line in lines] == ["odomToCamera", "mapToCamera", "UTMToCamera"]
+    back = read_pose(tmp_path / "p.json")
+    for key, T in transforms.items():
+        np.testing.assert_array_equal(back[key], T)
+
+
+def test_camera_position_is_the_translation_of_odom_to_camera(tmp_path):
+    T = np.eye(4)
+    T[:3, :3] = [[0, -1, 0], [0, 0, -1], [1, 0, 0]]
+    T[:3, 3] = [5.0, -2.0, 1.3]
     write_pose(tmp_path / "p.json", {"odomToCamera": T})
-    np.testing.assert_array_equal(read_pose(tmp_path / "p.json")["odomToCamera"], T)
+    np.testing.assert_array_equal(camera_position(read_pose(tmp_path / "p.json"), tmp_path / "p.json"), [5, -2, 1.3])
+
+
+ZERO_POSE = json.dumps({"odomToCamera": [0] * 16})
+
+
+@pytest.mark.parametrize("text, message", [
+    ('{"odomToCamera": [1, 2, 3]}\n', r"p.json:1: not a JSON object of 4x4 transforms"),
+    (f"{ZERO_POSE}\n{ZERO_POSE}\n", r"p.json:2: transform 'odomToCamera' is given twice"),
+    (f"{ZERO_POSE}\nnot json\n", r"p.json:2: not a JSON object"),
+])
+def test_bad_pose_files_name_the_line(tmp_path, text, message):
+    (tmp_path / "p.json").write_text(text)
+    with pytest.raises(DataError, match=message):
+        read_pose(tmp_path / "p.json")
 
 
 def test_index_set_round_trip(tmp_path):

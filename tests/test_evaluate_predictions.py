@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lerojd.boxes import camera_to_sensor
+from lerojd.boxes import label_boxes_in_radar
 from lerojd.data.calib import IMAGE_SIZE
 from lerojd.data.vod import _parse_labels_by_line, read_labels
 from lerojd.errors import DataError
@@ -29,7 +29,7 @@ def test_round_trip_back_to_the_radar_box(frame_calib):
     rng = np.random.default_rng(0)
     boxes = radar_boxes(rng, 50)
     lab = detections_to_labels(boxes, rng.random(50), rng.integers(0, 3, 50), frame_calib)
-    back = camera_to_sensor(lab.loc, lab.dims_hwl, lab.ry, frame_calib.T_radar_cam)
+    back = label_boxes_in_radar(lab, frame_calib)
     np.testing.assert_allclose(back[:, :6], boxes[:, :6], atol=1e-4)
     yaw_err = np.angle(np.exp(1j * (back[:, 6] - boxes[:, 6])))
     np.testing.assert_allclose(yaw_err, 0.0, atol=1e-5)

@@ -38,8 +38,8 @@ def frames(root_dir) -> list[str]:
 def label_boxes(layout: VodLayout, frame: str, sensor: str):
     """Labels of a frame and their boxes (K, 7) in the lidar or radar frame."""
     labels, calib = read_labels(layout.label(frame)), layout.calib(frame)
-    T = calib.T_radar_cam if sensor == "radar" else np.linalg.inv(calib.T_cam_lidar)
-    return labels, camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, T)
+    T = calib.T_radar_lidar if sensor == "radar" else np.eye(4)
+    return labels, camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, calib.T_cam_lidar, T)
 
 
 # ------------------------------------------------------------------------------------------------ layout
@@ -114,14 +114,12 @@ def test_labels_are_vod_like(root):
 
 
 def test_2d_boxes_are_projected_3d_corners(root):
-    """Corners from the label through a frame level with the camera (x = z_cam, y = -x_cam, z = -y_cam)."""
+    """Corners of the label's box, upright in the lidar frame as VoD defines it, projected through P2."""
     layout = VodLayout(root[0])
-    T_level_cam = np.array([[0.0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1]])
     checked = 0
     for frame in frames(root[0]):
-        labels = read_labels(layout.label(frame))
-        boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, T_level_cam)
-        corners = transform_points(np.linalg.inv(T_level_cam), box_corners(boxes).reshape(-1, 3))
+        labels, boxes = label_boxes(layout, frame, "lidar")
+        corners = transform_points(layout.calib(frame).T_cam_lidar, box_corners(boxes).reshape(-1, 3))
         uv, depth = project_to_image(corners, layout.calib(frame).P2)
         assert np.all(depth > 0)
         uv = uv.reshape(-1, 8, 2)
@@ -150,7 +148,7 @@ def test_poses_follow_ego_motion_and_separate_sequences(root):
     out, summary = root
     layout = VodLayout(out)
     ids = frames(out)
-    camera = np.array([np.linalg.inv(read_pose(layout.pose(f))["odomToCamera"])[:3, 3] for f in ids])
+    camera = np.array([read_pose(layout.pose(f))["odomToCamera"][:3, 3] for f in ids])
     sequences = find_sequences(ids, camera, max_step=5.0)
     assert [len(s) for s in sequences] == [s["frames"] for s in summary["sequence_list"]]
     steps = np.linalg.norm(np.diff(camera, axis=0), axis=1)
@@ -164,7 +162,7 @@ def test_compensated_velocity_matches_ego_speed_from_poses(root):
     out, _ = root
     layout = VodLayout(out)
     ids = frames(out)
-    camera = np.array([np.linalg.inv(read_pose(layout.pose(f))["odomToCamera"])[:3, 3] for f in ids])
+    camera = np.array([read_pose(layout.pose(f))["odomToCamera"][:3, 3] for f in ids])
     moving = 0
     for i in range(len(ids) - 1):
         speed = np.linalg.norm(camera[i + 1] - camera[i]) / 0.1

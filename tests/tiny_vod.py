@@ -23,6 +23,7 @@ GROUND_Z = -0.5  # ground height in the radar frame (m)
 LIDAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=sensor_pose(np.array([-0.3, 0.0, 0.3]), 0.0))
 RADAR = SensorCalib(P2=P2, R0=np.eye(3), Tr_velo_to_cam=sensor_pose(np.array([2.2, 0.05, -0.6]), 0.02))
 T_LIDAR_RADAR = np.linalg.inv(LIDAR.T_cam_sensor) @ RADAR.T_cam_sensor
+T_RADAR_LIDAR = np.linalg.inv(T_LIDAR_RADAR)
 
 
 def _surface_points(box: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -48,7 +49,7 @@ def frame_objects(rng: np.random.Generator) -> tuple[np.ndarray, list[str]]:
 
 def to_labels(boxes: np.ndarray, names: list[str], scores: np.ndarray | None = None) -> Labels:
     """Radar-frame boxes -> camera-frame KITTI labels with projected 2D boxes."""
-    loc, dims, ry = sensor_to_camera(boxes, RADAR.T_cam_sensor)
+    loc, dims, ry = sensor_to_camera(boxes, LIDAR.T_cam_sensor, T_RADAR_LIDAR)
     corners = transform_points(RADAR.T_cam_sensor, box_corners(boxes).reshape(-1, 3))
     uv, _ = project_to_image(corners, P2)
     uv = uv.reshape(len(boxes), 8, 2)

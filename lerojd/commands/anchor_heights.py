@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from lerojd.boxes import camera_to_sensor
+from lerojd.boxes import label_boxes_in_radar
 from lerojd.data.vod import VodLayout, read_frame_ids, read_labels
 from lerojd.errors import ConfigError, DataError
 from lerojd.io import write_text
@@ -38,8 +38,7 @@ def measured_heights(layout: VodLayout, frames: list[str], classes: list[str]) -
         gt = read_labels(layout.label(frame))
         keep = np.isin(gt.name, classes)
         if keep.any():
-            boxes.append(camera_to_sensor(gt.loc[keep], gt.dims_hwl[keep], gt.ry[keep],
-                                          layout.calib(frame).T_radar_cam))
+            boxes.append(label_boxes_in_radar(gt.select(keep), layout.calib(frame)))
             labels.append(np.array([classes.index(n) for n in gt.name[keep]]))
     if not boxes:
         raise DataError("no ground-truth box of an anchor class in the frames measured")

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import box_corners, camera_to_sensor
+from lerojd.boxes import box_corners, label_boxes_in_radar
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_labels
 from lerojd.datasets import AssemblyConfig, FrameAssembler
@@ -97,7 +97,7 @@ def frame_contents(root: Path, frame: str, base: Path | None = None, thin: list[
         assembler = FrameAssembler(layout, "L", base=base_set, thin=_load_for(spec.path, frame), config=config)
         clouds[spec.name] = assembler.points(frame)[:, :3]
     labels = read_labels(layout.label(frame))
-    boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, layout.calib(frame).T_radar_cam)
+    boxes = label_boxes_in_radar(labels, layout.calib(frame))
     return {"clouds": clouds, "boxes": boxes.reshape(-1, 7), "classes": [str(n) for n in labels.name]}
 
 

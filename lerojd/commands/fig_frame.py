@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lerojd.boxes import camera_to_sensor
+from lerojd.boxes import label_boxes_in_radar
 from lerojd.data.calib import transform_points
 from lerojd.data.vod import VodLayout, read_labels, read_lidar, read_radar
 from lerojd.errors import LerojdError
@@ -29,7 +29,7 @@ def main(args: argparse.Namespace) -> None:
     lidar = transform_points(calib.T_radar_lidar, read_lidar(layout.lidar_bin(frame))[:, :3])
     radar = read_radar(layout.radar_bin(frame))
     labels = read_labels(layout.label(frame))
-    boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, calib.T_radar_cam)
+    boxes = label_boxes_in_radar(labels, calib)
     render_frame(lidar, radar[:, :3], boxes, labels.name, args.out, args.pdf, radar_velocity=radar[:, 5],
                  fov_deg=60.0, title=f"{args.root.name} frame {frame} (radar frame; {len(labels)} labels, "
                  f"{len(radar)} radar points over {args.radar_scans} scan(s))")

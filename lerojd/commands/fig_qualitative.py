@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import camera_to_sensor
+from lerojd.boxes import label_boxes_in_radar
 from lerojd.data.vod import DETECTION_CLASSES, VodLayout, read_frame_ids, read_labels, read_radar
 from lerojd.errors import ConfigError, DataError
 from lerojd.predictions import read_prediction_dir
@@ -56,7 +56,7 @@ def main(args: argparse.Namespace) -> None:
         calib = layout.calib(frame)
         labels = read_labels(layout.label(frame))
         keep = np.isin(labels.name, DETECTION_CLASSES)
-        gt = camera_to_sensor(labels.loc[keep], labels.dims_hwl[keep], labels.ry[keep], calib.T_radar_cam)
+        gt = label_boxes_in_radar(labels.select(keep), calib)
         radar = read_radar(layout.radar_bin(frame))[:, :3]
         row = []
         for pred in predictions:
@@ -65,7 +65,7 @@ def main(args: argparse.Namespace) -> None:
                 boxes, names = np.zeros((0, 7)), []
             else:
                 det = det.select(np.asarray(det.score) >= args.score_threshold)
-                boxes = camera_to_sensor(det.loc, det.dims_hwl, det.ry, calib.T_radar_cam)
+                boxes = label_boxes_in_radar(det, calib)
                 names = list(det.name)
             row.append({"radar": radar, "gt": gt, "boxes": boxes, "names": names})
         panels.append(row)

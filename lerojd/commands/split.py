@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from lerojd.data.split import find_sequences, frames_in_ranges, split_sequences
-from lerojd.data.vod import VodLayout, read_frame_ids, read_pose, write_frame_ids
-from lerojd.errors import ConfigError, DataError
+from lerojd.data.vod import VodLayout, camera_position, read_frame_ids, read_pose, write_frame_ids
+from lerojd.errors import ConfigError
 from lerojd.io import atomic_path, write_json
 
 
@@ -41,12 +41,7 @@ def parse_ranges(text: str, key: str) -> list[list[int]]:
 
 def ego_positions(layout: VodLayout, frames: list[str]) -> np.ndarray:
     """Camera positions in the odometry frame, (F, 3), from the lidar pose files."""
-    positions = []
-    for f in frames:
-        pose = read_pose(layout.pose(f))
-        if "odomToCamera" not in pose:
-            raise DataError(f"{layout.pose(f)}: no 'odomToCamera' transform")
-        positions.append(np.linalg.inv(pose["odomToCamera"])[:3, 3])
+    positions = [camera_position(read_pose(layout.pose(f)), layout.pose(f)) for f in frames]
     return np.array(positions).reshape(-1, 3)
 
 

@@ -238,22 +238,48 @@ def write_labels(path: str | Path, labels: Labels, with_score: bool = True) -> N
 # ----------------------------------------------------------------------------------------------- poses, sets
 
 
+POSE_KEYS = ("odomToCamera", "mapToCamera", "UTMToCamera")  # one JSON object a line, in this order
+
+
 def read_pose(path: str | Path) -> dict[str, np.ndarray]:
-    """A VoD pose file: JSON of 4x4 transforms (e.g. `odomToCamera`), each stored as 16 numbers."""
+    """A VoD pose file: one JSON object a line, each {name: 16 numbers} of a 4x4 transform (docs/vod.md, section
+    5). `odomToCamera` maps camera coordinates into the odometry frame (the devkit's t_odom_camera): its
+    translation is the camera's position. Returns {name: (4, 4) float64}; errors name the file and line."""
     path = Path(path)
     if not path.is_file():
         raise DataError(f"{path}: pose file is missing")
-    try:
-        raw = json.loads(path.read_text())
-        return {key: np.asarray(value, dtype=np.float64).reshape(4, 4) for key, value in raw.items()}
-    except (json.JSONDecodeError, ValueError, TypeError, AttributeError) as err:
-        raise DataError(f"{path}: not a pose file of 4x4 matrices ({err})") from None
+    transforms: dict[str, np.ndarray] = {}
+    for lineno, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            entry = json.loads(line)
+            items = entry.items()
+            parsed = {key: np.asarray(value, dtype=np.float64).reshape(4, 4) for key, value in items}
+        except (json.JSONDecodeError, ValueError, TypeError, AttributeError) as err:
+            raise DataError(f"{path}:{lineno}: not a JSON object of 4x4 transforms ({err})") from None
+        for key, matrix in parsed.items():
+            if key in transforms:
+                raise DataError(f"{path}:{lineno}: transform {key!r} is given twice")
+            if not np.isfinite(matrix).all():
+                raise DataError(f"{path}:{lineno}: transform {key!r} has a non-finite value")
+            transforms[key] = matrix
+    return transforms
 
 
 def write_pose(path: str | Path, transforms: dict[str, np.ndarray]) -> None:
+    """Write transforms as VoD does: one JSON object a line, VoD's keys first in VoD's order."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({k: np.asarray(v).ravel().tolist() for k, v in transforms.items()}) + "\n")
+    order = [k for k in POSE_KEYS if k in transforms] + [k for k in transforms if k not in POSE_KEYS]
+    path.write_text("".join(json.dumps({k: np.asarray(transforms[k]).ravel().tolist()}) + "\n" for k in order))
+
+
+def camera_position(pose: dict[str, np.ndarray], path: str | Path) -> np.ndarray:
+    """The camera's position (3,) in the odometry frame: the translation of `odomToCamera` (camera -> odom)."""
+    if "odomToCamera" not in pose:
+        raise DataError(f"{path}: no 'odomToCamera' transform")
+    return pose["odomToCamera"][:3, 3].copy()
 
 
 def read_frame_ids(path: str | Path) -> list[str]:

@@ -15,19 +15,26 @@ from lerojd.data.synth.labels import frame_labels
 from lerojd.data.synth.lidar import scan
 from lerojd.data.synth.radar import simulate
 from lerojd.data.synth.scene import Scene
-from lerojd.data.synth.sensors import LidarSpec, RadarSpec, Rig, camera_matrix
+from lerojd.data.synth.sensors import LidarSpec, RadarSpec, Rig, camera_matrix, pose
 from lerojd.data.vod import Labels, VodLayout, write_labels, write_points, write_pose
 
 
 @dataclass(frozen=True)
 class Frame:
     """lidar (N, 4) float32 lidar frame, each return once; radar (M, 7) float32 radar frame, 5 scans;
-    labels in the camera frame; T_cam_odom (4, 4) world (odometry) -> camera."""
+    labels in the camera frame; T_odom_cam (4, 4) camera -> world (odometry): the camera's pose, which VoD's
+    pose files call `odomToCamera`."""
 
     lidar: np.ndarray
     radar: np.ndarray
     labels: Labels
-    T_cam_odom: np.ndarray
+    T_odom_cam: np.ndarray
+
+
+# The map and UTM frames of the pose files: fixed offsets from the odometry frame (a Delft-like UTM 31N
+# position and grid convergence), so that the files carry all three of VoD's transforms.
+T_MAP_ODOM = pose([-747.8, 1021.6, 0.0])
+T_UTM_MAP = pose([594620.0, 5761497.0, 0.0], yaw=np.deg2rad(1.07))
 
 
 def simulate_frame(scene: Scene, index: int, rng: np.random.Generator, rig: Rig,
@@ -41,7 +48,7 @@ def simulate_frame(scene: Scene, index: int, rng: np.random.Generator, rig: Rig,
     radar = simulate(scene, t, rig.T_ego_radar, sweep, rng, radar_spec)
     labels, _ = frame_labels(boxes, scene.actors.name, sweep.visible, sweep.footprint, np.linalg.inv(T_world_ego),
                              rig.T_cam_ego, rig.T_ego_lidar, camera_matrix())
-    return Frame(sweep.points, radar, labels, rig.T_cam_ego @ np.linalg.inv(T_world_ego))
+    return Frame(sweep.points, radar, labels, T_world_ego @ rig.T_ego_cam)
 
 
 def write_frame(layout: VodLayout, frame: str, data: Frame, calib_text: dict[str, str]) -> None:
@@ -60,4 +67,6 @@ def write_frame(layout: VodLayout, frame: str, data: Frame, calib_text: dict[str
     write_points(layout.radar_bin(frame, 5), data.radar)
     for sensor in ("lidar", "radar", "radar_5frames"):
         write_labels(Path(layout.root) / sensor / "training" / "label_2" / f"{frame}.txt", data.labels)
-    write_pose(layout.pose(frame), {"odomToCamera": data.T_cam_odom})
+    T_map_cam = T_MAP_ODOM @ data.T_odom_cam
+    write_pose(layout.pose(frame), {"odomToCamera": data.T_odom_cam, "mapToCamera": T_map_cam,
+                                    "UTMToCamera": T_UTM_MAP @ T_map_cam})

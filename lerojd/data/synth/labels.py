@@ -3,7 +3,7 @@
 An actor is labelled when its box centre lies within 50 m of the lidar (planar), projects into the camera
 image in front of the camera, and the lidar sees it (at least one ray hits it first): VoD annotates
 objects within 50 m inside the camera's field of view (docs/vod.md, section 4).
-The 2D box is the projection of the label's 3D corners through P2, clipped to the image; far and small
+The 2D box is the projection of the box's 3D corners through P2, clipped to the image; far and small
 objects get boxes lower than the 40 px the evaluation requires, as in VoD. Occlusion follows the lidar:
 the share of the rays that would hit the actor alone that hit it first (>= 0.7: 0, >= 0.3: 1, else 2).
 `truncated` is 0 (VoD leaves the field unused) and the 16th column is 1, as VoD writes.
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lerojd.boxes import sensor_to_camera
+from lerojd.boxes import box_corners, camera_to_sensor, sensor_to_camera
 from lerojd.data.calib import IMAGE_SIZE, project_to_image, transform_points
 from lerojd.data.vod import Labels
 
@@ -21,22 +21,11 @@ MAX_LABEL_RANGE = 50.0  # m, planar distance from the lidar
 OCCLUSION_THRESHOLDS = (0.7, 0.3)  # visible share at or above which an actor is level 0, level 1
 
 
-def camera_corners(loc: np.ndarray, dims_hwl: np.ndarray, ry: np.ndarray) -> np.ndarray:
-    """Corners (N, 8, 3) of camera-frame label boxes: bottom centre loc (N, 3), dims h w l (N, 3), rotation
-    ry (N,) about camera y (down); the box's length runs along (cos ry, 0, -sin ry)."""
-    h, w, l = (np.asarray(dims_hwl, dtype=np.float64).reshape(-1, 3).T)
-    x = np.array([1, 1, -1, -1, 1, 1, -1, -1]) / 2 * l[:, None]
-    y = np.array([0, 0, 0, 0, -1, -1, -1, -1]) * h[:, None]
-    z = np.array([1, -1, -1, 1, 1, -1, -1, 1]) / 2 * w[:, None]
-    c, s = np.cos(ry)[:, None], np.sin(ry)[:, None]
-    return np.stack([c * x + s * z, y, -s * x + c * z], axis=-1) + np.asarray(loc, dtype=np.float64)[:, None]
-
-
-def image_boxes(loc: np.ndarray, dims_hwl: np.ndarray, ry: np.ndarray, P2: np.ndarray,
+def image_boxes(boxes_lidar: np.ndarray, T_cam_lidar: np.ndarray, P2: np.ndarray,
                 image_size: tuple[int, int] = IMAGE_SIZE) -> tuple[np.ndarray, np.ndarray]:
-    """2D boxes (N, 4) left top right bottom in px of camera-frame label boxes, clipped to the image, and
-    whether all 8 corners lie at least 0.1 m in front of the camera (N,) bool."""
-    corners = camera_corners(loc, dims_hwl, ry).reshape(-1, 3)
+    """2D boxes (N, 4) left top right bottom in px of lidar-frame boxes (N, 7), their 8 corners projected through
+    P2 and clipped to the image, and whether all 8 corners lie at least 0.1 m in front of the camera (N,) bool."""
+    corners = transform_points(T_cam_lidar, box_corners(boxes_lidar).reshape(-1, 3))
     uv, depth = project_to_image(corners, P2)
     uv, depth = uv.reshape(-1, 8, 2), depth.reshape(-1, 8)
     width, height = image_size
@@ -59,15 +48,16 @@ def frame_labels(boxes_world: np.ndarray, names: np.ndarray, visible: np.ndarray
     """Labels of one frame and the indices (K,) of the labelled actors.
 
     boxes_world (A, 7) actor boxes in the world frame; names (A,); visible, footprint (A,) lidar rays.
-    Boxes go world -> ego (upright, yaw only) -> camera; the camera is level with the ego, so the
-    camera-frame boxes are upright and fully described by (loc, h w l, ry).
+    Boxes go world -> ego (upright, yaw only) -> the label fields as VoD defines them, upright in the lidar
+    frame (lerojd/boxes.py); the 2D box is the projection of that labelled box's corners, as VoD computes it.
     """
     yaw_ego = np.arctan2(T_ego_world[1, 0], T_ego_world[0, 0])
     boxes = np.column_stack([transform_points(T_ego_world, boxes_world[:, :3]), boxes_world[:, 3:6],
                              boxes_world[:, 6] + yaw_ego]).reshape(-1, 7)
     centre_lidar = transform_points(np.linalg.inv(T_ego_lidar), boxes[:, :3])
-    loc, dims, ry = sensor_to_camera(boxes, T_cam_ego)
-    bbox, in_front = image_boxes(loc, dims, ry, P2)
+    T_cam_lidar = T_cam_ego @ T_ego_lidar
+    loc, dims, ry = sensor_to_camera(boxes, T_cam_lidar, T_ego_lidar)
+    bbox, in_front = image_boxes(camera_to_sensor(loc, dims, ry, T_cam_lidar), T_cam_lidar, P2)
     centre_cam = transform_points(T_cam_ego, boxes[:, :3])
     uv, depth = project_to_image(centre_cam, P2)
     width, height = IMAGE_SIZE

@@ -5,8 +5,11 @@ VoD vehicle (docs/vod.md, section 3): a roof lidar 1.8 m above the ground, the
 radar behind the front bumper about 2.5 m ahead of the lidar and 0.94 m lower (the release's hard-coded
 lidar-radar shift is x +2.5065, y +0.2025, z -0.9356), a camera behind the windscreen with VoD's
 intrinsics (fx = fy = 1495.47 px, cx = 961.27 px, cy = 624.90 px, 1936 x 1216 image, R0 = identity).
-Lidar and radar carry small mounting rotations, as real calibrations do. The camera is level with the
-ego frame, so that upright objects stay upright in the KITTI camera frame of the labels.
+Lidar and radar carry small mounting rotations, as real calibrations do. The camera is turned against the
+ego frame as VoD's camera is against its lidar (yaw -0.354, pitch -6.812, roll -0.872 deg: fitted to the
+rotation of VoD's lidar calibration to 5e-8), 1.30 m above the ground as VoD's poses place it; so upright
+objects are not upright in the KITTI camera frame, and the labels define boxes as VoD does, upright in the
+lidar frame (lerojd/boxes.py).
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ CX, CY = 961.272, 624.897  # principal point, px
 
 # sensor axes (x forward, y left, z up) -> camera axes (x right, y down, z forward)
 SENSOR_TO_CAMERA_AXES = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]])
+# the camera's mounting (yaw, pitch, roll) in rad: VoD's camera against its lidar (module docstring)
+CAMERA_ANGLES = tuple(np.deg2rad([-0.354, -6.812, -0.872]))
 
 
 def rotation(yaw: float, pitch: float = 0.0, roll: float = 0.0) -> np.ndarray:
@@ -55,7 +60,7 @@ class Rig:
     T_ego_radar: np.ndarray = field(default_factory=lambda: pose(
         [2.51, 0.20, 0.86], yaw=np.deg2rad(-0.60), pitch=np.deg2rad(0.10), roll=np.deg2rad(0.15)))
     # camera-axes frame: the rotation maps camera axes into the ego frame (camera z = ego x, ...)
-    T_ego_cam: np.ndarray = field(default_factory=lambda: _camera_pose([0.45, 0.0, 1.35]))
+    T_ego_cam: np.ndarray = field(default_factory=lambda: _camera_pose([0.45, 0.0, 1.30], *CAMERA_ANGLES))
 
     @property
     def T_cam_ego(self) -> np.ndarray:
@@ -67,9 +72,10 @@ class Rig:
         return SensorCalib(P2=camera_matrix(), R0=np.eye(3), Tr_velo_to_cam=self.T_cam_ego @ T_ego_sensor)
 
 
-def _camera_pose(xyz) -> np.ndarray:
+def _camera_pose(xyz, yaw: float = 0.0, pitch: float = 0.0, roll: float = 0.0) -> np.ndarray:
     T = np.eye(4)
-    T[:3, :3] = SENSOR_TO_CAMERA_AXES.T  # columns: camera x, y, z axes written in ego coordinates
+    # columns: camera x, y, z axes written in ego coordinates, after the mounting rotation
+    T[:3, :3] = rotation(yaw, pitch, roll) @ SENSOR_TO_CAMERA_AXES.T
     T[:3, 3] = xyz
     return T
 
