@@ -15,6 +15,7 @@ import pytest
 
 from lerojd.boxes import label_boxes_in_radar, radar_boxes_to_camera
 from lerojd.data.calib import transform_points
+from lerojd.data.indexsets import IndexSet
 from lerojd.data.synth.frame import simulate_frame, write_frame
 from lerojd.data.synth.labels import frame_labels
 from lerojd.data.synth.scene import build_scene
@@ -178,3 +179,23 @@ def test_mini_vod_labels_are_vods_boxes():
     # label files hold 4 decimals; the lidar's 0.15 deg mounting tilt against the ego bends the heading slightly
     assert np.abs(centre - truth).max() < 2e-4
     assert angle_error(yaw, np.arctan2(heading[:, 1], heading[:, 0])).max() < 5e-4
+
+
+def test_dedup_on_the_real_files_keeps_each_distinct_point_once(tmp_path):
+    """`lerojd dedup` on VoD's own clouds (every point stored twice, VoD issue #72), crop off: one of each."""
+    root = write_vod_example(tmp_path / "vod", train=FRAMES, val=FRAMES[2:])
+    split = tmp_path / "split"
+    split.mkdir()
+    for name, ids in (("train", FRAMES[:2]), ("val", FRAMES[2:]), ("test", FRAMES[2:])):
+        (split / f"{name}.txt").write_text("".join(f"{i}\n" for i in ids))
+    subprocess.run([sys.executable, "-m", "lerojd.cli", "dedup", "--data-root", str(root), "--split-dir", str(split),
+                    "--no-crop", "--out", str(tmp_path / "base.npz"), "--manifest", str(tmp_path / "base.json")],
+                   check=True, capture_output=True, text=True)
+    base = IndexSet.load(tmp_path / "base.npz")
+    for frame in FRAMES:
+        cloud = devkit(root, frame)[0].get_lidar_scan()
+        distinct = np.unique(cloud, axis=0)
+        assert len(distinct) * 2 == len(cloud)  # the duplication the paper removes
+        kept = cloud[base[frame]]
+        assert len(kept) == len(distinct)
+        np.testing.assert_array_equal(np.unique(kept, axis=0), distinct)
