@@ -131,18 +131,40 @@ def test_logit_reg_needs_the_same_anchor_grid():
                        score_thresh=0.5, beta=1 / 9, code_weights=torch.ones(7))
 
 
-def test_logit_cls_by_hand_and_with_resizing():
-    s = torch.zeros(1, 2, 2, 3)  # probabilities 0.5
-    t = torch.full((1, 2, 2, 3), math.log(3.0))  # probabilities 0.75
-    assert math.isclose(float(logit_cls_loss(s, t)), 0.25 ** 2, rel_tol=1e-6)
+def test_logit_cls_by_hand_sums_the_channels_of_a_location():
+    # one location, A = 2 anchors x K = 3 classes; the student's probabilities 0.5, the teacher's below
+    p_t = torch.tensor([0.75, 0.5, 0.25, 0.9, 0.5, 0.6])
+    s, t = torch.zeros(1, 1, 1, 6), torch.logit(p_t).view(1, 1, 1, 6)
+    by_hand = 0.25 ** 2 + 0 + 0.25 ** 2 + 0.4 ** 2 + 0 + 0.1 ** 2  # = 0.3; the old mean over elements: 0.05
+    assert math.isclose(float(logit_cls_loss(s, t)), by_hand, rel_tol=1e-6)
+    # two frames of 2 x 2 locations: the mean over the 8 locations of each location's channel sum
+    s = torch.zeros(2, 2, 2, 6)
+    t = torch.zeros(2, 2, 2, 6)
+    t[0, 1, 0] = torch.logit(p_t)  # one location as above, the other seven agree with the student
+    assert math.isclose(float(logit_cls_loss(s, t)), by_hand / 8, rel_tol=1e-6)
+
+
+def test_logit_cls_per_location_scale_does_not_change_with_the_anchors_per_location():
+    # the same location with A = 1 (K = 3) and with A = 3: the added anchors agree (difference 0) ...
+    p_t = torch.tensor([0.75, 0.5, 0.25])
+    one_anchor = logit_cls_loss(torch.zeros(1, 1, 1, 3), torch.logit(p_t).view(1, 1, 1, 3))
+    three = torch.zeros(1, 1, 1, 9)
+    three[..., :3] = torch.logit(p_t)
+    # ... so the location's term stays 2 * 0.25^2 (a mean over every element would divide it by 3 more)
+    assert math.isclose(float(one_anchor), 0.125, rel_tol=1e-6)
+    assert math.isclose(float(logit_cls_loss(torch.zeros(1, 1, 1, 9), three)), 0.125, rel_tol=1e-6)
+
+
+def test_logit_cls_resizes_the_student():
+    t = torch.full((1, 2, 2, 3), math.log(3.0))  # probabilities 0.75 against the student's 0.5
     # a student map of another size is resized (bilinearly) to the teacher's: a constant stays constant
-    assert math.isclose(float(logit_cls_loss(torch.zeros(1, 4, 4, 3), t)), 0.25 ** 2, rel_tol=1e-6)
+    assert math.isclose(float(logit_cls_loss(torch.zeros(1, 4, 4, 3), t)), 3 * 0.25 ** 2, rel_tol=1e-6)
     s_big = torch.randn(2, 8, 8, 3)
     t_small = torch.randn(2, 4, 4, 3)
     resized = F.interpolate(torch.sigmoid(s_big).permute(0, 3, 1, 2), size=(4, 4), mode="bilinear",
                             align_corners=False).permute(0, 2, 3, 1)
-    np.testing.assert_allclose(float(logit_cls_loss(s_big, t_small)),
-                               float(((resized - torch.sigmoid(t_small)) ** 2).mean()), rtol=1e-6)
+    squared = (resized - torch.sigmoid(t_small)) ** 2  # (2, 4, 4, 3): 32 locations on the teacher's grid
+    np.testing.assert_allclose(float(logit_cls_loss(s_big, t_small)), float(squared.sum() / 32), rtol=1e-6)
     with pytest.raises(ValueError, match="anchors x classes"):
         logit_cls_loss(torch.zeros(1, 2, 2, 3), torch.zeros(1, 2, 2, 6))
 

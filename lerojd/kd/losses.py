@@ -10,9 +10,11 @@ Head maps are the detector's raw outputs: cls (B, H, W, A*K) logits, box (B, H, 
   difference before the smooth-L1 (OpenPCDet's WeightedSmoothL1Loss), on the anchors where the teacher's
   max class probability is >= a threshold; per sample normalised by its number of such anchors (>= 1),
   summed over the batch and divided by B, as the detector normalises by its positive anchors.
-- logit-KD classification `logit_cls_loss`: mean squared difference of the sigmoid class probabilities
-  over every anchor, class and location (no mask: the paper names none, the release's masks were off);
-  a student map of another size is first resized bilinearly to the teacher's (the paper's kappa).
+- logit-KD classification `logit_cls_loss`: squared differences of the sigmoid class probabilities, summed
+  over the A*K anchor-class channels of a BEV location and averaged over the B*H*W locations (the
+  release's normaliser, and the paper's eq. A2: an expectation over locations of a norm over the
+  channels); no mask (the paper names none, the release's masks were off); a student map of another size
+  is first resized bilinearly to the teacher's (the paper's kappa).
 - feature-KD `feature_loss`: mean squared difference between the rotated-RoI-aligned (G x G) features of
   the student's last BEV map, resized to the teacher's if needed and passed through the adapter (paper:
   psi(phi(kappa(f_s)))), and those of the teacher's map, on the ground-truth boxes; mean over boxes,
@@ -21,7 +23,8 @@ Head maps are the detector's raw outputs: cls (B, H, W, A*K) logits, box (B, H, 
   per-class thresholds tau, less those that duplicate a GT box (rotated BEV IoU); it replaces the GT set
   of the detection loss.
 
-The paper writes L2 norms under an expectation; like SparseKD (its source) these are mean squared errors.
+The paper writes L2 norms under an expectation; like SparseKD (its source) these are squared errors: per
+location summed over the channels for L_l-cls, the mean over boxes, channels and bins for L_feat.
 """
 
 from __future__ import annotations
@@ -73,10 +76,13 @@ def _resize_like(x: Tensor, size: tuple[int, int], channels_last: bool) -> Tenso
 
 
 def logit_cls_loss(student_cls: Tensor, teacher_cls: Tensor) -> Tensor:
-    """L_l-cls (supplementary eq. A2), unweighted scalar: mean of (kappa(sigmoid(s)) - sigmoid(t))^2.
+    """L_l-cls (supplementary eq. A2), unweighted scalar: sum over the channels (A*K) of
+    (kappa(sigmoid(s)) - sigmoid(t))^2, averaged over the B*H*W locations of the teacher's map.
 
     student_cls (B, Hs, Ws, A*K), teacher_cls (B, Ht, Wt, A*K) logits; the student's probabilities are
-    resized to (Ht, Wt) when the sizes differ.
+    resized to (Ht, Wt) when the sizes differ. The release's normaliser (its mask is (B, H, W), the sum
+    over every channel divided by its sum): a location's term does not shrink as A*K grows, which a mean
+    over every element (an 18th of it at A*K = 18) would do (docs/distillation.md, section 2).
     """
     if student_cls.shape[0] != teacher_cls.shape[0] or student_cls.shape[3] != teacher_cls.shape[3]:
         raise ValueError(f"logit-KD classification: student {tuple(student_cls.shape)} and teacher "
@@ -84,7 +90,8 @@ def logit_cls_loss(student_cls: Tensor, teacher_cls: Tensor) -> Tensor:
     p_s = torch.sigmoid(student_cls)
     if p_s.shape[1:3] != teacher_cls.shape[1:3]:
         p_s = _resize_like(p_s, tuple(teacher_cls.shape[1:3]), channels_last=True)
-    return F.mse_loss(p_s, torch.sigmoid(teacher_cls).to(p_s.dtype))
+    squared = (p_s - torch.sigmoid(teacher_cls).to(p_s.dtype)) ** 2
+    return squared.sum(dim=-1).mean()
 
 
 def gt_rois(gt_boxes: Tensor) -> tuple[Tensor, Tensor]:
