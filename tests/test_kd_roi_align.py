@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 import torch
+import torch.nn.functional as F
 
 from lerojd.kd.roi_align import box_sample_points, rotated_roi_align
 
@@ -116,3 +117,40 @@ def test_gradient_is_the_bilinear_weights():
 def test_no_boxes():
     out = rotated_roi_align(torch.ones((2, 3, 8, 8)), torch.zeros((0, 7)), torch.zeros(0, dtype=torch.long), RANGE)
     assert out.shape == (0, 3, 7, 7)
+
+
+def release_affine_grid(boxes: torch.Tensor, pcr, h: int, w: int, grid: int) -> torch.Tensor:
+    """The sampling grid (N, G, G, 2) that the release's feature-KD pool (SparseKD's RotatedGridPool) hands to
+    `grid_sample(align_corners=False)`, written from its formula: an affine grid normalised by (W - 1), (H - 1)
+    (docs/deviations.md, section 1.10)."""
+    sx, sy = (pcr[3] - pcr[0]) / w, (pcr[4] - pcr[1]) / h
+    x1, x2 = (boxes[:, 0] - boxes[:, 3] / 2 - pcr[0]) / sx, (boxes[:, 0] + boxes[:, 3] / 2 - pcr[0]) / sx
+    y1, y2 = (boxes[:, 1] - boxes[:, 4] / 2 - pcr[1]) / sy, (boxes[:, 1] + boxes[:, 4] / 2 - pcr[1]) / sy
+    c, s = torch.cos(boxes[:, 6]), torch.sin(boxes[:, 6])
+    theta = torch.stack([(x2 - x1) / (w - 1) * c, -(y2 - y1) / (w - 1) * s, (x1 + x2 - w + 1) / (w - 1),
+                         (x2 - x1) / (h - 1) * s, (y2 - y1) / (h - 1) * c, (y1 + y2 - h + 1) / (h - 1)], 1)
+    return F.affine_grid(theta.view(-1, 2, 3), [boxes.shape[0], 1, grid, grid], align_corners=False)
+
+
+def test_the_releases_pool_is_ours_on_boxes_stretched_by_w_over_w_minus_1():
+    # the release samples pixel x' W / (W - 1) - 0.5 for the cell coordinate x' = (x - xmin) / sx where ours
+    # samples x' - 0.5: the same as ours on boxes stretched by W / (W - 1) about the range's corner (x and y),
+    # i.e. up to one cell off towards the far edges. A square map, as the paper's 160 x 160 (with W != H the
+    # stretch differs along x and y and is no longer a stretch of the boxes)
+    rng = np.random.default_rng(3)
+    h, w, n, grid = 8, 8, 9, 3
+    pcr = RANGE
+    features = torch.as_tensor(rng.normal(size=(1, 2, h, w)))
+    boxes = torch.as_tensor(np.column_stack([rng.uniform(0, 8, n), rng.uniform(-4, 4, n), np.zeros(n),
+                                             rng.uniform(0.5, 3, n), rng.uniform(0.5, 2, n), np.ones(n),
+                                             rng.uniform(-3, 3, n)]))
+    sampled = F.grid_sample(features, release_affine_grid(boxes, pcr, h, w, grid).view(1, n * grid, grid, 2),
+                            align_corners=False)[0].reshape(2, n, grid, grid).permute(1, 0, 2, 3)
+    stretched = boxes.clone()
+    for axis, size in ((0, w), (1, h)):
+        stretched[:, axis] = (boxes[:, axis] - pcr[axis]) * size / (size - 1) + pcr[axis]
+        stretched[:, 3 + axis] = boxes[:, 3 + axis] * size / (size - 1)
+    ours = rotated_roi_align(features, boxes, torch.zeros(n, dtype=torch.long), pcr, grid)
+    np.testing.assert_allclose(sampled.numpy(), rotated_roi_align(features, stretched, torch.zeros(n, dtype=torch.long),
+                                                                 pcr, grid).numpy(), atol=1e-12)
+    assert float((sampled - ours).abs().max()) > 0.1  # without the stretch they differ

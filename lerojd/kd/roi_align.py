@@ -11,7 +11,14 @@ Sampling. Each box (x, y, z, l, w, h, yaw), radar frame, yaw counter-clockwise f
 of sample points at the centres of G x G equal bins of its BEV rectangle: bin (i, j) lies at
 ((j + 0.5) / G - 0.5) l along the heading and ((i + 0.5) / G - 0.5) w across it (to the box's left).
 Every sample is one bilinear interpolation of the four surrounding cell centres, where cells outside the
-map count as zero (grid_sample `padding_mode="zeros"`); one sample per bin, as SparseKD's RotatedGridPool.
+map count as zero (grid_sample `padding_mode="zeros"`); one sample per bin.
+
+The release's feature-KD pool (SparseKD's RotatedGridPool) also takes one sample per bin, but not at these
+points: it normalises its affine grid by (W - 1) and (H - 1) and samples it with `align_corners=False`, so
+its samples lie x' / (W - 1) cells beyond the true ones (x' the cell coordinate: up to one cell, 0.32 m at
+paper scale, towards the far edges) and its boxes are stretched by W / (W - 1). This module does not
+repeat that; on boxes stretched by W / (W - 1) it gives the release's samples (docs/deviations.md,
+section 1.10).
 """
 
 from __future__ import annotations
