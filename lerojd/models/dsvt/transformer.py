@@ -6,8 +6,10 @@ Each stage builds two partitions of its pillars (lerojd.models.dsvt.sets): parti
 and the second shift. Block b uses partition b % 2; inside a block, one encoder layer attends within the
 partition's Y_MAJOR sets and a second within its X_MAJOR sets, and a residual add & norm wraps the pair.
 Every encoder layer has its own position embedding of the pillars' in-window positions in the partition it
-attends in. (OpenPCDet's DSVT feeds the second encoder layer of each block the embedding of the other
-partition's windows, a mismatch its code marks as a known bug; docs/dsvt.md, section 5.)
+attends in. (OpenPCDet's DSVT gives encoder layer i of every block the embedding of partition i's windows
+while the block attends in partition b % 2, so the layer that gets the other partition's embedding is the
+second in blocks 0 and 2 and the first in blocks 1 and 3, a mismatch its code marks as a known bug;
+docs/dsvt.md, section 5.)
 """
 
 from __future__ import annotations
