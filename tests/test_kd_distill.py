@@ -17,9 +17,10 @@ from lerojd.data.vod import VodLayout
 from lerojd.datasets import AssemblyConfig, DetectionDataset, FrameAssembler
 from lerojd.errors import ConfigError, DataError
 from lerojd.kd import Distiller, KDConfig, Teacher, collate_with_teacher, kd_losses, rotated_roi_align
-from lerojd.kd.losses import gt_rois
+from lerojd.kd.losses import gt_rois, logit_reg_loss, merge_teacher_boxes
 from lerojd.kd_terms import VARIANTS, offered_variants
 from lerojd.models import build_detector, load_model_config
+from lerojd.models.losses import anchor_targets
 from tests.test_kd_losses import identity_adapter, random_batch, tiny_model_config
 from tests.tiny_vod import write_tiny_vod
 
@@ -127,6 +128,26 @@ def test_label_kd_without_confident_teacher_boxes_is_the_gt_loss(student_net, te
     assert float(loss.detach()) == pytest.approx(float(plain.detach()), rel=1e-6)
     some_kept = Distiller(KDConfig(variant="label", tau=(0.2, 0.2, 0.2)), student.cfg, teacher)
     assert float(some_kept.loss(student, batch)[0].detach()) != pytest.approx(float(plain.detach()), rel=1e-3)
+
+
+def test_logit_kd_on_student_positives_uses_the_merged_set_of_label_kd(student_net, teacher_net):
+    # as the release's box_cls_labels: the student's assignment on the set its detection loss sees
+    student = copy.deepcopy(student_net).train()
+    teacher = Teacher(copy.deepcopy(teacher_net))
+    cfg = KDConfig(variant="joint", logit_reg_anchors="student_positive", tau=(0.3, 0.3, 0.3))
+    batch = random_batch(7, teacher=True)
+    torch.manual_seed(0)
+    _, parts = Distiller(cfg, student.cfg, teacher).loss(student, batch)
+    torch.manual_seed(0)
+    preds, t_preds = student(batch), teacher(batch)
+    merged = merge_teacher_boxes(batch["gt_boxes"], teacher.detections(t_preds), torch.tensor(cfg.tau), 0.1)
+    assert merged.shape[1] > batch["gt_boxes"].shape[1]  # the teacher adds boxes
+    labels, _ = anchor_targets(student, merged)
+    expected = 0.3 * logit_reg_loss(preds["box"], t_preds["box"], labels > 0, beta=student.cfg.smooth_l1_beta,
+                                    code_weights=student.code_weights)
+    assert parts["l_reg"] == pytest.approx(float(expected.detach()), rel=1e-6)
+    gt_labels, _ = anchor_targets(student, batch["gt_boxes"])
+    assert not torch.equal(labels > 0, gt_labels > 0)
 
 
 def test_setup_errors(student_net, teacher_net):

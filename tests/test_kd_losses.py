@@ -25,7 +25,7 @@ from lerojd.kd import (
     merge_teacher_boxes,
     student_train_config,
 )
-from lerojd.kd.losses import confident_anchors
+from lerojd.kd.losses import confident_anchors, positive_anchors
 from lerojd.models import build_detector, collate
 from lerojd.models.config import ModelConfig
 from lerojd.models.losses import add_sin_difference, detection_loss, flat_anchor_maps, smooth_l1
@@ -102,13 +102,13 @@ def test_logit_reg_by_hand_code_weights_before_smooth_l1():
     s = torch.tensor([0.1, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0]).view(1, 1, 1, 7)
     t = torch.tensor([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]).view(1, 1, 1, 7)
     cw = torch.tensor([1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 1.0])
-    got = logit_reg_loss(s, t, torch.full((1, 1, 1, 1), 2.0), num_classes=1, score_thresh=0.5, beta=1 / 9,
-                         code_weights=cw)
+    confident = confident_anchors(torch.full((1, 1, 1, 1), 2.0), num_classes=1, score_thresh=0.5)
+    got = logit_reg_loss(s, t, confident, beta=1 / 9, code_weights=cw)
     # |0.1| < 1/9: 0.5 * 0.01 * 9 = 0.045; z: 2 * 0.5 = 1.0 >= 1/9: 1.0 - 0.5 / 9
     assert math.isclose(float(got), 0.045 + 1.0 - 0.5 / 9, rel_tol=1e-6)
     # below the threshold the anchor does not count
-    assert float(logit_reg_loss(s, t, torch.full((1, 1, 1, 1), -2.0), num_classes=1, score_thresh=0.5,
-                                beta=1 / 9, code_weights=cw)) == 0.0
+    unsure = confident_anchors(torch.full((1, 1, 1, 1), -2.0), num_classes=1, score_thresh=0.5)
+    assert not unsure.any() and float(logit_reg_loss(s, t, unsure, beta=1 / 9, code_weights=cw)) == 0.0
 
 
 def test_logit_reg_ignores_a_half_turn_and_normalises_per_sample():
@@ -116,19 +116,32 @@ def test_logit_reg_ignores_a_half_turn_and_normalises_per_sample():
     t = torch.randn(b, 2, 2, a * 7)
     s = t.clone()
     s[..., 6::7] += math.pi  # sin-difference: headings a half-turn apart agree (the direction head decides)
-    cls = torch.full((b, 2, 2, a), 5.0)
-    kw = {"num_classes": 1, "score_thresh": 0.5, "beta": 1 / 9, "code_weights": torch.ones(7)}
-    assert float(logit_reg_loss(s, t, cls, **kw)) < 1e-5
+    every = torch.ones((b, 2 * 2 * a), dtype=torch.bool)
+    kw = {"beta": 1 / 9, "code_weights": torch.ones(7)}
+    assert float(logit_reg_loss(s, t, every, **kw)) < 1e-5
     s2 = t + 1.0
     ps, pt = add_sin_difference(s2.reshape(b, -1, 7), t.reshape(b, -1, 7))
-    expected = smooth_l1(ps - pt, 1 / 9).sum(-1).mean(-1).mean()  # every anchor confident: mean per sample
-    np.testing.assert_allclose(float(logit_reg_loss(s2, t, cls, **kw)), float(expected), rtol=1e-6)
+    per_anchor = smooth_l1(ps - pt, 1 / 9).sum(-1)  # (B, 12)
+    np.testing.assert_allclose(float(logit_reg_loss(s2, t, every, **kw)), float(per_anchor.mean(-1).mean()),
+                               rtol=1e-6)  # every anchor chosen: the mean per sample, then over the batch
+    some = torch.zeros_like(every)
+    some[0, [1, 5]] = True  # sample 0: two anchors, each 1/2; sample 1: none (normaliser clamped to 1)
+    expected = (per_anchor[0, 1] + per_anchor[0, 5]) / 2 / b
+    np.testing.assert_allclose(float(logit_reg_loss(s2, t, some, **kw)), float(expected), rtol=1e-6)
 
 
-def test_logit_reg_needs_the_same_anchor_grid():
+def test_logit_reg_needs_the_same_anchor_grid_and_a_mask_of_its_anchors():
     with pytest.raises(ValueError, match="same anchor grid"):
-        logit_reg_loss(torch.zeros(1, 2, 2, 7), torch.zeros(1, 4, 4, 7), torch.zeros(1, 4, 4, 1), num_classes=1,
-                       score_thresh=0.5, beta=1 / 9, code_weights=torch.ones(7))
+        logit_reg_loss(torch.zeros(1, 2, 2, 7), torch.zeros(1, 4, 4, 7), torch.ones((1, 16), dtype=torch.bool),
+                       beta=1 / 9, code_weights=torch.ones(7))
+    with pytest.raises(ValueError, match="anchor mask"):
+        logit_reg_loss(torch.zeros(1, 2, 2, 14), torch.zeros(1, 2, 2, 14), torch.ones((1, 4), dtype=torch.bool),
+                       beta=1 / 9, code_weights=torch.ones(7))
+
+
+def test_positive_anchors_are_the_foreground_labels_only():
+    labels = torch.tensor([[-1, 0, 1, 3], [2, -1, 0, 0]])  # ignored, background, classes 1..K
+    assert positive_anchors(labels).tolist() == [[False, False, True, True], [True, False, False, False]]
 
 
 def test_logit_cls_by_hand_sums_the_channels_of_a_location():
@@ -228,6 +241,27 @@ def test_variants_pick_their_terms_and_weights(model):
     assert kd_losses(moved, preds, batch, KDConfig(variant="init"), None, net.cfg) == {}
 
 
+def test_logit_reg_on_the_students_positive_anchors(model):
+    net = copy.deepcopy(model).eval()
+    batch = random_batch(0)
+    with torch.no_grad():
+        teacher, student = net(batch), net(random_batch(3))
+    labels, _ = assign_targets(net.anchors, net.anchor_grid, net.anchor_classes, batch["gt_boxes"], net.matched,
+                               net.unmatched)
+    cfg = KDConfig(variant="logit", logit_reg_anchors="student_positive")
+    got = kd_losses(student, teacher, batch, cfg, None, net.cfg, student_labels=labels)["l_reg"]
+    # by hand: per frame the mean over its positive anchors of the smooth-L1 sum, then the mean over frames
+    ps, pt = add_sin_difference(student["box"].reshape(2, -1, 7), teacher["box"].reshape(2, -1, 7))
+    per_anchor = smooth_l1(ps - pt, net.cfg.smooth_l1_beta).sum(-1)
+    expected = sum(per_anchor[i][labels[i] > 0].mean() for i in range(2)) / 2
+    assert int((labels > 0).sum()) > 0
+    np.testing.assert_allclose(float(got), 0.3 * float(expected), rtol=1e-6)
+    confident = kd_losses(student, teacher, batch, KDConfig(variant="logit"), None, net.cfg)["l_reg"]
+    assert float(confident) != pytest.approx(float(got), rel=1e-3)  # the teacher's confident anchors differ
+    with pytest.raises(ValueError, match="student's anchor labels"):
+        kd_losses(student, teacher, batch, cfg, None, net.cfg)
+
+
 def test_feature_term_without_boxes_is_zero_but_attached(model):
     net = copy.deepcopy(model).train()
     batch = random_batch(0)
@@ -324,6 +358,7 @@ def test_defaults_are_the_papers():
     w = cfg.weights
     assert (w.reg, w.cls, w.feat, w.l_reg, w.l_cls) == (1.0, 1.0, 0.1, 0.3, 0.001)
     assert cfg.tau == (0.6, 0.5, 0.5) and cfg.teacher_bn_eval is True
+    assert cfg.logit_reg_anchors == "teacher_confident" and cfg.logit_score_thresh == 0.5
     assert KDConfig.from_dict(cfg.to_dict()) == cfg
 
 
@@ -342,6 +377,7 @@ def test_shipped_configs_load(scale):
     ({"tau": [0.6, 1.5, 0.5]}, "'tau'"),
     ({"weights": {"feat": -1}}, "weights.feat"),
     ({"teacher_bn_eval": "yes"}, "teacher_bn_eval.*true or false"),
+    ({"logit_reg_anchors": "gt"}, "'logit_reg_anchors'.*not one of teacher_confident, student_positive"),
     ({"epochs": 2.5}, "'epochs'.*int"),
 ])
 def test_bad_keys_name_the_key_and_file(tmp_path, doc, message):

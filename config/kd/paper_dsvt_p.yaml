@@ -10,7 +10,8 @@ weights:                     # the paper's supplementary table "Weighting of kno
   l_cls: 0.001
 tau: [0.6, 0.5, 0.5]         # label-KD score thresholds Car, Pedestrian, Cyclist (the release)
 label_duplicate_iou: 0.1     # a teacher box overlapping a GT box by more is that object: dropped
-logit_score_thresh: 0.5      # logit-KD regression on anchors the teacher scores >= 0.5
+logit_reg_anchors: teacher_confident   # logit-KD regression's anchors; student_positive: the release's
+logit_score_thresh: 0.5      # teacher_confident: the anchors the teacher scores >= 0.5
 roi_grid: 7                  # feature-KD: 7 x 7 rotated RoI-align bins per GT box (SparseKD)
 teacher_bn_eval: true        # the release ran its teacher's BatchNorm in train mode
 # The student's schedule: the paper trains every SSTM for at most 125 epochs with early stopping; the

@@ -19,6 +19,10 @@ from lerojd.io import plain
 from lerojd.kd_terms import VARIANT_TERMS, VARIANTS  # "init": the teacher's weights and the detection loss alone
 from lerojd.train_config import STAGES, TrainConfig, build_dataclass, read_config_yaml
 
+# logit-KD regression's anchor sets (docs/deviations.md, section 4.1): the anchors the teacher scores >=
+# logit_score_thresh, or the student's positive anchors of its target assignment (the release's)
+LOGIT_REG_ANCHORS = ("teacher_confident", "student_positive")
+
 
 @dataclass(frozen=True)
 class KDWeights:
@@ -45,8 +49,10 @@ class KDConfig:
     tau: tuple[float, ...] = (0.6, 0.5, 0.5)  # label-KD: a teacher box is kept if its score > tau[class]
     label_duplicate_iou: float = 0.1  # label-KD: a teacher box whose rotated BEV IoU with a GT box exceeds
     # this describes that GT object and is dropped (objects do not overlap in BEV; our choice)
-    logit_score_thresh: float = 0.5  # logit-KD regression: anchors whose teacher max class probability is
-    # >= this (the teacher deems an object more likely than not there); our choice, the paper names none
+    logit_reg_anchors: str = "teacher_confident"  # logit-KD regression's anchors, one of LOGIT_REG_ANCHORS:
+    # "teacher_confident" (see logit_score_thresh) or "student_positive" (the release: box_cls_labels > 0)
+    logit_score_thresh: float = 0.5  # logit-KD regression with "teacher_confident": anchors whose teacher max
+    # class probability is >= this (the teacher deems an object more likely than not there); the paper names none
     roi_grid: int = 7  # feature-KD: rotated RoI-align samples per box side (SparseKD: 7)
     teacher_bn_eval: bool = True  # teacher BatchNorm in eval mode (running statistics); the release: false
     epochs: int = 125  # the student's epoch limit (replaces the train config's max_epochs_first)
@@ -56,6 +62,9 @@ class KDConfig:
         object.__setattr__(self, "tau", tuple(float(t) for t in self.tau))
         if self.variant not in VARIANTS:
             raise ValueError(f"key 'variant': {self.variant!r} is not one of {', '.join(VARIANTS)}")
+        if self.logit_reg_anchors not in LOGIT_REG_ANCHORS:
+            raise ValueError(f"key 'logit_reg_anchors': {self.logit_reg_anchors!r} is not one of "
+                             f"{', '.join(LOGIT_REG_ANCHORS)}")
         if not self.tau or not all(0.0 <= t <= 1.0 for t in self.tau):
             raise ValueError(f"key 'tau': expected scores in [0, 1], one per class, got {list(self.tau)}")
         for name in ("label_duplicate_iou", "logit_score_thresh"):

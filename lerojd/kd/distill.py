@@ -19,27 +19,38 @@ from torch import Tensor, nn
 
 from lerojd.errors import ConfigError
 from lerojd.kd.config import KDConfig
-from lerojd.kd.losses import feature_loss, logit_cls_loss, logit_reg_loss, merge_teacher_boxes
+from lerojd.kd.losses import (
+    confident_anchors,
+    feature_loss,
+    logit_cls_loss,
+    logit_reg_loss,
+    merge_teacher_boxes,
+    positive_anchors,
+)
 from lerojd.kd.teacher import FeatureAdapter, Teacher
 from lerojd.kd_terms import offered_variants, unsupported_terms
 from lerojd.models import Detector
 from lerojd.models.config import ModelConfig
+from lerojd.models.losses import anchor_targets
 
 
 def kd_losses(student_preds: dict[str, Tensor], teacher_preds: dict[str, Tensor], batch: dict[str, Any],
-              cfg: KDConfig, adapter: nn.Module | None, model_cfg: ModelConfig) -> dict[str, Tensor]:
+              cfg: KDConfig, adapter: nn.Module | None, model_cfg: ModelConfig,
+              student_labels: Tensor | None = None) -> dict[str, Tensor]:
     """The weighted logit- and feature-KD terms of `cfg.variant` (label-KD acts on the GT set instead).
 
     student_preds / teacher_preds: `Detector.forward` outputs; batch["gt_boxes"] (B, G, 8) radar frame;
-    model_cfg: the student's (classes, smooth-L1 beta, code weights, point-cloud range).
+    model_cfg: the student's (classes, smooth-L1 beta, code weights, point-cloud range); student_labels:
+    the student's anchor target labels (B, N_anchors) on the detection loss's GT set
+    (`lerojd.models.losses.anchor_targets`), needed by logit-KD with `logit_reg_anchors: student_positive`.
     Returns {"l_reg", "l_cls"} for logit-KD and {"feat"} for feature-KD, each multiplied by its lambda.
     """
     w, out = cfg.weights, {}
     if "logit" in cfg.terms:
         code_weights = student_preds["box"].new_tensor(model_cfg.code_weights)
-        out["l_reg"] = w.l_reg * logit_reg_loss(
-            student_preds["box"], teacher_preds["box"], teacher_preds["cls"], num_classes=model_cfg.num_classes,
-            score_thresh=cfg.logit_score_thresh, beta=model_cfg.smooth_l1_beta, code_weights=code_weights)
+        anchors = logit_reg_anchors(cfg, teacher_preds["cls"], model_cfg.num_classes, student_labels)
+        out["l_reg"] = w.l_reg * logit_reg_loss(student_preds["box"], teacher_preds["box"], anchors,
+                                                beta=model_cfg.smooth_l1_beta, code_weights=code_weights)
         out["l_cls"] = w.l_cls * logit_cls_loss(student_preds["cls"], teacher_preds["cls"])
     if "feature" in cfg.terms:
         if adapter is None:
@@ -47,6 +58,16 @@ def kd_losses(student_preds: dict[str, Tensor], teacher_preds: dict[str, Tensor]
         out["feat"] = w.feat * feature_loss(student_preds["bev_features"], teacher_preds["bev_features"],
                                             batch["gt_boxes"], adapter, model_cfg.point_cloud_range, cfg.roi_grid)
     return out
+
+
+def logit_reg_anchors(cfg: KDConfig, teacher_cls: Tensor, num_classes: int,
+                      student_labels: Tensor | None) -> Tensor:
+    """Bool (B, N_anchors): the anchors logit-KD regresses on, by `cfg.logit_reg_anchors`."""
+    if cfg.logit_reg_anchors == "teacher_confident":
+        return confident_anchors(teacher_cls, num_classes, cfg.logit_score_thresh)
+    if student_labels is None:
+        raise ValueError("logit-KD with logit_reg_anchors 'student_positive' needs the student's anchor labels")
+    return positive_anchors(student_labels)
 
 
 def check_compatible(student: ModelConfig, teacher: ModelConfig, cfg: KDConfig) -> None:
@@ -111,7 +132,17 @@ class Distiller(nn.Module):
             tau = torch.tensor(self.cfg.tau, dtype=gt.dtype)
             gt = merge_teacher_boxes(gt, self.teacher.detections(teacher_preds), tau, self.cfg.label_duplicate_iou)
         total, parts = model.weighted_loss(preds, gt, w.cls, w.reg)
-        kd = kd_losses(preds, teacher_preds, batch, self.cfg, self.adapter, self.student_cfg)
+        kd = kd_losses(preds, teacher_preds, batch, self.cfg, self.adapter, self.student_cfg,
+                       student_labels=self._student_labels(model, gt))
         for value in kd.values():
             total = total + value
         return total, {k: float(v.detach()) for k, v in {**parts, **kd}.items()}
+
+    def _student_labels(self, model: Detector, gt: Tensor) -> Tensor | None:
+        """The student's anchor labels on the detection loss's GT set `gt` (label-KD's merged set under
+        label-KD, as the release's `box_cls_labels`), when logit-KD regresses on its positive anchors. The
+        detection loss assigns them too; repeating it here keeps the detectors' loss API as it is, at about 6 %
+        of a small-scale CPU step (`benchmarks/kd_step.py` times it)."""
+        if "logit" not in self.cfg.terms or self.cfg.logit_reg_anchors != "student_positive":
+            return None
+        return anchor_targets(model, gt)[0]

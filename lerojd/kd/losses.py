@@ -7,9 +7,11 @@ Head maps are the detector's raw outputs: cls (B, H, W, A*K) logits, box (B, H, 
 
 - logit-KD regression `logit_reg_loss`: the detector's box-regression loss with the teacher's encodings as
   targets, smooth-L1 (beta of the model) on the sin-difference encodings, code weights applied to the
-  difference before the smooth-L1 (OpenPCDet's WeightedSmoothL1Loss), on the anchors where the teacher's
-  max class probability is >= a threshold; per sample normalised by its number of such anchors (>= 1),
-  summed over the batch and divided by B, as the detector normalises by its positive anchors.
+  difference before the smooth-L1 (OpenPCDet's WeightedSmoothL1Loss), on a set of anchors; per sample
+  normalised by its number of such anchors (>= 1), summed over the batch and divided by B, as the detector
+  normalises by its positive anchors. The set (`KDConfig.logit_reg_anchors`): the anchors the teacher
+  scores >= a threshold (`confident_anchors`) or, as the release, the student's positive anchors of its
+  target assignment (`positive_anchors`; docs/deviations.md, section 4.1).
 - logit-KD classification `logit_cls_loss`: squared differences of the sigmoid class probabilities, summed
   over the A*K anchor-class channels of a BEV location and averaged over the B*H*W locations (the
   release's normaliser, and the paper's eq. A2: an expectation over locations of a norm over the
@@ -49,18 +51,27 @@ def confident_anchors(teacher_cls: Tensor, num_classes: int, score_thresh: float
     return torch.sigmoid(teacher_cls.reshape(b, -1, num_classes)).max(dim=-1).values >= score_thresh
 
 
-def logit_reg_loss(student_box: Tensor, teacher_box: Tensor, teacher_cls: Tensor, *, num_classes: int,
-                   score_thresh: float, beta: float, code_weights: Tensor) -> Tensor:
+def positive_anchors(labels: Tensor) -> Tensor:
+    """Bool (B, N_anchors): the student's positive anchors, from its target labels (B, N_anchors) (-1 ignored,
+    0 background, 1..K; `lerojd.models.losses.anchor_targets`). The release's `box_cls_labels > 0`."""
+    return labels > 0
+
+
+def logit_reg_loss(student_box: Tensor, teacher_box: Tensor, anchors: Tensor, *, beta: float,
+                   code_weights: Tensor) -> Tensor:
     """L_l-reg (supplementary eq. A1), unweighted scalar.
 
-    student_box, teacher_box (B, H, W, A*7) encodings of the same anchors; teacher_cls (B, H, W, A*K)
-    logits; code_weights (7,). Anchors chosen by `confident_anchors`.
+    student_box, teacher_box (B, H, W, A*7) encodings of the same anchors; anchors (B, N_anchors) bool, the
+    anchors to regress (`confident_anchors` or `positive_anchors`); code_weights (7,).
     """
     _check_same_shape(student_box, teacher_box, "logit-KD regression (it needs the same anchor grid)")
     b = student_box.shape[0]
-    mask = confident_anchors(teacher_cls, num_classes, score_thresh)
-    normaliser = mask.sum(dim=1).clamp(min=1).to(student_box.dtype)  # (B,)
-    b_idx, a_idx = mask.nonzero(as_tuple=True)
+    n_anchors = student_box[0].numel() // 7
+    if anchors.shape != (b, n_anchors):
+        raise ValueError(f"logit-KD regression: an anchor mask of shape {tuple(anchors.shape)} for "
+                         f"{b} x {n_anchors} anchors")
+    normaliser = anchors.sum(dim=1).clamp(min=1).to(student_box.dtype)  # (B,)
+    b_idx, a_idx = anchors.nonzero(as_tuple=True)
     pred, target = add_sin_difference(student_box.reshape(b, -1, 7)[b_idx, a_idx],
                                       teacher_box.reshape(b, -1, 7)[b_idx, a_idx].to(student_box.dtype))
     per_anchor = smooth_l1((pred - target) * code_weights, beta).sum(dim=-1)

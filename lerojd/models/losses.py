@@ -127,6 +127,15 @@ def flat_anchor_maps(preds: dict[str, Tensor], num_classes: int, num_dir_bins: i
             preds["dir"].reshape(b, -1, num_dir_bins))
 
 
+@torch.no_grad()
+def anchor_targets(model: torch.nn.Module, gt_boxes: Tensor) -> tuple[Tensor, Tensor]:
+    """`assign_targets` of an anchor-head detector (its buffers from lerojd.models.anchors.register_anchor_buffers)
+    against gt_boxes (B, G, 8) -> labels (B, N_anchors) (-1 ignored, 0 background, 1..K), box targets
+    (B, N_anchors, 7)."""
+    return assign_targets(model.anchors, model.anchor_grid, model.anchor_classes, gt_boxes, model.matched,
+                          model.unmatched)
+
+
 def anchor_head_loss(model: torch.nn.Module, preds: dict[str, Tensor], gt_boxes: Tensor, lambda_cls: float = 1.0,
                      lambda_reg: float = 1.0) -> tuple[Tensor, dict[str, Tensor]]:
     """`detection_loss` of an anchor-head detector (its buffers from lerojd.models.anchors.register_anchor_buffers,
@@ -134,9 +143,7 @@ def anchor_head_loss(model: torch.nn.Module, preds: dict[str, Tensor], gt_boxes:
     parts by lambda_reg (lerojd.kd's L_cls and L_reg; 1 and 1 for plain training)."""
     c = model.cfg
     cls_preds, box_preds, dir_preds = flat_anchor_maps(preds, c.num_classes, c.num_dir_bins)
-    with torch.no_grad():
-        labels, box_targets = assign_targets(model.anchors, model.anchor_grid, model.anchor_classes, gt_boxes,
-                                             model.matched, model.unmatched)
+    labels, box_targets = anchor_targets(model, gt_boxes)
     return detection_loss(
         cls_preds, box_preds, dir_preds, labels, box_targets, model.anchors, num_classes=c.num_classes,
         focal_alpha=c.focal_alpha, focal_gamma=c.focal_gamma, smooth_l1_beta=c.smooth_l1_beta,
