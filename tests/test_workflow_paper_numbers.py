@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from lerojd.report.paper import detector_tables, paper_curves, paper_numbers, paper_table
-from tests.paper_tex import figure_curves, table_rows
+from tests.paper_tex import _environment, figure_curves, table_rows
 
 EXCERPT = Path(__file__).with_name("data") / "lerojd_paper_excerpt.tex"
 TABLES = ["table2_mstm_to_radar", "table3_teachers", "table4_kd", "tableS_kd_per_class", "tableS_lidar_sstm_knn",
@@ -30,6 +30,16 @@ def test_table_numbers_are_the_sources(tex, name):
     block = paper_numbers()["tables"][name]
     rows = table_rows(tex, block["label"], block.get("source_caption"))
     assert [list(v) for v in block["rows"].values()] == rows  # every row, in the source's order, exactly
+
+
+@pytest.mark.parametrize("name", TABLES)
+def test_each_table_is_named_by_the_first_sentence_of_its_source_caption(tex, name):
+    # what the `*_vs_paper` companions print so that a reader finds the table in the paper
+    block = paper_numbers()["tables"][name]
+    table = " ".join(_environment(tex, block["label"], "\\begin{table", "\\end{table",
+                                  block.get("source_caption")).split())
+    assert f"\\caption{{{block['paper_caption']}." in table
+    assert block["paper_table"] in ("Table 2", "Table 3", "Table 4", "Table 5", "supplementary table")
 
 
 def test_the_two_detector_tables_share_a_label_and_are_told_apart(tex):

@@ -1,4 +1,5 @@
-"""The reporting functions on hand-made data: paper notation, the paired bootstrap, the tables' marks."""
+"""The reporting functions on hand-made data: paper notation, the paired bootstrap, the tables' marks, their
+titles, notes and HTML pages."""
 
 from __future__ import annotations
 
@@ -9,9 +10,10 @@ import pytest
 from lerojd.data.vod import Labels
 from lerojd.evaluate import evaluate
 from lerojd.report.bootstrap import paired_bootstrap
+from lerojd.report.cells import ranks
 from lerojd.report.notation import notation, parse_dataset
 from lerojd.report.table_kd import build_kd, kd_table_spec, to_latex_kd, to_markdown_kd, vs_paper_frame_kd
-from lerojd.report.tables import _ranks, build, table_specs, to_latex, to_markdown
+from lerojd.report.tables import build, table_specs, to_html, to_latex, to_markdown
 
 
 @pytest.mark.parametrize(
@@ -117,7 +119,17 @@ def test_bootstrap_over_seeds_equals_the_definition(scene):
 
 
 def test_ranks_mark_best_and_second_distinct_values():
-    assert _ranks([3.0, 5.0, 5.0, 1.0, float("nan")]) == [1, 0, 0, 2, 2]
+    assert ranks([3.0, 5.0, 5.0, 1.0, float("nan")]) == [1, 0, 0, 2, 2]
+
+
+def test_ranks_are_on_the_printed_values_and_ties_share_the_mark():
+    # 52.04 and 51.96 both print 52.0: both are the best; 50.0 is the second best
+    assert ranks([52.04, 51.96, 50.0]) == [0, 0, 1]
+    # cells that all print 0.0 (or a lone value) mark nothing: nothing is better than the rest
+    assert ranks([0.04, 0.01, 0.0]) == [2, 2, 2]
+    assert ranks([7.0, float("nan")]) == [2, 2]
+    # the second best is the next printed value, however many share the best
+    assert ranks([9.96, 10.04, 10.0, 3.0, 2.0]) == [0, 0, 0, 1, 2]
 
 
 def test_table_cells_are_seed_means_with_std():
@@ -134,10 +146,37 @@ def test_table_cells_are_seed_means_with_std():
     spec = table_specs(manifest)[0]
     built = build(spec, manifest, pd.DataFrame(rows), None)
     assert built["cells"][("sstm-L-f1", ("mAP", "sr"))] == pytest.approx((52.0, np.sqrt(8.0)))
-    md, tex = to_markdown(built), to_latex(built)
+    md, tex, html = to_markdown(built), to_latex(built), to_html(built)
     assert "**60.0 ± 0.0**" in md and "<u>52.0 ± 2.8</u>" in md
     assert r"\textbf{60.0 $\pm$ 0.0}" in tex and r"\underline{52.0 $\pm$ 2.8}" in tex
+    assert "<td><b>60.0 ± 0.0</b></td>" in html and "<td><u>52.0 ± 2.8</u></td>" in html
     assert built["paper"]["sstm-RL-f1"][("mAP", "sr")] == 61.6
+    # what the cells are: two seeds, so mean ± std; the paper's table named; the packages the .tex needs
+    assert "mean ± std over 2 seeds" in md and "(paper Table 3)" in md
+    assert tex.startswith("% Teachers, each on the test set of its own data (paper Table 3).")
+    assert r"% Needs \usepackage{amsmath,booktabs} in the preamble." in tex  # \text{...}, \toprule
+    assert "<h1>Teachers, each on the test set of its own data (paper Table 3)</h1>" in html
+    assert "L<sup>SSTM</sup><sub>1</sub> <code>sstm-L-f1</code>" in html  # the paper's notation, typeset
+
+
+def _teachers_table(values: dict[str, list[float]]) -> dict:
+    """Table 3 of two teachers whose SR mAP over seeds are `values`."""
+    manifest = {"experiments": [
+        {"id": e, "method": "sstm", "chain": [e.removeprefix("sstm-")], "families": ["teachers"], "strategy": None,
+         "modality": e.split("-")[1], "fraction": 1} for e in values]}
+    rows = [{"experiment": e, "detector": "pointpillars", "seed": s, "split": "test", "region": "sr", "class": "mAP",
+             "kind": "3d", "AP": ap} for e, aps in values.items() for s, ap in enumerate(aps)]
+    return build(table_specs(manifest)[0], manifest, pd.DataFrame(rows), None)
+
+
+def test_cells_that_print_alike_share_the_mark_and_one_seed_prints_no_std():
+    built = _teachers_table({"sstm-L-f1": [60.04], "sstm-RL-f1": [59.96], "sstm-RL-voxel-f4": [50.0]})
+    md, html = to_markdown(built), to_html(built)
+    assert md.count("| **60.0** |") == 2 and "| <u>50.0</u> |" in md  # a tie for the best, then the second
+    assert html.count("<td><b>60.0</b></td>") == 2 and "<td><u>50.0</u></td>" in html
+    assert "one seed" in md and "±" not in md  # one seed: no std, and the note says so
+    alike = to_markdown(_teachers_table({"sstm-L-f1": [0.04], "sstm-RL-f1": [0.01], "sstm-RL-voxel-f4": [0.0]}))
+    assert alike.count("| 0.0 |") == 3 and "**" not in alike.split("\n", 1)[1]  # all print 0.0: no mark
 
 
 def _kd_manifest(teachers, variants):
@@ -290,10 +329,18 @@ def test_tables_command_writes_each_detectors_table_and_companion(tmp_path):
     tables.main(args)
     written = sorted(p.name for p in (tmp_path / "paper").iterdir())
     assert written == sorted(f"{t}{s}.{x}" for t in ("table3_teachers", "table5_dsvt_p") for s in ("", "_vs_paper")
-                             for x in ("md", "tex", "csv"))
+                             for x in ("md", "tex", "csv", "html"))
     table5 = pd.read_csv(tmp_path / "paper/table5_dsvt_p.csv")
     assert list(table5["experiment"]) == manifest["detector_experiments"]["dsvt_p"]
     assert list(table5["mAP_sr_mean"]) == [10.0, 12.0, 14.0, 15.0]  # each experiment's DSVT-P value
     companion = (tmp_path / "paper/table5_dsvt_p_vs_paper.md").read_text()
     assert "10.0 (38.3)" in companion
-    assert "paper numbers from the source's `tab:VoxelRCNN` (the one captioned \"utilizing DSVT-P\")" in companion
+    assert "| training | mAP SR ours (paper) | mAP MR ours (paper) |" in companion  # each column says it
+    assert ('paper numbers from the paper\'s Table 5 ("Radar-only detection performance utilizing DSVT-P as an '
+            'object detector")') in companion
+    assert "tab:VoxelRCNN" not in companion and "source's" not in companion
+    # the title names the rows the config lists (here the chain to 1/16), not a fixed "1-1/16"
+    assert companion.startswith("**DSVT-P on radar (paper Table 5): R^SSTM, RL^MSTM_{1-1/16 / vox} -> R, "
+                                "RL^SSTM_{1/4 / vox} -> R, RL^SSTM_{1/4 / vox} -> R^feat: ours (paper)**")
+    assert sorted(p.name for p in (tmp_path / "paper").glob("table5_dsvt_p*.html")) == [
+        "table5_dsvt_p.html", "table5_dsvt_p_vs_paper.html"]

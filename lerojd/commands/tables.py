@@ -1,5 +1,6 @@
-"""`lerojd tables`: the paper's tables from results/metrics.csv, each as .md / .tex / .csv, and each with
-a `_vs_paper` companion (.md / .tex / .csv) beside the paper's published numbers; Table 4 (KD students
+"""`lerojd tables`: the paper's tables from results/metrics.csv, each as .md / .tex / .csv / .html (the
+HTML page is what the report shows), and each with a `_vs_paper` companion in the same four forms beside
+the paper's published numbers; Table 4 (KD students
 per teacher x variant) has its own layout (lerojd.report.table_kd). The families' tables are `--detector`'s;
 Table 5 (DSVT-P) and the supplementary Voxel R-CNN table are their detectors' (lerojd.report.tables)."""
 
@@ -17,9 +18,11 @@ from lerojd.report.table_kd import (
     build_kd,
     kd_table_spec,
     to_csv_frame_kd,
+    to_html_kd,
     to_latex_kd,
     to_markdown_kd,
     vs_paper_frame_kd,
+    vs_paper_html_kd,
     vs_paper_latex_kd,
     vs_paper_markdown_kd,
 )
@@ -29,9 +32,11 @@ from lerojd.report.tables import (
     runs_every_family,
     table_specs,
     to_csv_frame,
+    to_html,
     to_latex,
     to_markdown,
     vs_paper_frame,
+    vs_paper_html,
     vs_paper_latex,
     vs_paper_markdown,
 )
@@ -59,10 +64,12 @@ def main(args: argparse.Namespace) -> None:
         base = args.out_dir / spec.name
         write_text(base.with_suffix(".md"), to_markdown(built))
         write_text(base.with_suffix(".tex"), to_latex(built))
+        write_text(base.with_suffix(".html"), to_html(built))
         _csv(base.with_suffix(".csv"), to_csv_frame(built))
         companion = args.out_dir / f"{spec.name}_vs_paper"
         write_text(companion.with_suffix(".md"), vs_paper_markdown(built))
         write_text(companion.with_suffix(".tex"), vs_paper_latex(built))
+        write_text(companion.with_suffix(".html"), vs_paper_html(built))
         _csv(companion.with_suffix(".csv"), vs_paper_frame(built))
         print(f"tables: {spec.name} ({len(spec.rows)} rows)")
     kd = kd_table_spec(detector_view(manifest, args.detector)) if runs_every_family(manifest, args.detector) else None
@@ -71,8 +78,10 @@ def main(args: argparse.Namespace) -> None:
         base, companion = args.out_dir / KD_TABLE, args.out_dir / f"{KD_TABLE}_vs_paper"
         write_text(base.with_suffix(".md"), to_markdown_kd(built))
         write_text(base.with_suffix(".tex"), to_latex_kd(built))
+        write_text(base.with_suffix(".html"), to_html_kd(built))
         _csv(base.with_suffix(".csv"), to_csv_frame_kd(built))
         write_text(companion.with_suffix(".md"), vs_paper_markdown_kd(built))
         write_text(companion.with_suffix(".tex"), vs_paper_latex_kd(built))
+        write_text(companion.with_suffix(".html"), vs_paper_html_kd(built))
         _csv(companion.with_suffix(".csv"), vs_paper_frame_kd(built))
         print(f"tables: {KD_TABLE} ({len(kd.rows)} rows)")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from functools import cache
 from pathlib import Path
 
@@ -27,9 +28,33 @@ def paper_label(name: str) -> str | None:
     return paper_numbers()["tables"].get(name, {}).get("label")
 
 
-def paper_caption_phrase(name: str) -> str | None:
-    """A phrase of the source table's caption, for labels the source gives twice (tab:VoxelRCNN)."""
-    return paper_numbers()["tables"].get(name, {}).get("source_caption")
+def paper_source(name: str) -> str:
+    """Where a reader finds the paper's numbers of a table: its number and the first sentence of its
+    caption ('the paper's Table 2 ("3D object detection results ...")'; the supplementary tables have no
+    number), or that the paper has no such table."""
+    block = paper_numbers()["tables"].get(name, {})
+    if not block.get("label"):
+        return "the paper publishes no such table"
+    return f'the paper\'s {block["paper_table"]} ("{plain_tex(block["paper_caption"])}")'
+
+
+def paper_reference(name: str) -> str:
+    """A table's place in the paper, for its title: 'paper Table 2', 'paper, supplementary', 'not in the paper'."""
+    block = paper_numbers()["tables"].get(name, {})
+    if not block.get("label"):
+        return "not in the paper"
+    return f"paper {block['paper_table']}" if block["paper_table"].startswith("Table") else "paper, supplementary"
+
+
+def plain_tex(text: str) -> str:
+    r"""The paper's inline maths as plain text: '$\text{L}^{\text{SSTM}}_{\text{knn}}$' -> 'L^SSTM_knn'."""
+    text = re.sub(r"\\text\{([^}]*)\}", r"\1", text)
+    return re.sub(r"[${}]", "", text)
+
+
+def detector_name(name: str) -> str:
+    """The display name of the detector whose runs fill table `name` (DSVT-P, Voxel R-CNN)."""
+    return paper_numbers()["tables"][name]["detector_name"]
 
 
 def detector_tables() -> dict[str, str]:

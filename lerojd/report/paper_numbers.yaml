@@ -1,5 +1,7 @@
 # The LEROjD paper's published numbers (Palmer et al., "LEROjD: Lidar Extended Radar-Only Object Detection"),
-# transcribed once from its LaTeX source; `label` names the table or figure each block comes from.
+# transcribed once from its LaTeX source; `label` names the table or figure each block comes from, and
+# `paper_table` / `paper_caption` how a reader finds it in the paper (its number, or "supplementary table",
+# and the first sentence of its caption, verbatim), which the `*_vs_paper` companions print.
 # tests/test_workflow_paper_numbers.py checks every number against the verbatim excerpt of that source in
 # tests/data/lerojd_paper_excerpt.tex. Values are 3D AP in percent on the VoD test split (the official val
 # set), VoD IoU 0.5 / 0.25 / 0.25; SR = 0-30 m, MR = 30-50 m; each the mean over 3 random initialisations.
@@ -11,6 +13,8 @@ columns: [[mAP, sr], [mAP, mr], [Car, sr], [Car, mr], [Pedestrian, sr], [Pedestr
 tables:
   table2_mstm_to_radar:
     label: tab:MSRadar
+    paper_table: Table 2
+    paper_caption: "3D object detection results on the VoD radar dataset trained using MSTM"
     caption: MSTM with a last radar-only step (L^MSTM_{1-1/16} -> R, RL^MSTM_{1-1/16} -> R) against R^SSTM
     rows:
       sstm-R: [36.7, 11.9, 45.2, 18.1, 17.1, 7.4, 47.7, 10.2]
@@ -22,6 +26,8 @@ tables:
       mstm-RL-voxel-f16-R: [39.7, 15.4, 45.9, 22.5, 18.4, 9.7, 54.7, 13.9]
   table3_teachers:
     label: tab:PretrainingKD
+    paper_table: Table 3
+    paper_caption: "3D object detection results of the teacher with different training sets"
     caption: the KD teachers, each evaluated on the test set of its own data configuration
     rows:
       sstm-L-f1: [56.5, 30.0, 60.7, 42.4, 40.1, 19.5, 68.5, 28.1]
@@ -31,6 +37,8 @@ tables:
       sstm-RL-voxel-f4: [56.1, 39.3, 60.1, 41.6, 32.8, 28.8, 75.5, 47.5]
   tableS_lidar_sstm_knn:
     label: tab:MSTM1
+    paper_table: supplementary table
+    paper_caption: 'Object detection results for all thin-out steps of $\text{L}^{\text{SSTM}}_{\text{knn}}$'
     caption: lidar-only SSTM at every thin-out step of knn sampling (supplementary)
     rows:
       sstm-L-f1: [56.3, 34.0, 59.8, 46.3, 42.2, 17.5, 66.7, 38.3]
@@ -44,6 +52,8 @@ tables:
       sstm-L-knn-f256: [21.9, 3.6, 33.2, 9.1, 14.9, 0.6, 17.6, 1.0]
   tableS_lidar_sstm_random:
     label: tab:MSTM3
+    paper_table: supplementary table
+    paper_caption: 'Object detection results for all thin-out steps of $\text{L}^{\text{SSTM}}_{\text{rand}}$'
     caption: lidar-only SSTM at every thin-out step of random sampling (supplementary)
     rows:
       sstm-L-f1: [56.3, 34.0, 59.8, 46.3, 42.2, 17.5, 66.7, 38.3]
@@ -64,6 +74,9 @@ tables:
 
   table4_kd:
     label: tab:KnowledgeDistillation
+    paper_table: Table 4
+    paper_caption: "3D object detection results on the VoD radar dataset utilizing the different KDs and teachers
+      trained on different data configurations"
     caption: radar-only KD students (mAP) per teacher and KD method; R^SSTM as the reference
     # Rows are teachers (sstm-<dataset>), columns [KD variant, region]: the student kd-<dataset>-<variant>;
     # null where the source prints '-' (R^SSTM has no teacher: only its Init column).
@@ -78,6 +91,8 @@ tables:
       sstm-RL-voxel-f4: [35.2, 15.3, 35.6, 13.3, 37.1, 15.8, 35.3, 14.3, 32.9, 9.7]
   tableS_kd_per_class:
     label: tab:CMKD
+    paper_table: supplementary table
+    paper_caption: "Object detection results for all cross-modal KD methods"
     caption: every KD student per class (supplementary); the source lists Init, feature, logit, label, joint
     # Its mAP columns differ from Table 4's in three cells (L_1 -> R MR 13.6 vs 13.5, RL_1/4/vox -> R^log MR
     # 13.2 vs 13.3, RL_1/4/vox -> R^joint SR 32.8 vs 32.9): each table keeps the source's own numbers.
@@ -111,9 +126,11 @@ tables:
   # labels both tab:VoxelRCNN, so `source_caption` is a phrase of the caption that tells them apart.
   table5_dsvt_p:
     label: tab:VoxelRCNN
+    paper_table: Table 5
+    paper_caption: "Radar-only detection performance utilizing DSVT-P as an object detector"
     source_caption: utilizing DSVT-P
     detector: dsvt_p
-    caption: "DSVT-P on radar (Table 5): R^SSTM, RL^MSTM_{1-1/16 / vox} -> R and the students of RL^SSTM_{1/4 / vox}"
+    detector_name: DSVT-P
     rows:
       sstm-R: [38.3, 13.0, 42.5, 20.2, 21.9, 12.3, 50.5, 6.6]
       mstm-RL-voxel-f16-R: [41.5, 15.6, 47.8, 23.6, 24.5, 11.0, 52.3, 12.4]
@@ -121,10 +138,11 @@ tables:
       kd-RL-voxel-f4-feature: [34.7, 11.3, 44.0, 8.8, 20.5, 2.8, 39.7, 12.7]
   tableS_voxel_rcnn:
     label: tab:VoxelRCNN
+    paper_table: supplementary table
+    paper_caption: "Radar-only detection performance utilizing Voxel R-CNN as an object detector"
     source_caption: utilizing Voxel R-CNN
     detector: voxel_rcnn
-    caption: "Voxel R-CNN on radar (supplementary): R^SSTM, RL^MSTM_{1-1/16 / vox} -> R and the students of
-      RL^SSTM_{1/4 / vox}"
+    detector_name: Voxel R-CNN
     rows:
       sstm-R: [36.7, 14.6, 43.2, 18.7, 20.1, 10.2, 46.7, 14.7]
       mstm-RL-voxel-f16-R: [37.7, 15.1, 44.6, 19.6, 22.3, 10.4, 46.2, 15.2]

@@ -4,28 +4,32 @@ the paper's numbers.
 
 A cell is the mean over seeds (± std with several seeds) of the test 3D mAP of the student
 `kd-<teacher dataset>-<variant>`. As in the paper, the best and second best of each column are bold and
-underlined (ranked over the teachers only), and the best variant of each teacher is marked per region
-(tex: cyan for SR, magenta for MR as the paper; md: † SR, ‡ MR). Reference rows (R^SSTM and, when the
-study has it, RL^MSTM_{1-1/D / vox} -> R) fill the Init column only and are not ranked.
+underlined (ranked over the teachers only, on the printed values: lerojd.report.cells), and the best
+variant of each teacher is marked per region (tex: cyan for SR, magenta for MR as the paper; md and html:
+† SR, ‡ MR). Reference rows (R^SSTM and, when the study has it, RL^MSTM_{1-1/D / vox} -> R) fill the Init
+column only and are not ranked.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from html import escape
 
 import numpy as np
 import pandas as pd
 
+from lerojd.report.cells import REGION_NAMES, fmt, mark, ranks, seeds_of, statistic, tex_comment
+from lerojd.report.html import HtmlTable, code, render_page
 from lerojd.report.notation import notation
-from lerojd.report.paper import paper_label, paper_numbers
-from lerojd.report.tables import _fmt, _ranks, cell_stats
+from lerojd.report.paper import paper_label, paper_numbers, paper_reference
+from lerojd.report.tables import OURS_PAPER, cell_stats, vs_paper_note
 
 NAME = "table4_kd"
 VARIANTS = ("init", "logit", "feature", "label", "joint")  # the paper's column order (lerojd.kd.VARIANTS)
 VARIANT_NAMES = {"init": "Init only", "logit": "Logit-KD", "feature": "Feature-KD", "label": "Label-KD",
                  "joint": "Joint-KD"}
 REGIONS = ("sr", "mr")
-TEACHER_MARK = {"md": {"sr": "†", "mr": "‡"}, "tex": {"sr": "cyan", "mr": "magenta"}}
+TEACHER_MARK = {"md": {"sr": "†", "mr": "‡"}, "html": {"sr": "†", "mr": "‡"}, "tex": {"sr": "cyan", "mr": "magenta"}}
 
 
 @dataclass(frozen=True)
@@ -87,7 +91,8 @@ def build_kd(spec: KDTable, manifest: dict, metrics: pd.DataFrame, detector: str
         return {row: notation(by_id[row]["chain"], by_id[row]["method"], style) for row in spec.rows}
 
     return {"spec": spec, "cells": cells, "notation": names("text"), "tex_notation": names("tex"),
-            "paper": paper_kd_cells(), "label": paper_label(NAME)}
+            "html_notation": names("md"), "seeds": seeds_of(stats["seeds"]), "paper": paper_kd_cells(),
+            "label": paper_label(NAME)}
 
 
 def _marked(built: dict, style: str) -> dict:
@@ -97,40 +102,60 @@ def _marked(built: dict, style: str) -> dict:
     for variant in spec.variants:
         for region in REGIONS:
             means = [cells[(t, variant, region)][0] for t in spec.teachers]
-            rank.update({(t, variant, region): r for t, r in zip(spec.teachers, _ranks(means), strict=True)})
+            rank.update({(t, variant, region): r for t, r in zip(spec.teachers, ranks(means), strict=True)})
     teacher_best = set()
     for teacher in spec.teachers:
         for region in REGIONS:
             means = [cells[(teacher, v, region)][0] for v in spec.variants]
-            teacher_best |= {(teacher, v, region) for v, r in zip(spec.variants, _ranks(means), strict=True)
+            teacher_best |= {(teacher, v, region) for v, r in zip(spec.variants, ranks(means), strict=True)
                              if r == 0}
     out = {}
     for key, (mean, std) in cells.items():
-        text = _fmt(mean, std)
+        text = fmt(mean, std)
         if style == "tex":
             text = text.replace("±", r"$\pm$")
-        if text != "-":
-            if rank.get(key) == 0:
-                text = f"**{text}**" if style == "md" else rf"\textbf{{{text}}}"
-            elif rank.get(key) == 1:
-                text = f"<u>{text}</u>" if style == "md" else rf"\underline{{{text}}}"
-            if key in teacher_best:
-                mark = TEACHER_MARK[style][key[2]]
-                text = f"{text}{mark}" if style == "md" else rf"\textcolor{{{mark}}}{{{text}}}"
+        text = mark(text, rank.get(key, 2), style)
+        if key in teacher_best:
+            colour = TEACHER_MARK[style][key[2]]
+            text = rf"\textcolor{{{colour}}}{{{text}}}" if style == "tex" else f"{text}{colour}"
         out[key] = text
     return out
 
 
+def _title() -> str:
+    return f"KD students on radar per teacher ({paper_reference(NAME)})"
+
+
+def _note(built: dict) -> str:
+    return (f"Test 3D mAP [%], {statistic(built['seeds'])}; best and second best of each column (over the "
+            "teachers) bold and underlined, each teacher's best variant marked † (SR) and ‡ (MR); reference "
+            "rows in the Init column.")
+
+
 def to_markdown_kd(built: dict) -> str:
     spec, marked = built["spec"], _marked(built, "md")
-    header = [f"{VARIANT_NAMES[v]} {r.upper()}" for v in spec.variants for r in REGIONS]
+    header = [f"{VARIANT_NAMES[v]} {REGION_NAMES[r]}" for v in spec.variants for r in REGIONS]
     lines = ["| teacher | " + " | ".join(header) + " |", "|---" * (1 + len(header)) + "|"]
     for row in spec.rows:
         cells = [marked[(row, v, r)] for v in spec.variants for r in REGIONS]
         lines.append(f"| {built['notation'][row]} (`{row}`) | " + " | ".join(cells) + " |")
-    return ("**KD students on radar per teacher (test 3D mAP, mean ± std over seeds)**; best and second best "
-            "of each column (over the teachers) bold and underlined, each teacher's best variant marked "
-            "† (SR) and ‡ (MR); reference rows in the Init column\n\n" + "\n".join(lines) + "\n")
+    return f"**{_title()}**\n\n{_note(built)}\n\n" + "\n".join(lines) + "\n"
+
+
+def _html(built: dict, title: str, caption: str, cell, group: str = "{}") -> str:
+    spec = built["spec"]
+    groups = [("", 1)] + [(group.format(VARIANT_NAMES[v]), 2) for v in spec.variants]
+    columns = ["Teacher"] + [REGION_NAMES[r] for _ in spec.variants for r in REGIONS]
+    rows = [(f"{built['html_notation'][row]} {code(row)}", [cell(row, v, r) for v in spec.variants for r in REGIONS])
+            for row in spec.rows]
+    breaks = [i for i, row in enumerate(spec.rows) if i > 0 and (row in spec.references
+                                                                  or spec.rows[i - 1] in spec.references)]
+    return render_page(HtmlTable(title, caption, columns, rows, groups, breaks))
+
+
+def to_html_kd(built: dict) -> str:
+    marked = _marked(built, "html")
+    return _html(built, _title(), _note(built), lambda row, v, r: marked[(row, v, r)])
 
 
 def to_latex_kd(built: dict) -> str:
@@ -146,7 +171,8 @@ def to_latex_kd(built: dict) -> str:
         cells = [marked[(row, v, r)] for v in spec.variants for r in REGIONS]
         lines.append(built["tex_notation"][row] + " & " + " & ".join(cells) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}"]
-    return "\n".join(lines) + "\n"
+    note = _note(built).replace("† (SR) and ‡ (MR)", "cyan (SR) and magenta (MR)")
+    return tex_comment(f"{_title()}. {note}", "\n".join(lines) + "\n")
 
 
 def to_csv_frame_kd(built: dict) -> pd.DataFrame:
@@ -178,20 +204,25 @@ def vs_paper_frame_kd(built: dict) -> pd.DataFrame:
     return pd.DataFrame(records)
 
 
-def _pair(mean: float, std: float, paper: float) -> str:
-    return f"{_fmt(mean, std)} ({'-' if not np.isfinite(paper) else f'{paper:.1f}'})"
+def _pair(built: dict, row: str, variant: str, region: str) -> tuple[str, str]:
+    """(ours, paper) texts of a cell."""
+    paper = built["paper"].get((row, variant, region), np.nan)
+    return fmt(*built["cells"][(row, variant, region)]), "-" if not np.isfinite(paper) else f"{paper:.1f}"
 
 
 def vs_paper_markdown_kd(built: dict) -> str:
     spec = built["spec"]
-    header = [f"{VARIANT_NAMES[v]} {r.upper()}" for v in spec.variants for r in REGIONS]
+    header = [f"{VARIANT_NAMES[v]} {REGION_NAMES[r]} {OURS_PAPER}" for v in spec.variants for r in REGIONS]
     lines = ["| teacher | " + " | ".join(header) + " |", "|---" * (1 + len(header)) + "|"]
     for row in spec.rows:
-        cells = [_pair(*built["cells"][(row, v, r)], built["paper"].get((row, v, r), np.nan))
-                 for v in spec.variants for r in REGIONS]
+        cells = ["{} ({})".format(*_pair(built, row, v, r)) for v in spec.variants for r in REGIONS]
         lines.append(f"| {built['notation'][row]} | " + " | ".join(cells) + " |")
-    return (f"**KD students on radar per teacher: ours (paper)**; paper numbers from the source's "
-            f"`{built['label']}`\n\n" + "\n".join(lines) + "\n")
+    return (f"**{_title()}: {OURS_PAPER}**\n\n{vs_paper_note(built['seeds'], NAME)}\n\n" + "\n".join(lines) + "\n")
+
+
+def vs_paper_html_kd(built: dict) -> str:
+    return _html(built, f"{_title()}: {OURS_PAPER}", escape(vs_paper_note(built["seeds"], NAME)),
+                 lambda row, v, r: "{} ({})".format(*_pair(built, row, v, r)), group=f"{{}}: {OURS_PAPER}")
 
 
 def vs_paper_latex_kd(built: dict) -> str:
@@ -201,9 +232,8 @@ def vs_paper_latex_kd(built: dict) -> str:
              " & " + " & ".join(rf"\multicolumn{{2}}{{c}}{{{VARIANT_NAMES[v]}}}" for v in spec.variants) + r" \\",
              "Teacher data & " + " & ".join(["SR & MR"] * n) + r" \\", r"\midrule"]
     for row in spec.rows:
-        cells = [_pair(*built["cells"][(row, v, r)], built["paper"].get((row, v, r), np.nan)).replace("±", r"$\pm$")
+        cells = ["{} ({})".format(*_pair(built, row, v, r)).replace("±", r"$\pm$")
                  for v in spec.variants for r in REGIONS]
         lines.append(built["tex_notation"][row] + " & " + " & ".join(cells) + r" \\")
-    lines += [r"\bottomrule", r"\end{tabular}",
-              rf"% ours (paper); paper numbers from the source's {built['label']}"]
-    return "\n".join(lines) + "\n"
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    return tex_comment(f"{_title()}: {OURS_PAPER}. {vs_paper_note(built['seeds'], NAME)}", "\n".join(lines) + "\n")

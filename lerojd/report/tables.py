@@ -5,24 +5,28 @@ families' detector, PointPillars in the study). Another detector that runs a lis
 own table (Table 5: DSVT-P; the supplementary Voxel R-CNN table), rows in the listed order.
 
 Every cell is the mean over seeds of the test 3D AP (from `lerojd evaluate` on the prediction files),
-with the standard deviation over seeds when there are several; the best and second best mean of each
-column are marked (bold, underlined), as in the paper. Table 2 adds the difference of mAP to R^SSTM
-with its paired-bootstrap 95 % CI (lerojd.report.bootstrap).
+with the standard deviation over seeds when there are several; the best and second best printed mean of
+each column are marked (bold, underlined), as in the paper (lerojd.report.cells). Table 2 and the detector
+tables add the difference of mAP to R^SSTM with its paired-bootstrap 95 % CI (lerojd.report.bootstrap).
+Each table is written as Markdown, LaTeX (booktabs), CSV and a self-contained HTML page (the report's view).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from html import escape
 
 import numpy as np
 import pandas as pd
 
+from lerojd.report.cells import REGION_NAMES, fmt, mark, ranks, seeds_of, statistic, tex_comment
+from lerojd.report.html import HtmlTable, code, render_page
 from lerojd.report.notation import notation
-from lerojd.report.paper import detector_tables, paper_caption_phrase, paper_label, paper_numbers, paper_table
+from lerojd.report.paper import detector_name, detector_tables, paper_label, paper_reference, paper_source, paper_table
 
 COLUMNS = [("mAP", "sr"), ("mAP", "mr"), ("Car", "sr"), ("Car", "mr"), ("Pedestrian", "sr"),
            ("Pedestrian", "mr"), ("Cyclist", "sr"), ("Cyclist", "mr")]
-REGION_NAMES = {"sr": "SR", "mr": "MR", "entire": "entire"}
+CLASSES = ("mAP", "Car", "Pedestrian", "Cyclist")
 STRATEGY_ORDER = ("random", "knn", "voxel")
 KD_SOURCE_ORDER = ("init", "feature", "logit", "label", "joint")  # the supplementary's per-teacher row order
 
@@ -35,6 +39,7 @@ class Table:
     group_breaks: list[int]  # row indices before which a rule is drawn
     baseline: str | None = None  # experiment the differences are taken against
     detector: str = "pointpillars"  # whose runs fill the cells
+    title_lists_rows: bool = False  # the title ends with the rows' names (a detector table's rows are configured)
 
 
 def _strategy_key(exp: dict) -> int:
@@ -59,7 +64,8 @@ def _method_group(exp: dict) -> int:
 def detector_table_specs(manifest: dict) -> list[Table]:
     """The table of each detector that runs a list of experiments and has a paper table (Table 5, the
     supplementary Voxel R-CNN table): its listed experiments, a rule between SSTM, MSTM and KD rows, the
-    differences against R^SSTM when it is a row."""
+    differences against R^SSTM when it is a row. The title names the rows, which the config chooses (the
+    chain's last fraction, the teacher), so it never says more than the table holds."""
     by_id = {e["id"]: e for e in manifest["experiments"]}
     out = []
     for detector, name in detector_tables().items():
@@ -68,8 +74,9 @@ def detector_table_specs(manifest: dict) -> list[Table]:
             continue
         groups = [_method_group(by_id[e]) for e in rows]
         breaks = [i for i in range(1, len(rows)) if groups[i] != groups[i - 1]]
-        out.append(Table(name, paper_numbers()["tables"][name]["caption"], list(rows), breaks,
-                         baseline="sstm-R" if "sstm-R" in rows else None, detector=detector))
+        out.append(Table(name, f"{detector_name(name)} on radar ({paper_reference(name)})", list(rows), breaks,
+                         baseline="sstm-R" if "sstm-R" in rows else None, detector=detector,
+                         title_lists_rows=True))
     return out
 
 
@@ -86,18 +93,22 @@ def table_specs(manifest: dict, detector: str = "pointpillars") -> list[Table]:
         lidar = sorted((e for e in finals if e["chain"][0].startswith("L-")), key=_strategy_key)
         mixed = sorted((e for e in finals if e["chain"][0].startswith("RL-")), key=_strategy_key)
         rows = ["sstm-R"] + [e["id"] for e in lidar + mixed]
-        out.append(Table("table2_mstm_to_radar", "MSTM with a last radar-only step (test split, radar)", rows,
+        name = "table2_mstm_to_radar"
+        out.append(Table(name, f"MSTM with a last radar-only step ({paper_reference(name)})", rows,
                          [1, 1 + len(lidar)], baseline="sstm-R"))
     teachers = [e["id"] for e in exps if "teachers" in e["families"]]
     if teachers:
-        out.append(Table("table3_teachers", "Teachers, each on the test set of its own data", teachers, []))
+        name = "table3_teachers"
+        out.append(Table(name, f"Teachers, each on the test set of its own data ({paper_reference(name)})",
+                         teachers, []))
     students = [e for e in exps if "kd" in e["families"] and e["method"] in KD_SOURCE_ORDER]
     if students:  # teacher by teacher, variants in the supplementary's order
         teachers = list(dict.fromkeys(e["init"] for e in students))
         rows = [e["id"] for t in teachers for v in KD_SOURCE_ORDER for e in students
                 if e["init"] == t and e["method"] == v]
         per_teacher = len(rows) // len(teachers)
-        out.append(Table("tableS_kd_per_class", "Every KD student on radar, per class (test split, radar)", rows,
+        name = "tableS_kd_per_class"
+        out.append(Table(name, f"Every KD student on radar, per class ({paper_reference(name)})", rows,
                          list(range(per_teacher, len(rows), per_teacher))))
     strategies = sorted({e["strategy"] for e in exps if e["strategy"]},
                         key=lambda s: STRATEGY_ORDER.index(s) if s in STRATEGY_ORDER else 99)
@@ -106,7 +117,8 @@ def table_specs(manifest: dict, detector: str = "pointpillars") -> list[Table]:
                         and e["modality"] == "L" and e["strategy"] == strategy), key=lambda e: e["fraction"])
         rows = (["sstm-L-f1"] if "sstm-L-f1" in ids else []) + [e["id"] for e in steps]
         if steps:
-            out.append(Table(f"tableS_lidar_sstm_{strategy}", f"Lidar-only SSTM at every thin-out step of {strategy}",
+            name = f"tableS_lidar_sstm_{strategy}"
+            out.append(Table(name, f"Lidar-only SSTM at every thin-out step of {strategy} ({paper_reference(name)})",
                              rows, [1] if rows[0] == "sstm-L-f1" else []))
     return [replace(t, detector=detector) for t in out] + detector_table_specs(manifest)
 
@@ -117,20 +129,6 @@ def cell_stats(metrics: pd.DataFrame, detector: str, rows: list[str]) -> pd.Data
                   & metrics["experiment"].isin(rows)]
     grouped = sel.groupby(["experiment", "class", "region"])["AP"]
     return pd.DataFrame({"mean": grouped.mean(), "std": grouped.std(ddof=1), "seeds": grouped.count()})
-
-
-def _ranks(values: list[float]) -> list[int]:
-    """0 for the best, 1 for the second best (distinct values), 2 otherwise; NaN never ranks."""
-    distinct = sorted({v for v in values if np.isfinite(v)}, reverse=True)
-    best = distinct[0] if distinct else None
-    second = distinct[1] if len(distinct) > 1 else None
-    return [0 if v == best else 1 if v == second else 2 for v in values]
-
-
-def _fmt(mean: float, std: float) -> str:
-    if not np.isfinite(mean):
-        return "-"
-    return f"{mean:.1f}" if not np.isfinite(std) else f"{mean:.1f} ± {std:.1f}"
 
 
 def build(table: Table, manifest: dict, metrics: pd.DataFrame, bootstrap: pd.DataFrame | None,
@@ -155,27 +153,31 @@ def build(table: Table, manifest: dict, metrics: pd.DataFrame, bootstrap: pd.Dat
     def names(style):
         return {e: notation(by_id[e]["chain"], by_id[e]["method"], style) for e in table.rows}
 
-    return {"table": table, "notation": names("text"), "tex_notation": names("tex"),
-            "cells": cells, "deltas": deltas, "paper": paper_table(table.name), "label": paper_label(table.name)}
+    return {"table": table, "notation": names("text"), "tex_notation": names("tex"), "html_notation": names("md"),
+            "cells": cells, "deltas": deltas, "seeds": seeds_of(stats["seeds"]), "paper": paper_table(table.name),
+            "label": paper_label(table.name)}
 
 
 # ---- rendering -------------------------------------------------------------------------------------
 
+def title(built: dict, html: bool = False) -> str:
+    """The table's title; a detector table's ends with its rows' names (as text, or typeset in HTML)."""
+    table = built["table"]
+    if not table.title_lists_rows:
+        return table.title
+    names = built["html_notation" if html else "notation"]
+    return f"{table.title}: " + ", ".join(names[e] for e in table.rows)
+
+
 def _marked(built: dict, style: str) -> dict:
-    """{(exp, col): text} with best / second best of each column marked in `style` (md or tex)."""
+    """{(exp, col): text} with best / second best of each column marked in `style` (md, html or tex)."""
     table, cells = built["table"], built["cells"]
     out = {}
     for col in COLUMNS:
         means = [cells[(e, col)][0] for e in table.rows]
-        for exp, rank in zip(table.rows, _ranks(means), strict=True):
-            text = _fmt(*cells[(exp, col)])
-            if style == "tex":
-                text = text.replace("±", r"$\pm$")
-            if rank == 0 and text != "-":
-                text = f"**{text}**" if style == "md" else rf"\textbf{{{text}}}"
-            elif rank == 1 and text != "-":
-                text = f"<u>{text}</u>" if style == "md" else rf"\underline{{{text}}}"
-            out[(exp, col)] = text
+        for exp, rank in zip(table.rows, ranks(means), strict=True):
+            text = fmt(*cells[(exp, col)])
+            out[(exp, col)] = mark(text.replace("±", r"$\pm$") if style == "tex" else text, rank, style)
     return out
 
 
@@ -185,6 +187,22 @@ def _delta_text(delta, style: str) -> str:
     diff, lo, hi = delta
     text = f"{diff:+.1f} [{lo:+.1f}, {hi:+.1f}]"
     return text.replace("+", r"$+$").replace("-", r"$-$") if style == "tex" else text
+
+
+def _deltas(built: dict, exp: str, style: str) -> list[str]:
+    if exp == built["table"].baseline:
+        return ["baseline" if style != "tex" else "--"] * 2
+    return [_delta_text(built["deltas"].get((exp, r)), style) for r in ("sr", "mr")]
+
+
+def _note(built: dict, names: str = "notation") -> str:
+    """What the cells are and what the marks mean (the .md line under the title, the HTML caption), the
+    experiments named by built[names]."""
+    note = f"Test 3D AP [%], {statistic(built['seeds'])}; per column the best bold, the second best underlined"
+    if built["table"].baseline:
+        note += (f"; Δ mAP: each row minus {built[names][built['table'].baseline]}, paired bootstrap over "
+                 "test frames (and seeds), 95 % CI")
+    return note + "."
 
 
 def _header(built: dict) -> list[str]:
@@ -199,19 +217,30 @@ def to_markdown(built: dict) -> str:
     table, marked = built["table"], _marked(built, "md")
     lines = ["| training | " + " | ".join(_header(built)) + " |", "|---" * (1 + len(_header(built))) + "|"]
     for exp in table.rows:
-        cells = [marked[(exp, col)] for col in COLUMNS]
-        if table.baseline:
-            cells += [_delta_text(built["deltas"].get((exp, r)), "md") if exp != table.baseline else "baseline"
-                      for r in ("sr", "mr")]
+        cells = [marked[(exp, col)] for col in COLUMNS] + (_deltas(built, exp, "md") if table.baseline else [])
         lines.append(f"| {built['notation'][exp]} (`{exp}`) | " + " | ".join(cells) + " |")
-    return f"**{table.title}** (test 3D AP, mean ± std over seeds)\n\n" + "\n".join(lines) + "\n"
+    return f"**{title(built)}**\n\n{_note(built)}\n\n" + "\n".join(lines) + "\n"
+
+
+def to_html(built: dict) -> str:
+    table, marked = built["table"], _marked(built, "html")
+    groups = [("", 1)] + [(c, 2) for c in CLASSES]
+    columns = ["Training"] + ["SR", "MR"] * len(CLASSES)
+    if table.baseline:
+        groups.append((f"Δ mAP vs {built['html_notation'][table.baseline]} [95 % CI]", 2))
+        columns += ["SR", "MR"]
+    rows = [(f"{built['html_notation'][exp]} {code(exp)}",
+             [marked[(exp, col)] for col in COLUMNS] + (_deltas(built, exp, "html") if table.baseline else []))
+            for exp in table.rows]
+    return render_page(HtmlTable(title(built, html=True), _note(built, "html_notation"), columns, rows, groups,
+                                 table.group_breaks))
 
 
 def to_latex(built: dict) -> str:
     table, marked = built["table"], _marked(built, "tex")
     n_delta = 2 if table.baseline else 0
     spec = "l" + "rr" * 4 + ("rr" if n_delta else "")
-    head1 = " & " + " & ".join(rf"\multicolumn{{2}}{{c}}{{{c}}}" for c in ("mAP", "Car", "Pedestrian", "Cyclist"))
+    head1 = " & " + " & ".join(rf"\multicolumn{{2}}{{c}}{{{c}}}" for c in CLASSES)
     rules = " ".join(rf"\cmidrule(lr){{{2 + 2 * i}-{3 + 2 * i}}}" for i in range(4))
     if n_delta:
         head1 += r" & \multicolumn{2}{c}{$\Delta$ mAP [95\,\% CI]}"
@@ -221,13 +250,10 @@ def to_latex(built: dict) -> str:
     for i, exp in enumerate(table.rows):
         if i in table.group_breaks and i > 0:
             lines.append(r"\midrule")
-        cells = [marked[(exp, col)] for col in COLUMNS]
-        if n_delta:
-            cells += [_delta_text(built["deltas"].get((exp, r)), "tex") if exp != table.baseline else "--"
-                      for r in ("sr", "mr")]
+        cells = [marked[(exp, col)] for col in COLUMNS] + (_deltas(built, exp, "tex") if n_delta else [])
         lines.append(built["tex_notation"][exp] + " & " + " & ".join(cells) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}"]
-    return "\n".join(lines) + "\n"
+    return tex_comment(f"{title(built)}. {_note(built)}", "\n".join(lines) + "\n")
 
 
 def to_csv_frame(built: dict) -> pd.DataFrame:
@@ -248,6 +274,9 @@ def to_csv_frame(built: dict) -> pd.DataFrame:
 
 # ---- the companion beside the paper ------------------------------------------------------------------
 
+OURS_PAPER = "ours (paper)"  # a companion's cell: our number, the paper's in parentheses
+
+
 def vs_paper_frame(built: dict) -> pd.DataFrame:
     """One row per (experiment, class, region): ours (mean, std, seeds) and the paper's number."""
     records = []
@@ -262,36 +291,46 @@ def vs_paper_frame(built: dict) -> pd.DataFrame:
     return pd.DataFrame(records)
 
 
-def _source(built: dict) -> str:
-    label = built["label"]
-    if not label:
-        return "the paper publishes no such table"
-    phrase = paper_caption_phrase(built["table"].name)
-    return f"paper numbers from the source's `{label}`" + (f' (the one captioned "{phrase}")' if phrase else "")
+def vs_paper_note(seeds: int, name: str) -> str:
+    """What a companion's cell is and where the paper's number comes from."""
+    return (f"Each cell: ours, test 3D AP [%] ({statistic(seeds)}), and in parentheses the paper's published "
+            f"number ('-' where it has none); paper numbers from {paper_source(name)}.")
+
+
+def _pairs(built: dict, exp: str) -> list[tuple[str, str]]:
+    """(ours, paper) texts of a row's cells."""
+    paper = built["paper"].get(exp, {})
+    return [(fmt(*built["cells"][(exp, col)]), "-" if not np.isfinite(paper.get(col, np.nan)) else
+             f"{paper[col]:.1f}") for col in COLUMNS]
 
 
 def vs_paper_markdown(built: dict) -> str:
-    frame = vs_paper_frame(built)
-    lines = ["| training | " + " | ".join(f"{c} {REGION_NAMES[r]}" for c, r in COLUMNS) + " |",
+    lines = ["| training | " + " | ".join(f"{c} {REGION_NAMES[r]} {OURS_PAPER}" for c, r in COLUMNS) + " |",
              "|---" * (1 + len(COLUMNS)) + "|"]
     for exp in built["table"].rows:
-        sub = frame[frame["experiment"] == exp]
-        cells = [f"{_fmt(m, s)} ({'-' if not np.isfinite(p) else f'{p:.1f}'})"
-                 for m, s, p in zip(sub["ours_mean"], sub["ours_std"], sub["paper"], strict=True)]
-        lines.append(f"| {built['notation'][exp]} | " + " | ".join(cells) + " |")
-    return (f"**{built['table'].title}: ours (paper)**; {_source(built)}\n\n" + "\n".join(lines) + "\n")
+        lines.append(f"| {built['notation'][exp]} | " + " | ".join(f"{o} ({p})" for o, p in _pairs(built, exp)) + " |")
+    return (f"**{title(built)}: {OURS_PAPER}**\n\n{vs_paper_note(built['seeds'], built['table'].name)}\n\n"
+            + "\n".join(lines) + "\n")
+
+
+def vs_paper_html(built: dict) -> str:
+    table = built["table"]
+    groups = [("", 1)] + [(f"{c}: {OURS_PAPER}", 2) for c in CLASSES]  # the header says what a cell holds
+    columns = ["Training"] + [REGION_NAMES[r] for _, r in COLUMNS]
+    rows = [(f"{built['html_notation'][exp]} {code(exp)}", [f"{o} ({p})" for o, p in _pairs(built, exp)])
+            for exp in table.rows]
+    return render_page(HtmlTable(f"{title(built, html=True)}: {OURS_PAPER}",
+                                 escape(vs_paper_note(built["seeds"], table.name)), columns, rows, groups,
+                                 table.group_breaks))
 
 
 def vs_paper_latex(built: dict) -> str:
-    frame = vs_paper_frame(built)
     lines = [r"\begin{tabular}{l" + "rr" * len(COLUMNS) + "}", r"\toprule",
              " & " + " & ".join(rf"\multicolumn{{2}}{{c}}{{{c} {REGION_NAMES[r]}}}" for c, r in COLUMNS) + r" \\",
              "Training method & " + " & ".join(["ours & paper"] * len(COLUMNS)) + r" \\", r"\midrule"]
     for exp in built["table"].rows:
-        sub = frame[frame["experiment"] == exp]
-        cells = []
-        for m, s, p in zip(sub["ours_mean"], sub["ours_std"], sub["paper"], strict=True):
-            cells += [_fmt(m, s).replace("±", r"$\pm$"), "--" if not np.isfinite(p) else f"{p:.1f}"]
+        cells = [c for o, p in _pairs(built, exp) for c in (o.replace("±", r"$\pm$"), "--" if p == "-" else p)]
         lines.append(built["tex_notation"][exp] + " & " + " & ".join(cells) + r" \\")
-    lines += [r"\bottomrule", r"\end{tabular}", f"% {_source(built)}"]
-    return "\n".join(lines) + "\n"
+    lines += [r"\bottomrule", r"\end{tabular}"]
+    return tex_comment(f"{title(built)}: {OURS_PAPER}. {vs_paper_note(built['seeds'], built['table'].name)}",
+                       "\n".join(lines) + "\n")
