@@ -10,18 +10,20 @@ from lerojd.data.calib import transform_points
 from lerojd.data.vod import VodLayout, read_labels, read_lidar, read_radar
 from lerojd.errors import LerojdError
 from lerojd.report.fig_frame import render_frame
+from lerojd.report.figures import chosen_frame, dataset_name
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--root", type=Path, required=True, help="VoD root (lidar/, radar*/ inside)")
-    parser.add_argument("--frame", required=True, help="5-digit frame id, e.g. 00042")
+    parser.add_argument("--frame", help="5-digit frame id, e.g. 00042 (default: the first frame of --test)")
+    parser.add_argument("--test", type=Path, help="test image set whose first frame is shown without --frame")
     parser.add_argument("--out", type=Path, required=True, help="output PNG")
     parser.add_argument("--pdf", type=Path, default=None, help="also write this PDF")
     parser.add_argument("--radar-scans", type=int, choices=(1, 5), default=5, help="radar/ (1) or radar_5frames/ (5)")
 
 
 def main(args: argparse.Namespace) -> None:
-    frame = args.frame
+    frame = chosen_frame(args.frame, args.test)
     if not (frame.isdigit() and len(frame) == 5):
         raise LerojdError(f"--frame: expected a 5-digit frame id, got {frame!r}")
     layout = VodLayout(args.root, radar_scans=args.radar_scans)
@@ -31,5 +33,5 @@ def main(args: argparse.Namespace) -> None:
     labels = read_labels(layout.label(frame))
     boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, calib.T_radar_cam)
     render_frame(lidar, radar[:, :3], boxes, labels.name, args.out, args.pdf, radar_velocity=radar[:, 5],
-                 fov_deg=60.0, title=f"{args.root.name} frame {frame} (radar frame; {len(labels)} labels, "
-                 f"{len(radar)} radar points over {args.radar_scans} scan(s))")
+                 fov_deg=60.0, title=f"{dataset_name(args.root)}, frame {frame} (radar frame; {len(labels)} labels, "
+                 f"{len(radar)} radar points over {args.radar_scans} scan{'s' if args.radar_scans > 1 else ''})")

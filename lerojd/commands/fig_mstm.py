@@ -1,5 +1,5 @@
 """`lerojd fig-mstm`: paper Fig. 3 (MSTM vs SSTM over the lidar fractions) from results/metrics.csv, and
-a table of the MSTM - SSTM differences with paired-bootstrap 95 % CIs."""
+a table of the MSTM - SSTM differences with paired-bootstrap 95 % CIs (Markdown, and HTML for the report)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pandas as pd
 from lerojd.errors import DataError
 from lerojd.io import write_text
 from lerojd.report.aggregate import load_manifest, read_metrics
-from lerojd.report.fig_mstm import curves, differences_markdown, render
+from lerojd.report.fig_mstm import curves, differences_html, differences_markdown, render
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -22,6 +22,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out-png", type=Path, required=True)
     parser.add_argument("--out-pdf", type=Path, required=True)
     parser.add_argument("--out-differences", type=Path, required=True, help="markdown table of MSTM - SSTM")
+    parser.add_argument("--out-differences-html", type=Path, help="the same table as an HTML page")
 
 
 def main(args: argparse.Namespace) -> None:
@@ -32,5 +33,8 @@ def main(args: argparse.Namespace) -> None:
     if data.empty:
         raise DataError(f"{args.metrics}: no test mAP of the MSTM / SSTM experiments to plot")
     render(data, args.out_png, args.out_pdf)
-    write_text(args.out_differences, differences_markdown(pd.read_csv(args.bootstrap), detector=args.detector))
+    bootstrap = pd.read_csv(args.bootstrap)
+    write_text(args.out_differences, differences_markdown(bootstrap, detector=args.detector))
+    if args.out_differences_html:
+        write_text(args.out_differences_html, differences_html(bootstrap, detector=args.detector))
     print(f"fig-mstm: {len(data)} points -> {args.out_png}")

@@ -73,7 +73,7 @@ def main(args: argparse.Namespace) -> None:
     missing = [n for n, _ in models if n not in by_id]
     if missing:
         raise ConfigError(f"{args.manifest}: no experiment {missing[0]!r}")
-    titles = [notation(by_id[n]["chain"], by_id[n]["method"]) for n, _ in models]
+    titles = [notation(by_id[n]["chain"], by_id[n]["method"], "mathtext") for n, _ in models]
     render_detections(panels, [f"frame {f}" for f in frames], titles,
                       args.out_png, args.out_pdf)
     print(f"fig-qualitative: frames {', '.join(frames)} x {len(models)} models -> {args.out_png}")

@@ -13,6 +13,7 @@ from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar
 from lerojd.errors import ConfigError
 from lerojd.report.fig_thinout import render_thinout_examples
+from lerojd.report.figures import chosen_frame, dataset_name
 
 
 def parse_thin_arg(text: str) -> tuple[str, int, Path]:
@@ -31,7 +32,8 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--strategies", nargs="+", default=["random", "knn", "voxel"])
     parser.add_argument("--plugin", type=Path, action="append", default=[],
                         help="Python file registering thin-out strategies (lerojd.thinout.register); repeatable")
-    parser.add_argument("--frame", help="frame id to show (default: the first frame of the base set)")
+    parser.add_argument("--frame", help="frame id to show (default: the first frame of --test, else of the base set)")
+    parser.add_argument("--test", type=Path, help="test image set whose first frame is shown without --frame")
     parser.add_argument("--out-png", type=Path, required=True)
     parser.add_argument("--out-pdf", type=Path, required=True)
 
@@ -40,7 +42,7 @@ def main(args: argparse.Namespace) -> None:
     for plugin in args.plugin:
         thinout.load_plugin(plugin)
     base = IndexSet.load(args.base)
-    frame = args.frame or base.frames[0]
+    frame = chosen_frame(args.frame, args.test) if args.frame or args.test else base.frames[0]
     layout = VodLayout(args.data_root)
     lidar = read_lidar(layout.lidar_bin(frame))[base[frame], :3]
     radar = transform_points(layout.calib(frame).T_lidar_radar, read_radar(layout.radar_bin(frame))[:, :3])
@@ -48,4 +50,5 @@ def main(args: argparse.Namespace) -> None:
     for strategy, denominator, path in map(parse_thin_arg, args.thin):
         kept[(strategy, denominator)] = IndexSet.load(path)[frame]
     render_thinout_examples(lidar, radar, kept, args.out_png, args.out_pdf,
-                            title=f"frame {frame}: lidar thinned per strategy (radar in grey)")
+                            title=f"{dataset_name(args.data_root)}, frame "
+                                  f"{frame}: lidar thinned per strategy (radar in grey; lidar frame)")

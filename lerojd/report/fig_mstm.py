@@ -11,18 +11,21 @@ first stage (`sstm-<M>-f1`), the same run for both methods.
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from lerojd.io import atomic_path
+from lerojd.report.cells import REGION_NAMES, REGION_ORDER
+from lerojd.report.figures import fit_legend, save_figure
+from lerojd.report.html import HtmlTable, code, render_page
 from lerojd.report.paper import paper_curves, paper_table
 
 STRATEGY_TITLES = {"knn": "k-nearest neighbour", "random": "random", "voxel": "voxel-based"}
 PANEL_ORDER = ("knn", "random", "voxel")
-ROWS = ("entire", "sr", "mr")
+ROWS = REGION_ORDER
 ROW_LABELS = {"entire": "entire area", "sr": "SR (0-30 m)", "mr": "MR (30-50 m)"}
 COLOURS = {"mstm": "tab:blue", "sstm": "tab:red"}
 STYLES = {"L": "--", "RL": "-"}
@@ -76,6 +79,11 @@ def _paper_lines(region: str, strategy: str) -> list[tuple[str, str, list[int], 
 
 
 def render(data: pd.DataFrame, out_png: str | os.PathLike, out_pdf: str | os.PathLike) -> None:
+    save_figure(figure(data), out_png, out_pdf)
+
+
+def figure(data: pd.DataFrame) -> Figure:
+    """Fig. 3 of the tidy curves (`curves`): a row per region, a column per strategy, the legend below."""
     strategies = [s for s in PANEL_ORDER if s in set(data["strategy"])] + sorted(
         set(data["strategy"]) - set(PANEL_ORDER))
     fig = Figure(figsize=(4.0 * len(strategies) + 0.6, 3.1 * len(ROWS) + 0.6), layout="constrained")
@@ -100,6 +108,7 @@ def render(data: pd.DataFrame, out_png: str | os.PathLike, out_pdf: str | os.Pat
             ax.set_xticks(np.log2(dens), ["1"] + [f"1/{d}" for d in dens[1:]], fontsize=7)
             ax.grid(alpha=0.3)
             ax.set_ylim(bottom=0)
+            ax.set_ylim(top=max(ax.get_ylim()[1], 1.0))  # all-zero curves (a tiny study) get a readable 0-1 % axis
             if r == 0:
                 ax.set_title(STRATEGY_TITLES.get(strategy, strategy), fontsize=10)
             if c == 0:
@@ -107,25 +116,54 @@ def render(data: pd.DataFrame, out_png: str | os.PathLike, out_pdf: str | os.Pat
             if r == len(ROWS) - 1:
                 ax.set_xlabel("fraction of the lidar point cloud (log2)", fontsize=8)
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    for modality, marker in PAPER_MARKERS.items():
+    for modality, marker in PAPER_MARKERS.items():  # dotted, in the colour of its method (the caption says so)
         handles.append(Line2D([], [], color="0.3", ls=":", lw=0.9, marker=marker, ms=3, mfc="none"))
-        labels.append(f"paper {modality} (dotted; colour = method)")
-    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8, frameon=False)
-    with atomic_path(out_png) as tmp_png, atomic_path(out_pdf) as tmp_pdf:
-        fig.savefig(tmp_png, format="png", dpi=150)
-        fig.savefig(tmp_pdf, format="pdf")
+        labels.append(f"paper {modality}")
+    fit_legend(fig, handles, labels)
+    return fig
+
+
+def _stage_key(experiment: str) -> tuple[str, int]:
+    """Sort key of an MSTM stage id: its chain, then its fraction as a number (f2 before f16)."""
+    match = re.fullmatch(r"(.*)-f(\d+)", experiment)
+    return (match.group(1), int(match.group(2))) if match else (experiment, 0)
+
+
+def differences(bootstrap: pd.DataFrame, detector: str = "pointpillars") -> tuple[list[tuple], int]:
+    """([(stage, baseline, region name, 'diff [lo, hi]', excludes 0)], resamples) of the Fig. 3 comparisons:
+    stages in chain order, regions entire, SR, MR."""
+    sel = bootstrap[(bootstrap["comparison"] == "fig3") & (bootstrap["class"] == "mAP") & (bootstrap["kind"] == "3d")
+                    & (bootstrap["detector"] == detector) & bootstrap["region"].isin(REGION_ORDER)]
+    order = sel.assign(stage=sel["experiment"].map(_stage_key), at=sel["region"].map(REGION_ORDER.index))
+    rows = [(r["experiment"], r["baseline"], REGION_NAMES[r["region"]],
+             f"{r['diff']:+.1f} [{r['ci_low']:+.1f}, {r['ci_high']:+.1f}]", r["ci_low"] > 0 or r["ci_high"] < 0)
+            for _, r in order.sort_values(["stage", "at"]).iterrows()]
+    return rows, int(sel["resamples"].iloc[0]) if len(sel) else 0
+
+
+DIFFERENCES_TITLE = "Fig. 3 differences: MSTM - SSTM"
+
+
+def _differences_note(resamples: int) -> str:
+    return (f"Test 3D mAP [%] of each MSTM stage minus the SSTM on the same data; paired bootstrap over test "
+            f"frames (and seeds), {resamples} resamples, 95 % CI; * = the interval excludes 0.")
 
 
 def differences_markdown(bootstrap: pd.DataFrame, detector: str = "pointpillars") -> str:
     """MSTM - SSTM mAP per stage with paired-bootstrap 95 % CIs; * marks intervals that exclude 0."""
-    sel = bootstrap[(bootstrap["comparison"] == "fig3") & (bootstrap["class"] == "mAP") & (bootstrap["kind"] == "3d")
-                    & (bootstrap["detector"] == detector)]
+    rows, resamples = differences(bootstrap, detector)
     lines = ["| MSTM stage | SSTM baseline | region | MSTM - SSTM [95% CI] |", "|---|---|---|---|"]
-    for _, r in sel.sort_values(["experiment", "region"]).iterrows():
-        star = " *" if r["ci_low"] > 0 or r["ci_high"] < 0 else ""
-        lines.append(f"| `{r['experiment']}` | `{r['baseline']}` | {r['region']} | "
-                     f"{r['diff']:+.1f} [{r['ci_low']:+.1f}, {r['ci_high']:+.1f}]{star} |")
-    n = int(sel["resamples"].iloc[0]) if len(sel) else 0
-    return (f"**Fig. 3 differences**: test 3D mAP of each MSTM stage minus the SSTM on the same data; paired "
-            f"bootstrap over test frames (and seeds), {n} resamples; * = the interval excludes 0.\n\n"
-            + "\n".join(lines) + "\n")
+    lines += [f"| `{stage}` | `{base}` | {region} | {text}{' *' if excludes else ''} |"
+              for stage, base, region, text, excludes in rows]
+    return f"**{DIFFERENCES_TITLE}**\n\n{_differences_note(resamples)}\n\n" + "\n".join(lines) + "\n"
+
+
+def differences_html(bootstrap: pd.DataFrame, detector: str = "pointpillars") -> str:
+    """The same table as one HTML page (what the report shows), a rule between stages."""
+    rows, resamples = differences(bootstrap, detector)
+    body = [(code(stage), [code(base), region, text + (" *" if excludes else "")])
+            for stage, base, region, text, excludes in rows]
+    breaks = [i for i in range(1, len(rows)) if rows[i][0] != rows[i - 1][0]]
+    return render_page(HtmlTable(DIFFERENCES_TITLE, _differences_note(resamples),
+                                 ["MSTM stage", "SSTM baseline", "region", "MSTM − SSTM [95 % CI]"], body,
+                                 breaks=breaks))

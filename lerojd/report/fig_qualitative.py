@@ -2,7 +2,9 @@
 detections of selected radar-only models, one row per test frame and one column per model.
 
 As in the paper: radar points (5 scans) in grey, ground-truth boxes in orange, detections outlined by class
-(Car blue, Cyclist red, Pedestrian green). Everything in the radar frame, x forward (up), y left.
+(Car blue, Cyclist red, Pedestrian green: lerojd.report.figures, every figure's colours). Everything in the
+radar frame, x forward (up), y left. Column titles are the models' names in the paper's notation, typeset
+by matplotlib's mathtext (lerojd.report.notation, style "mathtext").
 """
 
 from __future__ import annotations
@@ -14,10 +16,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from lerojd.boxes import box_corners
-from lerojd.io import atomic_path
+from lerojd.report.figures import CLASS_COLOURS, GT_COLOUR, OTHER_COLOUR, fit_legend, save_figure
 
-GT_COLOUR = "tab:orange"
-DET_COLOURS = {"Car": "tab:blue", "Cyclist": "tab:red", "Pedestrian": "tab:green"}
 EXTENT = (0.0, 51.2, -25.6, 25.6)  # x_min, x_max, y_min, y_max [m]: the detection range (radar frame)
 
 
@@ -30,7 +30,11 @@ def _outline(ax, boxes: np.ndarray, colours, lw: float, ls: str = "-") -> None:
 def render_detections(panels: list[list[dict]], row_titles: list[str], column_titles: list[str],
                       out_png: str | os.PathLike, out_pdf: str | os.PathLike) -> None:
     """panels[row][col] = {"radar": (M, 3), "gt": (G, 7), "boxes": (K, 7), "names": (K,)} in the radar
-    frame (boxes x, y, z, l, w, h, yaw [m, rad]); rows are frames, columns models."""
+    frame (boxes x, y, z, l, w, h, yaw [m, rad]); rows are frames, columns models (titles in mathtext)."""
+    save_figure(detections_figure(panels, row_titles, column_titles), out_png, out_pdf)
+
+
+def detections_figure(panels: list[list[dict]], row_titles: list[str], column_titles: list[str]) -> Figure:
     x_min, x_max, y_min, y_max = EXTENT
     n_rows, n_cols = len(panels), len(column_titles)
     width = 3.6
@@ -49,7 +53,7 @@ def render_detections(panels: list[list[dict]], row_titles: list[str], column_ti
             ax.scatter(radar[:, 1], radar[:, 0], s=2.0, c="white", linewidths=0, rasterized=True)
             _outline(ax, np.asarray(panel["gt"]).reshape(-1, 7), [GT_COLOUR] * len(panel["gt"]), lw=1.4)
             boxes = np.asarray(panel["boxes"]).reshape(-1, 7)
-            _outline(ax, boxes, [DET_COLOURS.get(n, "0.7") for n in panel["names"]], lw=0.9)
+            _outline(ax, boxes, [CLASS_COLOURS.get(n, OTHER_COLOUR) for n in panel["names"]], lw=0.9)
             ax.text(0.02, 0.98, f"{len(boxes)} detections", transform=ax.transAxes, va="top", fontsize=6,
                     color="white")
             if r == 0:
@@ -59,8 +63,6 @@ def render_detections(panels: list[list[dict]], row_titles: list[str], column_ti
             if r == n_rows - 1:
                 ax.set_xlabel("y [m]", fontsize=8)
     handles = [Line2D([], [], color=GT_COLOUR, lw=1.4, label="ground truth")]
-    handles += [Line2D([], [], color=c, label=n) for n, c in DET_COLOURS.items()]
-    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8, frameon=False)
-    with atomic_path(out_png) as tmp_png, atomic_path(out_pdf) as tmp_pdf:
-        fig.savefig(tmp_png, format="png", dpi=150)
-        fig.savefig(tmp_pdf, format="pdf")
+    handles += [Line2D([], [], color=c, label=n) for n, c in CLASS_COLOURS.items()]
+    fit_legend(fig, handles, [h.get_label() for h in handles])
+    return fig

@@ -15,7 +15,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from lerojd.errors import ConfigError, DataError
-from lerojd.io import atomic_path
+from lerojd.report.figures import fit_title, save_figure
 from lerojd.thinout import STRATEGIES, fraction_denominator
 
 STRATEGY_LABELS = {"random": "random", "knn": "k-nearest neighbour", "voxel": "voxel-based"}
@@ -31,7 +31,7 @@ def render_thinout_examples(
     out_pdf: str | os.PathLike,
     title: str | None = None,
 ) -> None:
-    """Grid of BEV scatters of the kept lidar points per (strategy, fraction), radar drawn on top.
+    """Grid of BEV scatters of the kept lidar points per (strategy, fraction), radar in grey underneath.
 
     Args:
         lidar_xyz: (N, 3) lidar x, y, z [m] in one sensor frame (x forward, y left; radar or lidar frame).
@@ -44,24 +44,28 @@ def render_thinout_examples(
         title: optional figure title.
     """
     lidar = _xyz(lidar_xyz, "lidar_xyz")
-    radar = _xyz(radar_xyz, "radar_xyz")
-    cells = _cells(kept, len(lidar))
+    save_figure(thinout_figure(lidar, _xyz(radar_xyz, "radar_xyz"), _cells(kept, len(lidar)), title), out_png, out_pdf)
+
+
+def thinout_figure(lidar: np.ndarray, radar: np.ndarray, cells: dict[tuple[str, int], np.ndarray],
+                   title: str | None = None) -> Figure:
+    """The grid of validated cells ({(strategy, denominator): kept indices}; see render_thinout_examples)."""
     strategies = [s for s in STRATEGIES if any(s == key[0] for key in cells)]
     denominators = sorted({d for _, d in cells})
 
-    # One colour scale and one view for all panels, from the full cloud, so panels compare directly.
+    # One colour scale and one view for all panels, from the full lidar cloud, so panels compare directly.
+    # The lidar is the subject: the view is its extent (the dedup crop keeps it to the detection range),
+    # not the radar's, whose returns reach far wider and would leave most of each panel empty.
     lidar_range = np.hypot(lidar[:, 0], lidar[:, 1])
-    radar_range = np.hypot(radar[:, 0], radar[:, 1])
-    all_xy = np.concatenate([lidar[:, :2], radar[:, :2]]) if len(lidar) + len(radar) else np.zeros((1, 2))
-    norm = Normalize(vmin=0.0, vmax=max(float(np.concatenate([lidar_range, radar_range, [1.0]]).max()), 1.0))
-    (x_lo, y_lo), (x_hi, y_hi) = all_xy.min(axis=0) - 1.0, all_xy.max(axis=0) + 1.0
+    norm = Normalize(vmin=0.0, vmax=max(float(lidar_range.max(initial=0.0)), 1.0))
+    (x_lo, y_lo), (x_hi, y_hi) = view_extent(lidar)
 
     # Panels at the data's aspect (BEV: y across, x up), no wasted bands: the figure's size follows it.
     n_rows, n_cols = len(strategies), len(denominators)
     panel_w = 2.2
     panel_h = panel_w * (x_hi - x_lo) / max(y_hi - y_lo, 1e-6)
-    fig = Figure(figsize=(panel_w * n_cols + 1.2, panel_h * n_rows + 0.5 + (0.3 if title else 0.0)),
-                 layout="constrained")
+    fig = Figure(figsize=(panel_w * n_cols + 0.6, panel_h * n_rows + 1.1 + (0.3 if title else 0.0)),
+                 layout="compressed")
     fig.get_layout_engine().set(w_pad=0.02, h_pad=0.02, wspace=0.01, hspace=0.01)
     axes = fig.subplots(n_rows, n_cols, squeeze=False, sharex=True, sharey=True)
     mappable = None
@@ -90,13 +94,22 @@ def render_thinout_examples(
                                   norm=norm, linewidths=0, zorder=2, rasterized=True)
             ax.text(0.02, 0.98, f"{len(index)} pts", ha="left", va="top", transform=ax.transAxes, fontsize=6,
                     zorder=4, bbox={"facecolor": "white", "alpha": 0.8, "linewidth": 0, "pad": 1.0})
-    if mappable is not None:
-        fig.colorbar(mappable, ax=axes, shrink=0.6, label="distance from ego vehicle [m]")
+    if mappable is not None:  # below the panels: its label then runs along the figure's width, never cut
+        bar = fig.colorbar(mappable, ax=axes, location="bottom", shrink=min(0.6, 0.3 * n_cols), aspect=30)
+        bar.set_label("lidar point's distance from the ego vehicle [m]", fontsize=8)
+        bar.ax.tick_params(labelsize=7)
     if title:
-        fig.suptitle(title, fontsize=10)
-    with atomic_path(out_png) as tmp_png, atomic_path(out_pdf) as tmp_pdf:
-        fig.savefig(tmp_png, format="png", dpi=150)
-        fig.savefig(tmp_pdf, format="pdf", dpi=150)
+        fit_title(fig, title)
+    return fig
+
+
+def view_extent(lidar: np.ndarray, margin: float = 1.0) -> tuple[tuple[float, float], tuple[float, float]]:
+    """((x_lo, y_lo), (x_hi, y_hi)) of the panels: forward from the lidar's nearest to its farthest point,
+    sideways symmetric about the ego vehicle (y = 0) out to its widest point, `margin` [m] around."""
+    if not len(lidar):
+        return (-margin, -margin), (margin, margin)
+    half = float(np.abs(lidar[:, 1]).max()) + margin
+    return (float(lidar[:, 0].min()) - margin, -half), (float(lidar[:, 0].max()) + margin, half)
 
 
 def _cells(kept, n: int) -> dict[tuple[str, int], np.ndarray]:

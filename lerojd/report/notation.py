@@ -43,8 +43,14 @@ def _fraction(den: int, style: str) -> str:
     return rf"\sfrac{{1}}{{{den}}}" if style == "tex" else f"1/{den}"
 
 
+def _mathrm(text: str) -> str:
+    """Upright text in matplotlib's mathtext (spaces kept: math mode drops them)."""
+    return r"\mathrm{" + text.replace(" ", r"\ ") + "}"
+
+
 def notation(chain: list[str], method: str, style: str = "text") -> str:
-    """The paper's name of the experiment whose stages train on `chain` (style "text", "md" or "tex")."""
+    """The paper's name of the experiment whose stages train on `chain` (style "text"; "md", HTML sub- and
+    superscripts; "tex"; or "mathtext", matplotlib's, for figure titles)."""
     if method in KD_SHORT:
         return _kd_notation(chain, method, style)
     stages = [parse_dataset(d) for d in chain]
@@ -72,8 +78,18 @@ def notation(chain: list[str], method: str, style: str = "text") -> str:
         if tail and last.modality != "R":
             tail = rf"{last.modality}}}_{{\text{{{_fraction(last.den, 'tex')}}}"
         return head + (rf"\rightarrow\text{{{tail}}}$" if tail else "$")
+    step = _fraction(last.den, "text")  # a last step onto RL at a fraction (the paper's -> RL_1/16)
     if style == "md":
         head = f"{first.modality}<sup>{top}</sup>" + (f"<sub>{share}</sub>" if share else "")
+        if tail and last.modality != "R":
+            tail = f"{last.modality}<sub>{step}</sub>"
+        return head + (f" → {tail}" if tail else "")
+    if style == "mathtext":
+        # the range 1-1/D with an en dash: mathtext sets a hyphen as a spaced minus sign
+        head = f"{first.modality}$^{{{_mathrm(top)}}}" + (f"_{{{_mathrm(share.replace('-', '–'))}}}" if share else "")
+        head += "$"
+        if tail and last.modality != "R":
+            tail = f"{last.modality}$_{{{_mathrm(step)}}}$"
         return head + (f" → {tail}" if tail else "")
     head = f"{first.modality}^{top}" + (f"_{{{share}}}" if share else "")
     return head + (f" -> {tail}" if tail else "")
@@ -88,4 +104,6 @@ def _kd_notation(chain: list[str], variant: str, style: str) -> str:
         return teacher[:-1] + r"\rightarrow\text{R}" + (rf"^{{\text{{{kd}}}}}$" if kd else "$")
     if style == "md":
         return teacher + " → R" + (f"<sup>{kd}</sup>" if kd else "")
+    if style == "mathtext":
+        return teacher + " → R" + (f"$^{{{_mathrm(kd)}}}$" if kd else "")
     return teacher + " -> R" + (f"^{kd}" if kd else "")
