@@ -9,6 +9,7 @@ import json
 import math
 import re
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -221,6 +222,19 @@ def test_changing_a_strategy_parameter_reruns_exactly_its_targets(study):
     assert set(_trained(out)) == EXPERIMENTS - {"sstm-R", "sstm-L-f1", "sstm-RL-f1"}
 
 
+@pytest.mark.slow
+def test_changing_the_example_frame_reruns_both_example_figures(study):
+    # figures.frame reaches the rules as a plain param, which Snakemake records (docs/snakemake.md, section 1)
+    config = yaml.safe_load((study / "config.yaml").read_text())
+    config["figures"]["frame"] = (study / "results/data/split/test.txt").read_text().split()[1]
+    write_config(study, config)
+    try:
+        jobs = planned_jobs(study)
+    finally:
+        write_config(study, tiny_config(study))
+    assert jobs == {"fig_frame": 1, "fig_thinout": 1, "all": 1}
+
+
 def _trained(dry_run: str) -> list[str]:
     return [block.split(f"output: {RUNS}/", 1)[1].split("/", 1)[0]
             for block in dry_run.split("rule train:")[1:]]
@@ -230,9 +244,21 @@ def _trained(dry_run: str) -> list[str]:
 def test_report_gathers_figures_and_tables(study):
     snakemake(study, "--report", "results/report.html")
     html = (study / "results/report.html").read_text(errors="replace")
-    for name in ("fig3_mstm_vs_sstm.png", "fig2_thinout_examples.png", "qualitative_bev.png",
-                 "table2_mstm_to_radar.md", "table4_kd.md", "metrics.csv"):
-        assert name in html, name
+    results = json.loads(re.search(r"^\s*var results = (\{.*\});$", html, flags=re.M).group(1))
+    shown = {Path(path).name: entry for path, entry in results.items()}
+    for name in ("fig3_mstm_vs_sstm.png", "fig2_thinout_examples.png", "qualitative_bev.png", "example_frame.png",
+                 "table2_mstm_to_radar.html", "table2_mstm_to_radar_vs_paper.html", "table4_kd.html",
+                 "fig3_mstm_vs_sstm_differences.html", "metrics.csv"):
+        assert name in shown, name
+    # tables are HTML pages (shown in the report, not offered as a download), each with its own caption
+    tables = {n: e for n, e in shown.items() if n.startswith("table")}
+    assert tables and all(e["mime_type"] == "text/html" for e in tables.values())
+    assert "Paper Table 2" in shown["table2_mstm_to_radar.html"]["caption"]
+    assert "Paper Table 3" in shown["table3_teachers.html"]["caption"]
+    assert shown["table3_teachers.html"]["caption"] != shown["tableS_lidar_sstm_voxel.html"]["caption"]
+    # the landing text beside the rule graph links every result
+    landing = re.search(r"^\s*var workflow_desc = (.*);$", html, flags=re.M).group(1)
+    assert all("showResultInfo" in landing and name in landing for name in shown)
 
 
 @pytest.fixture(scope="module")

@@ -136,9 +136,12 @@ def fig2_inputs(wildcards):
     return [thin_path(s, d) for s in config["thinout"]["strategies"] for d in f["thinout_denominators"] if d > 1]
 
 
-def example_frame(wildcards, input):
-    """The configured example frame, else the first frame of the test split (read when the job runs)."""
-    return config["figures"]["frame"] or Path(input.test).read_text().split()[0]
+def example_frame_flag():
+    """`--frame <figures.frame>`, or nothing: the figure command then shows the first test frame. A plain
+    value, so that Snakemake records it and re-runs the figures when it changes (a param computed from
+    `input` is not recorded: docs/snakemake.md, section 1)."""
+    frame = config["figures"]["frame"]
+    return f"--frame {frame}" if frame else ""
 
 
 def split_files():
@@ -556,15 +559,15 @@ def paper_tables():
     if "sstm" in families and "L" in config["experiments"]["sstm"]["modalities"]:
         names += [f"tableS_lidar_sstm_{s}" for s in config["thinout"]["strategies"]]
     names += list(DETECTOR_TABLES.values())
-    return [f"{PAPER}/{n}{suffix}.{ext}" for n in names for suffix in ("", "_vs_paper") for ext in ("md", "tex", "csv")]
+    return [f"{PAPER}/{n}{suffix}.{ext}" for n in names for suffix in ("", "_vs_paper")
+            for ext in ("md", "tex", "csv", "html")]
 
 
 def table_caption(path):
-    """The report caption (workflow/report/<name>.rst) of a table file."""
-    name = Path(path).name
-    if any(name.startswith(t) for t in DETECTOR_TABLES.values()):
-        return "detector_tables"
-    return "kd_tables" if "_kd" in name else "tables"
+    """The report caption (workflow/report/<table>.rst) of a table file and of its `_vs_paper` companion;
+    one for the lidar-SSTM tables of every strategy."""
+    name = Path(path).stem.removesuffix("_vs_paper")
+    return "tableS_lidar_sstm" if name.startswith("tableS_lidar_sstm_") else name
 
 
 def result_figures():

@@ -143,7 +143,7 @@ rule fig_thinout:
         ),
         strategies=" ".join(config["thinout"]["strategies"]),
         plugins=lambda wc, input: " ".join(f"--plugin {p}" for p in input.plugins),
-        frame=example_frame,
+        frame=example_frame_flag(),
     threads: 1
     resources:
         mem_mb=2000,
@@ -152,7 +152,7 @@ rule fig_thinout:
     benchmark:
         f"{BENCH}/fig_thinout.tsv"
     shell:
-        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} --frame {params.frame}"
+        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} {params.frame} --test {input.test}"
         " --strategies {params.strategies} {params.plugins} --out-png {output.png} --out-pdf {output.pdf}"
         " > {log} 2>&1"
 
@@ -166,7 +166,7 @@ rule fig_frame:
         png=report(f"{PAPER}/example_frame.png", category="Figures", caption="../report/example_frame.rst"),
         pdf=f"{PAPER}/example_frame.pdf",
     params:
-        frame=example_frame,
+        frame=example_frame_flag(),
     threads: 1
     resources:
         mem_mb=2000,
@@ -175,4 +175,5 @@ rule fig_frame:
     benchmark:
         f"{BENCH}/fig_frame.tsv"
     shell:
-        "lerojd fig-frame --root {input.root} --frame {params.frame} --out {output.png} --pdf {output.pdf} > {log} 2>&1"
+        "lerojd fig-frame --root {input.root} {params.frame} --test {input.test} --out {output.png} --pdf {output.pdf}"
+        " > {log} 2>&1"

@@ -5,6 +5,12 @@
 REPORT_CODE = code_dirs("lerojd/report")
 
 
+# The report's landing text (beside Snakemake's rule graph): the study in one line and a link to every
+# result. Captions are Jinja templates over the config (workflow/report/*.rst), so they say what this
+# configuration built.
+report: "../report/workflow.rst"
+
+
 rule experiment_manifest:
     output:
         "results/experiments.json",
@@ -99,9 +105,9 @@ if paper_tables():
             metrics="results/metrics.csv",
             bootstrap="results/bootstrap.csv",
             code=REPORT_CODE + code("lerojd/commands/tables.py"),
-        output:
+        output:  # the report shows each table's HTML page (its viewer offers Markdown only as a download)
             [report(p, category="Tables", caption=f"../report/{table_caption(p)}.rst")
-             if p.endswith(".md") else p for p in paper_tables()],
+             if p.endswith(".html") else p for p in paper_tables()],
         params:
             out_dir=lambda wc, output: Path(output[0]).parent,
         threads: 1
@@ -128,6 +134,8 @@ if "fig3_mstm_vs_sstm" in " ".join(result_figures()):
             png=report(f"{PAPER}/fig3_mstm_vs_sstm.png", category="Figures", caption="../report/fig3.rst"),
             pdf=f"{PAPER}/fig3_mstm_vs_sstm.pdf",
             diff=f"{PAPER}/fig3_mstm_vs_sstm_differences.md",
+            diff_html=report(f"{PAPER}/fig3_mstm_vs_sstm_differences.html", category="Tables",
+                             caption="../report/fig3_differences.rst"),
         threads: 1
         resources:
             mem_mb=1000,
@@ -137,7 +145,8 @@ if "fig3_mstm_vs_sstm" in " ".join(result_figures()):
             f"{BENCH}/fig_mstm_vs_sstm.tsv"
         shell:
             "lerojd fig-mstm --manifest {input.manifest} --metrics {input.metrics} --bootstrap {input.bootstrap}"
-            " --out-png {output.png} --out-pdf {output.pdf} --out-differences {output.diff} > {log} 2>&1"
+            " --out-png {output.png} --out-pdf {output.pdf} --out-differences {output.diff}"
+            " --out-differences-html {output.diff_html} > {log} 2>&1"
 
 
 if qualitative_experiments():
@@ -154,6 +163,7 @@ if qualitative_experiments():
             png=report(f"{PAPER}/qualitative_bev.png", category="Figures", caption="../report/qualitative.rst"),
             pdf=f"{PAPER}/qualitative_bev.pdf",
         params:
+            experiments=qualitative_experiments(),  # for the caption
             frames=lambda wc: " ".join(config["report"]["qualitative_frames"] or []),
             models=lambda wc, input: " ".join(f"{e}={p}" for e, p in zip(qualitative_experiments(), input.predictions)),
         threads: 1
