@@ -48,10 +48,11 @@ def chosen_frame(frame: str | None, test: Path | None) -> str:
 
 def fit_legend(fig: Figure, handles: list, labels: list[str], fontsize: float = 8) -> None:
     """A legend below the panels in as many columns as fit the figure's width (one row where it can):
-    a legend wider than the figure would be cut at both sides (outside the saved canvas)."""
+    a legend wider than the figure would be cut at both sides (outside the saved canvas). Its handles are
+    long enough to show a dashed line's gaps beside its marker."""
     for ncol in range(len(labels), 0, -1):
         legend = fig.legend(handles, labels, loc="outside lower center", ncol=ncol, fontsize=fontsize,
-                            frameon=False)
+                            frameon=False, handlelength=3.5)
         fig.draw_without_rendering()
         if legend.get_window_extent().width <= fig.bbox.width * 0.98 or ncol == 1:
             return
