@@ -146,7 +146,26 @@ def test_table4_holds_metrics_csv_and_the_papers_numbers(study):
         paper = published.get((row["row"], row["variant"], row["region"]))
         assert math.isnan(row["paper"]) if paper is None else row["paper"] == paper
     assert (companion["paper"] == 37.1).any()  # RL_1/4/vox -> R^feat SR, the paper's
-    assert r"\textcolor{cyan}{" in (study / "results/paper/table4_kd.tex").read_text()
+    # the teacher's best variant is marked where its variants print apart (one run's tiny models may tie)
+    printed = {f"{teacher[f'{v}_mAP_sr_mean']:.1f}" for v in ("init", "feature")}
+    tex = (study / "results/paper/table4_kd.tex").read_text()
+    assert (r"\textcolor{cyan}{" in tex) == (len(printed) > 1) and tex.startswith("% KD students on radar")
+
+
+def _assert_marks_follow_the_printed_values(md: str) -> None:
+    """In each AP column of a Markdown table, bold marks exactly the cells that print the column's best
+    value, underline those that print the next one, and nothing is marked where every cell prints alike."""
+    lines = [ln.strip("| ").split(" | ") for ln in md.splitlines() if ln.startswith("| ")]
+    header, rows = lines[0], lines[1:]
+    for col, name in enumerate(header):
+        if not name.endswith((" SR", " MR")):  # the AP columns (not the row label, not the Δ columns)
+            continue
+        cells = [row[col] for row in rows]
+        plain = [re.sub(r"\*\*|</?u>", "", c).split(" ±")[0] for c in cells]
+        values = sorted({float(v) for v in plain if v != "-"}, reverse=True)
+        for cell, value in zip(cells, plain, strict=True):
+            rank = values.index(float(value)) if value != "-" and len(values) > 1 else None
+            assert cell.startswith("**") == (rank == 0) and cell.startswith("<u>") == (rank == 1), (name, cells)
 
 
 @pytest.mark.slow
@@ -163,7 +182,9 @@ def test_tables_hold_metrics_csv_and_the_papers_numbers(study):
                           & (test3d["region"] == "sr")]["AP"].mean()
             assert row.mAP_sr_mean == pytest.approx(ours, abs=1e-4)
         tex = (study / f"results/paper/{name}.tex").read_text()
-        assert tex.count(r"\toprule") == 1 and r"\textbf{" in tex
+        assert tex.count(r"\toprule") == 1 and r"% Needs \usepackage{amsmath,booktabs" in tex
+        _assert_marks_follow_the_printed_values((study / f"results/paper/{name}.md").read_text())
+        assert (study / f"results/paper/{name}.html").read_text().startswith("<!doctype html>")
         companion = pd.read_csv(study / f"results/paper/{name}_vs_paper.csv")
         paper = paper_table(name)
         for row in companion.to_dict("records"):
