@@ -237,7 +237,7 @@ def test_the_default_study_trains_the_other_detectors_rows_only(tmp_path):
         assert f"--model-config {REPO}/config/models/{detector}.yaml" in train_job(out, "sstm-R", detector)
     for table in ("table5_dsvt_p", "tableS_voxel_rcnn"):  # both tables and their companions are targets
         for suffix in ("", "_vs_paper"):
-            assert all(f"results/paper/{table}{suffix}.{ext}" in out for ext in ("md", "tex", "csv")), table
+            assert all(f"results/paper/{table}{suffix}.{ext}" in out for ext in ("md", "tex", "csv", "html")), table
     # their differences to R^SSTM, per detector; no Fig. 3 comparisons for them
     compared = re.findall(r"lerojd bootstrap --comparison table5_dsvt_p --detector dsvt_p --experiment (\S+) "
                           r"--baseline sstm-R", out)

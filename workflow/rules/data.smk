@@ -132,7 +132,7 @@ rule fig_thinout:
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
         test=f"{DATA}/split/test.txt",
-        code=code("lerojd/report/fig_thinout.py", "lerojd/commands/fig_thinout.py"),
+        code=code("lerojd/report/fig_thinout.py", "lerojd/report/figures.py", "lerojd/commands/fig_thinout.py"),
         plugins=PLUGINS,
     output:
         png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst"),
@@ -152,8 +152,9 @@ rule fig_thinout:
     benchmark:
         f"{BENCH}/fig_thinout.tsv"
     shell:
-        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} {params.frame} --test {input.test}"
-        " --strategies {params.strategies} {params.plugins} --out-png {output.png} --out-pdf {output.pdf}"
+        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} {params.frame}"
+        " --test {input.test} --strategies {params.strategies} {params.plugins}"
+        " --out-png {output.png} --out-pdf {output.pdf}"
         " > {log} 2>&1"
 
 
@@ -161,7 +162,7 @@ rule fig_frame:
     input:
         root=f"{DATA}/vod",
         test=f"{DATA}/split/test.txt",
-        code=code("lerojd/report/fig_frame.py", "lerojd/commands/fig_frame.py"),
+        code=code("lerojd/report/fig_frame.py", "lerojd/report/figures.py", "lerojd/commands/fig_frame.py"),
     output:
         png=report(f"{PAPER}/example_frame.png", category="Figures", caption="../report/example_frame.rst"),
         pdf=f"{PAPER}/example_frame.pdf",
