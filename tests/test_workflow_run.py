@@ -9,6 +9,7 @@ import json
 import math
 import re
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -145,7 +146,26 @@ def test_table4_holds_metrics_csv_and_the_papers_numbers(study):
         paper = published.get((row["row"], row["variant"], row["region"]))
         assert math.isnan(row["paper"]) if paper is None else row["paper"] == paper
     assert (companion["paper"] == 37.1).any()  # RL_1/4/vox -> R^feat SR, the paper's
-    assert r"\textcolor{cyan}{" in (study / "results/paper/table4_kd.tex").read_text()
+    # the teacher's best variant is marked where its variants print apart (one run's tiny models may tie)
+    printed = {f"{teacher[f'{v}_mAP_sr_mean']:.1f}" for v in ("init", "feature")}
+    tex = (study / "results/paper/table4_kd.tex").read_text()
+    assert (r"\textcolor{cyan}{" in tex) == (len(printed) > 1) and tex.startswith("% KD students on radar")
+
+
+def _assert_marks_follow_the_printed_values(md: str) -> None:
+    """In each AP column of a Markdown table, bold marks exactly the cells that print the column's best
+    value, underline those that print the next one, and nothing is marked where every cell prints alike."""
+    lines = [ln.strip("| ").split(" | ") for ln in md.splitlines() if ln.startswith("| ")]
+    header, rows = lines[0], lines[1:]
+    for col, name in enumerate(header):
+        if not name.endswith((" SR", " MR")):  # the AP columns (not the row label, not the Δ columns)
+            continue
+        cells = [row[col] for row in rows]
+        plain = [re.sub(r"\*\*|</?u>", "", c).split(" ±")[0] for c in cells]
+        values = sorted({float(v) for v in plain if v != "-"}, reverse=True)
+        for cell, value in zip(cells, plain, strict=True):
+            rank = values.index(float(value)) if value != "-" and len(values) > 1 else None
+            assert cell.startswith("**") == (rank == 0) and cell.startswith("<u>") == (rank == 1), (name, cells)
 
 
 @pytest.mark.slow
@@ -162,7 +182,9 @@ def test_tables_hold_metrics_csv_and_the_papers_numbers(study):
                           & (test3d["region"] == "sr")]["AP"].mean()
             assert row.mAP_sr_mean == pytest.approx(ours, abs=1e-4)
         tex = (study / f"results/paper/{name}.tex").read_text()
-        assert tex.count(r"\toprule") == 1 and r"\textbf{" in tex
+        assert tex.count(r"\toprule") == 1 and r"% Needs \usepackage{amsmath,booktabs" in tex
+        _assert_marks_follow_the_printed_values((study / f"results/paper/{name}.md").read_text())
+        assert (study / f"results/paper/{name}.html").read_text().startswith("<!doctype html>")
         companion = pd.read_csv(study / f"results/paper/{name}_vs_paper.csv")
         paper = paper_table(name)
         for row in companion.to_dict("records"):
@@ -221,6 +243,19 @@ def test_changing_a_strategy_parameter_reruns_exactly_its_targets(study):
     assert set(_trained(out)) == EXPERIMENTS - {"sstm-R", "sstm-L-f1", "sstm-RL-f1"}
 
 
+@pytest.mark.slow
+def test_changing_the_example_frame_reruns_both_example_figures(study):
+    # figures.frame reaches the rules as a plain param, which Snakemake records (docs/snakemake.md, section 1)
+    config = yaml.safe_load((study / "config.yaml").read_text())
+    config["figures"]["frame"] = (study / "results/data/split/test.txt").read_text().split()[1]
+    write_config(study, config)
+    try:
+        jobs = planned_jobs(study)
+    finally:
+        write_config(study, tiny_config(study))
+    assert jobs == {"fig_frame": 1, "fig_thinout": 1, "all": 1}
+
+
 def _trained(dry_run: str) -> list[str]:
     return [block.split(f"output: {RUNS}/", 1)[1].split("/", 1)[0]
             for block in dry_run.split("rule train:")[1:]]
@@ -230,9 +265,21 @@ def _trained(dry_run: str) -> list[str]:
 def test_report_gathers_figures_and_tables(study):
     snakemake(study, "--report", "results/report.html")
     html = (study / "results/report.html").read_text(errors="replace")
-    for name in ("fig3_mstm_vs_sstm.png", "fig2_thinout_examples.png", "qualitative_bev.png",
-                 "table2_mstm_to_radar.md", "table4_kd.md", "metrics.csv"):
-        assert name in html, name
+    results = json.loads(re.search(r"^\s*var results = (\{.*\});$", html, flags=re.M).group(1))
+    shown = {Path(path).name: entry for path, entry in results.items()}
+    for name in ("fig3_mstm_vs_sstm.png", "fig2_thinout_examples.png", "qualitative_bev.png", "example_frame.png",
+                 "table2_mstm_to_radar.html", "table2_mstm_to_radar_vs_paper.html", "table4_kd.html",
+                 "fig3_mstm_vs_sstm_differences.html", "metrics.csv"):
+        assert name in shown, name
+    # tables are HTML pages (shown in the report, not offered as a download), each with its own caption
+    tables = {n: e for n, e in shown.items() if n.startswith("table")}
+    assert tables and all(e["mime_type"] == "text/html" for e in tables.values())
+    assert "Paper Table 2" in shown["table2_mstm_to_radar.html"]["caption"]
+    assert "Paper Table 3" in shown["table3_teachers.html"]["caption"]
+    assert shown["table3_teachers.html"]["caption"] != shown["tableS_lidar_sstm_voxel.html"]["caption"]
+    # the landing text beside the rule graph links every result
+    landing = re.search(r"^\s*var workflow_desc = (.*);$", html, flags=re.M).group(1)
+    assert all("showResultInfo" in landing and name in landing for name in shown)
 
 
 @pytest.fixture(scope="module")

@@ -132,7 +132,7 @@ rule fig_thinout:
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
         test=f"{DATA}/split/test.txt",
-        code=code("lerojd/report/fig_thinout.py", "lerojd/commands/fig_thinout.py"),
+        code=code("lerojd/report/fig_thinout.py", "lerojd/report/figures.py", "lerojd/commands/fig_thinout.py"),
         plugins=PLUGINS,
     output:
         png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst"),
@@ -143,7 +143,7 @@ rule fig_thinout:
         ),
         strategies=" ".join(config["thinout"]["strategies"]),
         plugins=lambda wc, input: " ".join(f"--plugin {p}" for p in input.plugins),
-        frame=example_frame,
+        frame=example_frame_flag(),
     threads: 1
     resources:
         mem_mb=2000,
@@ -152,8 +152,9 @@ rule fig_thinout:
     benchmark:
         f"{BENCH}/fig_thinout.tsv"
     shell:
-        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} --frame {params.frame}"
-        " --strategies {params.strategies} {params.plugins} --out-png {output.png} --out-pdf {output.pdf}"
+        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} {params.frame}"
+        " --test {input.test} --strategies {params.strategies} {params.plugins}"
+        " --out-png {output.png} --out-pdf {output.pdf}"
         " > {log} 2>&1"
 
 
@@ -161,12 +162,12 @@ rule fig_frame:
     input:
         root=f"{DATA}/vod",
         test=f"{DATA}/split/test.txt",
-        code=code("lerojd/report/fig_frame.py", "lerojd/commands/fig_frame.py"),
+        code=code("lerojd/report/fig_frame.py", "lerojd/report/figures.py", "lerojd/commands/fig_frame.py"),
     output:
         png=report(f"{PAPER}/example_frame.png", category="Figures", caption="../report/example_frame.rst"),
         pdf=f"{PAPER}/example_frame.pdf",
     params:
-        frame=example_frame,
+        frame=example_frame_flag(),
     threads: 1
     resources:
         mem_mb=2000,
@@ -175,4 +176,5 @@ rule fig_frame:
     benchmark:
         f"{BENCH}/fig_frame.tsv"
     shell:
-        "lerojd fig-frame --root {input.root} --frame {params.frame} --out {output.png} --pdf {output.pdf} > {log} 2>&1"
+        "lerojd fig-frame --root {input.root} {params.frame} --test {input.test} --out {output.png} --pdf {output.pdf}"
+        " > {log} 2>&1"
