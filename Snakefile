@@ -5,7 +5,14 @@ from snakemake.utils import min_version, validate
 min_version("9.0")
 
 
-configfile: "config/config.yaml"
+# The study's configuration is ONE file: config/config.yaml, the default, or the file(s) given with
+# --configfile, which replace it (they are not merged onto it, so a key a user file leaves out takes the
+# schema's default, as workflow/schemas/config.schema.yaml says); --config key=value goes on top of either.
+# The default is found beside this Snakefile, so `-s <checkout>/Snakefile` and `--directory` work from any
+# folder (environment.md, "The configuration"; docs/snakemake.md, section 1).
+if not workflow.overwrite_configfiles:
+
+    configfile: f"{workflow.basedir}/config/config.yaml"
 
 
 include: "workflow/rules/config.smk"
@@ -77,3 +84,4 @@ rule metrics:
     input:
         "results/metrics.csv",
         "results/runs.csv",
+

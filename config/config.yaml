@@ -1,7 +1,9 @@
-# The embedded default: a generated mini-VoD at small scale, for a 2-core CPU (make reproduce).
-# Every key is documented in workflow/schemas/config.schema.yaml; config/paper.yaml is the paper-scale run.
+# The embedded default: a generated mini-VoD at small scale, for a 2-core CPU (make reproduce). The study reads
+# it when no --configfile is given; a --configfile replaces it (keys it leaves out take the schema's defaults,
+# environment.md, "The configuration"). Every key is documented in
+# workflow/schemas/config.schema.yaml; config/paper.yaml is the paper-scale run.
 
-vod_root: null           # a real VoD root (sets data.vod_root): --config vod_root=/path/to/view_of_delft_PUBLIC
+vod_root: null           # a real VoD root; sets data.vod_root and data.source: vod (--config vod_root=/path)
 
 data:
   source: synth          # synth: generate the mini-VoD; vod: link the real dataset at data.vod_root

@@ -155,11 +155,57 @@ def check_config():
     if config["data"]["source"] == "vod" and not config["data"]["vod_root"]:
         raise ValueError("config data.vod_root: required when data.source is 'vod' "
                          "(on the command line: --config vod_root=/path/to/view_of_delft_PUBLIC)")
+    if config["data"]["source"] == "synth" and config["data"]["vod_root"]:
+        raise ValueError("config data.vod_root: set, but data.source is 'synth' (the workflow would generate the "
+                         "mini-VoD and not read the root); set data.source: vod, or name the root with the "
+                         "top-level vod_root, which does both")
     if config["split"]["method"] == "ranges" and not config["split"]["ranges"]:
         raise ValueError("config split.ranges: required when split.method is 'ranges'")
 
 
 check_config()
+
+
+def fractions_named(text):
+    """The lidar fractions (denominators) an experiment or dataset id names: 'mstm-L-voxel-f8-RL-f16-R' -> 8, 16."""
+    return [int(d) for d in re.findall(r"-f(\d+)(?=-|$)", f"-{text}")]
+
+
+def fractions_asked():
+    """(config key, what, denominator) of every fraction a key other than thinout.denominators asks for: the
+    figure's, Table 2's, the teachers' and each listed experiment's deepest fraction."""
+    asked = [("figures.thinout_denominators", f"1/{d}", d) for d in config["figures"]["thinout_denominators"]]
+    families = config["experiments"]["families"]
+    if "mstm_to_radar" in families:
+        d = config["experiments"]["mstm_to_radar"]["denominator"]
+        asked.append(("experiments.mstm_to_radar.denominator", f"1/{d}", d))
+    for family, key in (("teachers", "datasets"), ("kd", "teachers")):
+        if family in families:
+            for dataset in config["experiments"][family][key]:
+                asked += [(f"experiments.{family}.{key}", dataset, max(fractions_named(dataset)))]
+    for detector in config["detectors"]:
+        listed = (config["per_detector"].get(detector) or {}).get("experiments", "all")
+        for exp_id in [] if listed == "all" else listed:
+            asked += [(f"per_detector.{detector}.experiments", exp_id, max(fractions_named(exp_id) or [1]))]
+    return asked
+
+
+def check_fractions():
+    """Every fraction the study's other keys ask for is one of thinout.denominators (fraction 1, the whole
+    cloud, needs no thinned set): derived lists never silently add thinned sets and trainings beyond the
+    configured fractions (environment.md, "The configuration")."""
+    configured = config["thinout"]["denominators"]
+    missing = {}
+    for key, what, d in fractions_asked():
+        if d > 1 and d not in configured:
+            missing.setdefault(key, []).append(what if what == f"1/{d}" else f"{what} (1/{d})")
+    if missing:
+        lines = [f"  {key}: {', '.join(whats)}" for key, whats in missing.items()]
+        raise ValueError(f"config thinout.denominators {configured}: other keys ask for fractions it does not list "
+                         "(add them to thinout.denominators, or change those keys):\n" + "\n".join(lines))
+
+
+check_fractions()
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -305,6 +351,11 @@ CONFIGURED = build_experiments(config)  # the families of experiments.families
 GRID = build_experiments({**config, "experiments": {**config["experiments"], "families": list(FAMILIES)}})
 
 
+# The shared config key a detector's file setting falls back to when its per_detector entry gives none.
+SHARED_FILE_KEYS = {"model_config": "model.config", "train_config": "training.config",
+                    "kd_config": "experiments.kd.config"}
+
+
 def detector_setting(detector):
     """The detector's `per_detector` entry with the shared configs filled in where it gives none (null)."""
     entry = config["per_detector"].get(detector) or {}
@@ -312,6 +363,12 @@ def detector_setting(detector):
             "train_config": entry.get("train_config") or config["training"]["config"],
             "kd_config": entry.get("kd_config") or config["experiments"]["kd"]["config"],
             "experiments": entry.get("experiments", "all")}
+
+
+def setting_key(detector, key):
+    """The config key a detector's file setting comes from: its per_detector entry's, or the shared one."""
+    entry = config["per_detector"].get(detector) or {}
+    return f"per_detector.{detector}.{key}" if entry.get(key) else SHARED_FILE_KEYS[key]
 
 
 def model_config_detector(path):
@@ -361,16 +418,18 @@ def check_kd_variants(detector, exp_ids):
 
 
 def check_detectors():
-    """Each detector's config files exist and its model config describes that detector."""
+    """Each detector's config files exist and its model config describes that detector; the error names the
+    key the file comes from (the detector's per_detector entry, or the shared key it falls back to)."""
     for detector in DETECTORS:
         setting = detector_setting(detector)
         for key in ("model_config", "train_config", "kd_config"):
             if not Path(repo_path(setting[key])).is_file():
-                raise ValueError(f"config per_detector.{detector}.{key}: {setting[key]!r} is not a file "
-                                 "(null takes the shared model.config, training.config or experiments.kd.config)")
+                raise ValueError(f"config {setting_key(detector, key)}: {setting[key]!r} is not a file "
+                                 f"(detector {detector}; relative paths: to the working directory, else to the "
+                                 "repository)")
         named, _ = model_config_detector(repo_path(setting["model_config"]))
         if named != detector:
-            raise ValueError(f"config per_detector.{detector}.model_config: {setting['model_config']} describes "
+            raise ValueError(f"config {setting_key(detector, 'model_config')}: {setting['model_config']} describes "
                              f"detector {named!r}, not {detector!r} (its `detector:` key)")
 
 

@@ -5,8 +5,10 @@
 # `--config 'thinout={"seed": 1}'` arrive as strings ('0', '1'); a dotted key (`data.vod_root=...`) is
 # refused outright. `coerce_to_schema` converts such strings where the schema asks for an integer, a
 # number, a boolean or null, and leaves everything else to the validator (which then names the key).
+import difflib
 from pathlib import Path
 
+import jsonschema
 import yaml
 
 _BOOLEANS = {"true": True, "false": False}
@@ -70,9 +72,40 @@ def prepare_config(config, schema_path):
     typed = coerce_to_schema(dict(config), schema)
     config.clear()
     config.update(typed)
+    check_against_schema(config, schema)
+    apply_vod_root(config)
+
+
+def check_against_schema(config, schema):
+    """ValueError with one line per schema violation, naming its config key. (Snakemake's `validate` prints
+    the whole schema under the first violation: about 1000 lines for one misspelt key.)"""
+    validator = jsonschema.validators.validator_for(schema)(schema)
+    errors = sorted(validator.iter_errors(config), key=lambda e: [str(p) for p in e.absolute_path])
+    if errors:
+        raise ValueError("\n".join(schema_error_line(e) for e in errors))
+
+
+def schema_error_line(error):
+    """`config <key>: <what is wrong>`; an unknown key with the keys it may have meant."""
+    where = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in error.absolute_path).lstrip(".")
+    if error.validator == "additionalProperties" and isinstance(error.instance, dict):
+        known = list(error.schema.get("properties", {}))
+        lines = []
+        for key in sorted(set(error.instance) - set(known)):
+            close = difflib.get_close_matches(key, known, n=2)
+            hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else f"; known: {', '.join(known)}"
+            lines.append(f"config{' ' + where if where else ''}: unknown key {key!r}{hint}")
+        return "\n".join(lines)
+    return f"config {where or '(top level)'}: {error.message}"
+
+
+def apply_vod_root(config):
+    """A top-level `vod_root` means: run on that VoD root. It sets data.vod_root and data.source: vod, also
+    over config/config.yaml's `source: synth`, so that `--config vod_root=/path` never generates the
+    mini-VoD instead (environment.md, "The configuration")."""
     if config.get("vod_root") is not None:
-        config.setdefault("data", {})
-        config["data"]["vod_root"] = config["vod_root"]
+        data = config.setdefault("data", {})
+        data["vod_root"], data["source"] = config["vod_root"], "vod"
 
 
 def thinout_strategies(config, repo_path):

@@ -5,7 +5,7 @@ type: object
 additionalProperties: false
 properties:
   vod_root:
-    description: "path to view_of_delft_PUBLIC; sets data.vod_root (use --config vod_root=/path on the command line)"
+    description: "path to view_of_delft_PUBLIC; sets data.vod_root and data.source: vod (--config vod_root=/path)"
     type: [string, "null"]
     default: null
   data:
