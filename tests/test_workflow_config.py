@@ -1,6 +1,7 @@
 """User configs as a new user types them, each as a dry run: where the default config is found, how a
 `--configfile` and `--config` combine with it, a VoD root given on the command line, fractions that other
-keys ask for, and the planning errors of a bad key or a missing file, under the key the user set."""
+keys ask for, and the planning errors of a bad key, a missing file or a bad train / KD / model config
+(the message the training itself would print, under the config key that names the file)."""
 
 from __future__ import annotations
 
@@ -141,3 +142,44 @@ def test_a_missing_training_config_is_reported_under_the_key_the_user_set(tmp_pa
     assert "config training.config: 'nothere.yaml' is not a file" in out
     assert "per_detector.pointpillars" not in out
 
+
+def bad_config(source: str, path, **changes):
+    """A copy of a shipped config file with `changes` applied (top-level keys; dicts merged one level)."""
+    doc = yaml.safe_load((REPO / source).read_text())
+    for key, value in changes.items():
+        doc[key] = {**doc[key], **value} if isinstance(value, dict) and isinstance(doc.get(key), dict) else value
+    return write(path, doc)
+
+
+def runtime_message(kind: str, path, scale: str = "small") -> str:
+    """What `lerojd train` would print for that file (the loaders it calls)."""
+    from lerojd.errors import LerojdError
+    from lerojd.kd import load_kd_config
+    from lerojd.models import load_model_config
+    from lerojd.train_config import load_train_config
+
+    load = {"train": load_train_config, "kd": load_kd_config,
+            "model": lambda p: load_model_config(p, scale)}[kind]
+    with pytest.raises(LerojdError) as err:
+        load(path)
+    return str(err.value)
+
+
+def test_a_bad_train_config_stops_the_planning_with_the_trainings_message(tmp_path, checkout):
+    train = bad_config("config/train/small.yaml", tmp_path / "train.yaml", bogus_key=1)
+    user = write(tmp_path / "user.yaml", {"training": {"config": str(train)}})
+    out = refused(run(checkout, "--configfile", str(user)))
+    assert f"config training.config: {runtime_message('train', train)}" in out
+
+
+def test_a_bad_kd_config_stops_the_planning_with_the_trainings_message(tmp_path, checkout):
+    kd = bad_config("config/kd/small.yaml", tmp_path / "kd.yaml", tau="high")
+    user = write(tmp_path / "user.yaml", {"experiments": {"kd": {"config": str(kd)}}})
+    out = refused(run(checkout, "--configfile", str(user)))
+    assert f"config experiments.kd.config: {runtime_message('kd', kd)}" in out
+
+
+def test_a_bad_model_config_of_one_detector_stops_the_planning_naming_its_key(tmp_path, checkout):
+    model = bad_config("config/models/dsvt_p.yaml", tmp_path / "dsvt_p.yaml", base={"bogus_key": 1})
+    out = refused(run(checkout, "--config", f'per_detector={{"dsvt_p": {{"model_config": "{model}"}}}}'))
+    assert f"config per_detector.dsvt_p.model_config: {runtime_message('model', model)}" in out

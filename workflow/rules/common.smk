@@ -1,6 +1,7 @@
 # Experiment grid, names in paths, wildcard constraints and input functions (all helpers live here).
 import difflib
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -434,6 +435,76 @@ def check_detectors():
 
 
 check_detectors()
+
+
+def config_check_args():
+    """`lerojd check-config` options: every train, KD and model config file a training job would read,
+    each once, under the config key that names it."""
+    args, seen = [], set()
+    for detector in DETECTORS:
+        setting = detector_setting(detector)
+        for key, option in (("train_config", "--train-config"), ("kd_config", "--kd-config"),
+                            ("model_config", "--model-config")):
+            path = repo_path(setting[key])
+            if (option, path) not in seen:
+                seen.add((option, path))
+                args += [option, f"{setting_key(detector, key)}={path}"]
+    return ["--scale", config["model"]["scale"], *args]
+
+
+def config_check_stamp(args):
+    """The file whose existence records that these config files passed `lerojd check-config` with this very
+    lerojd code: a planning with unchanged files and code skips the check (it imports torch: seconds, as
+    long as the rest of a small study's planning). Per user, in the temporary folder, like lerojd.devices'
+    GPU slots; None where that folder is not this user's."""
+    import hashlib
+    import tempfile
+
+    import lerojd
+
+    folder = Path(tempfile.gettempdir()) / f"lerojd-config-checks-{os.getuid()}"
+    folder.mkdir(mode=0o700, exist_ok=True)
+    if folder.stat().st_uid != os.getuid():
+        return None
+    h = hashlib.sha256(json.dumps(args).encode())
+    for arg in args:
+        if "=" in arg:
+            h.update(Path(arg.split("=", 1)[1]).read_bytes())
+    for module in sorted(Path(lerojd.__file__).parent.rglob("*.py")):
+        h.update(str(module).encode() + module.read_bytes())
+    return folder / h.hexdigest()
+
+
+def start_config_check():
+    """Read the config files with the loaders of `lerojd train`, in a process beside the planning;
+    finish_config_check() collects it. Only the main Snakemake: a job's own Snakemake (SLURM) re-reads the
+    Snakefile, and its configs were checked when the run was planned."""
+    if not workflow.is_main_process:
+        return None
+    import subprocess
+
+    args = config_check_args()
+    stamp = config_check_stamp(args)
+    if stamp is not None and stamp.exists():
+        return None
+    proc = subprocess.Popen([sys.executable, "-m", "lerojd.cli", "check-config", *args],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    return proc, stamp
+
+
+def finish_config_check():
+    """Stop the planning with `lerojd check-config`'s message when a config file is bad (the Snakefile's end)."""
+    if CONFIG_CHECK is None:
+        return
+    proc, stamp = CONFIG_CHECK
+    _, err = proc.communicate()
+    if proc.returncode != 0:
+        raise ValueError(err.strip().removeprefix("lerojd check-config: error: "))
+    if stamp is not None:
+        stamp.touch()
+
+
+CONFIG_CHECK = start_config_check()
 RUNS_OF = {d: detector_experiments(d) for d in DETECTORS}  # detector -> experiment ids it trains
 for _detector, _ids in RUNS_OF.items():
     check_kd_variants(_detector, _ids)

@@ -1,0 +1,52 @@
+"""`lerojd check-config`: read training, KD and model configuration files with the loaders `lerojd train`
+uses, so that a bad key or value in one stops the workflow while it plans, with the message the training
+would print hours later, prefixed by the workflow config key that names the file.
+
+    lerojd check-config --scale small --train-config training.config=config/train/small.yaml \
+        --model-config per_detector.dsvt_p.model_config=config/models/dsvt_p.yaml
+
+The workflow runs it beside its planning (workflow/rules/common.smk) for every file a job would read.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from lerojd.errors import ConfigError, LerojdError
+
+
+def keyed_path(text: str) -> tuple[str, str]:
+    """'training.config=config/train/small.yaml' -> ('training.config', 'config/train/small.yaml')."""
+    key, sep, path = text.partition("=")
+    if not sep or not key or not path:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected KEY=PATH")
+    return key, path
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scale", required=True, help="the model configs' scale (small, paper)")
+    for kind in ("train", "kd", "model"):
+        parser.add_argument(f"--{kind}-config", type=keyed_path, action="append", default=[], metavar="KEY=PATH",
+                            help=f"a {kind} config file and the workflow config key that names it; repeatable")
+
+
+def check(key: str, load, *args) -> None:
+    """Run one loader; its LerojdError again, naming the config key first."""
+    try:
+        load(*args)
+    except LerojdError as err:
+        raise ConfigError(f"config {key}: {err}") from None
+
+
+def main(args: argparse.Namespace) -> None:
+    # imported here: the loaders pull in torch (the dataset and detector modules)
+    from lerojd.kd import load_kd_config
+    from lerojd.models import load_model_config
+    from lerojd.train_config import load_train_config
+
+    for key, path in args.train_config:
+        check(key, load_train_config, path)
+    for key, path in args.kd_config:
+        check(key, load_kd_config, path)
+    for key, path in args.model_config:
+        check(key, load_model_config, path, args.scale)
