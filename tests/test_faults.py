@@ -333,6 +333,14 @@ class _Payload:
         return (Path.touch, (Path(os.environ["PAYLOAD_MARKER"]),))
 
 
+def test_a_corrupt_index_set_without_a_manifest_is_one_clear_error(tmp_path):
+    path = tmp_path / "indices.npz"
+    IndexSet(["00000", "00001"], [np.arange(1000), np.arange(500)]).save(path)  # no manifest beside it
+    flip_a_byte(path)  # the zip's CRC no longer matches (zipfile.BadZipFile inside numpy)
+    with pytest.raises(DataError, match=rf"^{path}: not an index set \(Bad CRC-32"):
+        IndexSet.load(path)
+
+
 def test_untrusted_checkpoints_data_and_yaml_cannot_run_code(tmp_path, monkeypatch):
     marker = tmp_path / "code-ran"
     monkeypatch.setenv("PAYLOAD_MARKER", str(marker))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -60,7 +61,7 @@ class IndexSet:
         try:
             with np.load(path, allow_pickle=False) as data:
                 frames, offsets, indices = list(data["frames"]), data["offsets"], data["indices"]
-        except (ValueError, KeyError, OSError) as err:
+        except (ValueError, KeyError, OSError, zipfile.BadZipFile) as err:  # a corrupt zip, without a manifest
             raise DataError(f"{path}: not an index set ({err})") from None
         out = cls.__new__(cls)
         out.frames, out.offsets, out.indices = [str(f) for f in frames], offsets, indices
