@@ -20,6 +20,7 @@ A checkpoint is a plain dict of tensors, numbers, strings, lists and dicts (no p
 from __future__ import annotations
 
 import hashlib
+import io
 import random
 import subprocess
 from functools import lru_cache
@@ -105,11 +106,13 @@ def save(path: str | Path, checkpoint: dict[str, Any]) -> None:
     """Write atomically (a killed process never leaves a truncated checkpoint), with its content digest."""
     content = {"format": FORMAT, "code_version": code_version(),
                **{k: v for k, v in checkpoint.items() if k != "content_sha256"}}
-    with atomic_path(path) as tmp:
-        try:
-            torch.save({**content, "content_sha256": content_digest(content)}, tmp)
-        except RuntimeError as err:  # torch reports a failed write (e.g. a full disk) as a RuntimeError
-            raise OSError(f"{err}".splitlines()[0]) from err
+    # Serialised in memory, then written by Python: torch's own file writer reports a full disk as
+    # "[enforce fail at inline_container.cc] unexpected pos", where Python's write raises the OSError
+    # (ENOSPC) that atomic_path turns into `<path>: cannot write (No space left on device)`.
+    buffer = io.BytesIO()
+    torch.save({**content, "content_sha256": content_digest(content)}, buffer)
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        fh.write(buffer.getbuffer())
 
 
 def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str, Any]:

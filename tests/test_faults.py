@@ -282,8 +282,21 @@ except DataError as err:
 import os; print("left:", os.listdir("mnt"))
 """
     result = run_in_small_mount(tmp_path, "size=64k", code)
-    assert "error: mnt/last.pt: cannot write" in result.stdout, result.stderr
+    assert "error: mnt/last.pt: cannot write (No space left on device)" in result.stdout, result.stderr
     assert "left: []" in result.stdout
+
+
+def test_synth_on_a_full_disk_is_one_clear_error_and_leaves_nothing(tmp_path):
+    code = """
+import os
+from lerojd.cli import main
+code = main(["synth", "--out", "mnt/vod", "--frames", "20"])
+print("exit", code, "left:", sorted(os.listdir("mnt")))
+"""
+    result = run_in_small_mount(tmp_path, "size=256k", code)  # room for a few frames of the 20
+    assert "lerojd synth: error: mnt/vod: cannot write (No space left on device)" in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr
+    assert result.stdout.strip() == "exit 2 left: []"  # not the tree, nor its temporary folder
 
 
 SLOT_HOLDER = """

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from lerojd.data.synth import generate
+from lerojd.errors import DataError
 from lerojd.io import write_json
 
 
@@ -33,7 +34,11 @@ def format_summary(s: dict) -> str:
 
 
 def main(args: argparse.Namespace) -> None:
-    summary = generate(args.out, n_frames=args.frames, seed=args.seed, workers=args.workers, overwrite=args.force)
+    try:
+        summary = generate(args.out, n_frames=args.frames, seed=args.seed, workers=args.workers,
+                           overwrite=args.force)
+    except OSError as err:  # a full disk, a read-only folder; generate() leaves no partial tree behind
+        raise DataError(f"{args.out}: cannot write ({err.strerror or err})") from err
     print(format_summary(summary))
     if args.summary is not None:
         write_json(args.summary, summary)

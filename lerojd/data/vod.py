@@ -119,7 +119,9 @@ def read_radar(path: str | Path) -> np.ndarray:
 def write_points(path: str | Path, points: np.ndarray) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.ascontiguousarray(points, dtype="<f4").tofile(path)
+    # Python's write, not ndarray.tofile: tofile reports a full disk without its errno ("N requested and M written")
+    with open(path, "wb") as fh:
+        fh.write(np.ascontiguousarray(points, dtype="<f4").data)
 
 
 # ----------------------------------------------------------------------------------------------- labels
