@@ -31,7 +31,7 @@ import torch
 
 import lerojd
 from lerojd.errors import DataError
-from lerojd.io import atomic_path
+from lerojd.io import REBUILD_HINT, atomic_path
 
 FORMAT = "lerojd-checkpoint/1"
 
@@ -122,13 +122,12 @@ def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str
     try:
         ckpt = torch.load(path, map_location=map_location, weights_only=True)
     except Exception as err:  # torch raises several types for a corrupt or foreign file
-        raise DataError(f"{path}: not a readable checkpoint ({type(err).__name__}: {err})") from None
+        raise DataError(f"{path}: not a readable checkpoint ({type(err).__name__}: {err}); {REBUILD_HINT}") from None
     if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT:
         raise DataError(f"{path}: not a lerojd checkpoint (format {FORMAT!r} expected)")
     recorded = ckpt.pop("content_sha256", None)
     if recorded is not None and recorded != content_digest(ckpt):
-        raise DataError(f"{path}: corrupt checkpoint (its content differs from its recorded SHA-256); delete "
-                        "it and re-run")
+        raise DataError(f"{path}: corrupt checkpoint (its content differs from its recorded SHA-256); {REBUILD_HINT}")
     return ckpt
 
 

@@ -32,6 +32,7 @@ STAGES: dict[str, tuple[str, str]] = {
     "fig-mstm": ("fig_mstm", "paper Fig. 3: MSTM vs SSTM over the lidar fractions"),
     "fig-qualitative": ("fig_qualitative", "ground truth and radar-only detections in BEV for test frames"),
     "check-config": ("check_config", "read training, KD and model config files as a training would (planning)"),
+    "verify": ("verify", "check every recorded digest of a results tree; print (or run) what rebuilds a failing file"),
 }
 
 
@@ -62,11 +63,11 @@ def main(argv: list[str] | None = None) -> int:
 
         pin_gpu()  # with several GPUs, one per process (lerojd.devices); before anything initialises CUDA
     try:
-        module.main(args)
+        status = module.main(args)  # None, or an exit status of its own (lerojd verify: 1 = files fail)
     except LerojdError as err:
         print(f"lerojd {known.stage}: error: {err}", file=sys.stderr)
         return 2
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":

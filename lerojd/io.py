@@ -14,6 +14,10 @@ from pathlib import Path
 from lerojd.errors import DataError
 
 FOLDER_MANIFEST = "SHA256SUMS.json"  # {file name: sha256} of a folder output (e.g. prediction files)
+# What rebuilds a corrupt output, appended to every message that refuses one. Deleting it does not: Snakemake
+# then sees the outputs made from it and plans nothing (README, "When something goes wrong").
+REBUILD_HINT = ("`lerojd verify` in the workflow directory names every corrupt output and the `snakemake "
+                "--forcerun` that rebuilds it and what was made from it (--rebuild runs it)")
 
 
 def _umask() -> int:
@@ -56,7 +60,7 @@ def verify_sha256(path: str | os.PathLike, expected: str, recorded_in: str | os.
     """Refuse a file whose bytes are not the ones recorded when it was written."""
     if sha256_file(path) != expected:
         raise DataError(f"{path}: corrupt or changed since it was written (its SHA-256 differs from the one "
-                        f"recorded in {recorded_in}); delete it and re-run the workflow to rebuild it")
+                        f"recorded in {recorded_in}); {REBUILD_HINT}")
 
 
 def write_folder_manifest(folder: str | os.PathLike) -> None:
@@ -76,15 +80,16 @@ def verify_folder_manifest(folder: str | os.PathLike) -> None:
     try:
         sums = json.loads(manifest.read_text())
     except ValueError as err:
-        raise DataError(f"{manifest}: not a checksum manifest ({err})") from None
+        raise DataError(f"{manifest}: not a checksum manifest ({err}); {REBUILD_HINT}") from None
     # hidden files are not part of the output (Snakemake stamps directory outputs with .snakemake_timestamp)
     present = {p.name for p in folder.iterdir() if p.is_file() and p.name != FOLDER_MANIFEST
                and not p.name.startswith(".")}
     for name in sorted(present - set(sums)):
-        raise DataError(f"{folder / name}: not recorded in {manifest} (added after the folder was written)")
+        raise DataError(f"{folder / name}: not recorded in {manifest} (added after the folder was written); "
+                        f"{REBUILD_HINT}")
     for name, expected in sums.items():
         if name not in present:
-            raise DataError(f"{folder / name}: missing (recorded in {manifest}); delete {folder} and re-run")
+            raise DataError(f"{folder / name}: missing (recorded in {manifest}); {REBUILD_HINT}")
         verify_sha256(folder / name, expected, manifest)
 
 

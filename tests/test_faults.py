@@ -204,10 +204,15 @@ def test_a_failing_training_leaves_the_others_intact_and_a_rerun_retries_only_it
     assert outcome(directory, R) == outcome(uninterrupted, R)  # the other training ran to the end
     assert not (directory / RL / "weights.pt").exists()
 
-    # as the error says: delete it and re-run; only the failed branch would run again (the finished training
-    # is kept), starting with rebuilding the file
-    thin.unlink()
-    assert planned_jobs(directory, *targets, *TRIGGERS) == {"thin": 1, "train": 1, "predict": 1, "evaluate": 1}
+    # as the error says: `lerojd verify` names the file and the command that rebuilds it; only the failed
+    # branch runs again (the finished training is kept), starting with rebuilding the file
+    assert "`lerojd verify` in the workflow directory" in out
+    found = subprocess.run([str(SNAKEMAKE.with_name("lerojd")), "verify"], cwd=directory, capture_output=True,
+                           text=True)
+    assert found.returncode == 1 and found.stdout.strip().endswith(
+        "--forcerun results/data/thin/voxel/f2/indices.npz"), found.stdout
+    assert planned_jobs(directory, *targets, *TRIGGERS, "--forcerun", "results/data/thin/voxel/f2/indices.npz") == {
+        "thin": 1, "train": 1, "predict": 1, "evaluate": 1}
 
 
 @pytest.mark.slow
