@@ -182,6 +182,22 @@ def test_a_second_invocation_on_the_same_directory_is_refused(prepared, uninterr
     assert outcome(directory, R) == outcome(uninterrupted, R)  # the refused run changed nothing
 
 
+@pytest.mark.slow
+def test_a_second_run_with_other_targets_runs_alongside(prepared, uninterrupted, tmp_path):
+    # what Snakemake's lock guarantees (README, "When something goes wrong"): only runs that would write a
+    # file the other reads or writes are refused (the test above); a figure while a training runs is not
+    directory = copy_of(prepared, tmp_path)
+    train_log = directory / R / "train.log"
+    first = start_snakemake(directory, f"{R}/test_metrics.json")
+    wait_for(lambda: train_log.is_file() and "epoch 1/" in train_log.read_text(), "first epoch", first)
+    assert first.poll() is None
+    second = snakemake(directory, "results/paper/example_frame.png", check=False)
+    assert second.returncode == 0, second.stderr[-3000:]
+    assert (directory / "results/paper/example_frame.png").is_file()
+    assert first.wait(timeout=300) == 0, first.stdout.read()[-3000:]
+    assert outcome(directory, R) == outcome(uninterrupted, R)
+
+
 def flip_a_byte(path: Path) -> None:
     data = bytearray(path.read_bytes())
     data[len(data) // 2] ^= 0x01
