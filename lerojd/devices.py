@@ -76,3 +76,16 @@ def pin_gpu(environ: dict | None = None, count: int | None = None, lock_dir: Pat
     slot = claim(lock_dir or default_lock_dir(), count)
     environ["CUDA_VISIBLE_DEVICES"] = str(slot)
     return slot
+
+
+# The variables that say which GPUs a process was given: CUDA's own (pin_gpu's slot, or SLURM's choice) and
+# SLURM's record of its job's and step's allocation (gres/gpu; environment.md, "Running on SLURM").
+ALLOCATION_VARIABLES = ("CUDA_VISIBLE_DEVICES", "SLURM_JOB_GPUS", "SLURM_STEP_GPUS")
+
+
+def allocation(environ: dict | None = None) -> str:
+    """The GPUs this process was given, for its log: 'CUDA_VISIBLE_DEVICES=0, SLURM_JOB_GPUS=0', or that none
+    were chosen for it."""
+    environ = os.environ if environ is None else environ
+    given = [f"{name}={environ[name]}" for name in ALLOCATION_VARIABLES if name in environ]
+    return ", ".join(given) or "none chosen (CUDA_VISIBLE_DEVICES unset: every GPU of the machine is visible)"

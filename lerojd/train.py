@@ -32,7 +32,7 @@ from pathlib import Path
 import torch
 from tqdm import tqdm
 
-from lerojd import checkpoint
+from lerojd import checkpoint, devices
 from lerojd.data.vod import Labels, VodLayout, read_frame_ids
 from lerojd.datasets import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
 from lerojd.errors import ConfigError, LerojdError
@@ -386,6 +386,7 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
              "(%s asked), %d steps per epoch, at most %d epochs", run["config_digest"][:12], spec.modality,
              spec.stage, spec.seed, n_train, len(data["val"]), len(data["test"]), device, precision, cfg.precision,
              steps_per_epoch, max_epochs)
+    log.info("GPUs given to this process: %s", devices.allocation())
     if spec.kd is not None:
         log.info("KD student: variant %s, teacher %s (%s)", spec.kd.config.variant, spec.kd.teacher_weights,
                  spec.kd.teacher_modality)

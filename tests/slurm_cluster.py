@@ -11,6 +11,7 @@ started, also when the test fails, and removes the folder. The packages: tests/s
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 import shutil
 import signal
@@ -29,7 +30,8 @@ DAEMONS = ("munged", "mariadbd", "mariadb-install-db", "slurmdbd", "slurmctld", 
 CLIENTS = ("sbatch", "sacct", "sacctmgr", "scontrol", "sinfo", "squeue", "scancel", "srun")
 CLUSTER = "lerojdtest"
 ACCOUNT = "lerojd"
-PARTITION = "cpu"  # the one partition: GPU-less, every CPU of this machine
+PARTITION = "cpu"  # every CPU of this machine
+GPU_PARTITION = "gpu"  # the same node, with its one GPU: the profile's partition of trainings and predictions
 DB_PASSWORD = "lerojd-test"  # a throwaway database that only listens on 127.0.0.1 for the test's lifetime
 
 
@@ -53,6 +55,30 @@ def node_line(hostname: str) -> str:
     fields = dict(item.split("=", 1) for item in out.split()[0:] if "=" in item and not item.startswith("UpTime"))
     keys = ("CPUs", "Boards", "SocketsPerBoard", "CoresPerSocket", "ThreadsPerCore", "RealMemory")
     return f"NodeName={hostname} NodeAddr=127.0.0.1 " + " ".join(f"{k}={fields[k]}" for k in keys) + " State=UNKNOWN"
+
+
+def listening_addresses(pid: int) -> set[tuple[str, int]]:
+    """(address, port) of every TCP socket that process `pid` listens on, from /proc (as `ss -ltnp` shows)."""
+    inodes = set()
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        with contextlib.suppress(OSError):
+            target = os.readlink(fd)
+            if target.startswith("socket:["):
+                inodes.add(target[8:-1])
+    out = set()
+    for table, width in (("tcp", 8), ("tcp6", 32)):
+        for line in Path(f"/proc/net/{table}").read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] == "0A" and fields[9] in inodes:  # state LISTEN, this process' socket
+                address, port = fields[1].split(":")
+                out.add((_proc_net_address(address, width), int(port, 16)))
+    return out
+
+
+def _proc_net_address(hex_address: str, width: int) -> str:
+    """/proc/net/tcp{,6}'s hex address (32-bit words in host byte order) -> dotted or IPv6 text."""
+    raw = b"".join(int(hex_address[i:i + 8], 16).to_bytes(4, "little") for i in range(0, width, 8))
+    return socket.inet_ntop(socket.AF_INET if width == 8 else socket.AF_INET6, raw)
 
 
 def wait_until(what: str, check, timeout_s: float, logs: list[Path]) -> None:
@@ -89,7 +115,7 @@ class SlurmCluster:
     def start(self, name: str, *cmd: str) -> None:
         log = open(self.root / "log" / f"{name}.out", "ab")  # noqa: SIM115 (closed by the process' exit)
         proc = subprocess.Popen([which(cmd[0]), *cmd[1:]], stdout=log, stderr=subprocess.STDOUT, env=self.env,
-                                start_new_session=True)
+                                start_new_session=True, preexec_fn=_end_with_parent)
         log.close()
         self.daemons.append((name, proc))
         time.sleep(0.2)
@@ -101,8 +127,9 @@ class SlurmCluster:
         return sorted((self.root / "log").iterdir())
 
     def node_state(self) -> str:
+        """The node's state (sinfo lists it once per partition)."""
         result = self.run("sinfo", "-h", "-N", "-o", "%T", check=False)
-        return result.stdout.strip()
+        return " ".join(sorted(set(result.stdout.split())))
 
     def stop(self) -> None:
         """Cancel the cluster's jobs, wait for their steps to end, then stop the daemons, newest first."""
@@ -123,12 +150,58 @@ class SlurmCluster:
         self.daemons.clear()
 
 
+def _end_with_parent() -> None:
+    """In a daemon before it execs: the kernel sends it SIGTERM when the test process ends, even by SIGKILL
+    (prctl PR_SET_PDEATHSIG), so no daemon outlives a test that could not stop it."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM) != 0:
+        raise OSError(ctypes.get_errno(), "prctl(PR_SET_PDEATHSIG)")
+
+
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+@contextlib.contextmanager
+def stop_on_signals() -> Iterator[None]:
+    """SIGTERM (a CI timeout, `kill`) and SIGHUP (a closed terminal) raise KeyboardInterrupt in the test, as
+    Ctrl-C does, so that running_cluster() stops the daemons and removes its folder; by default either signal
+    ends Python at once, with no `finally` run. Further ones are ignored while the cluster stops."""
+    def interrupt(signum, _frame):
+        for sig in SIGNALS:
+            signal.signal(sig, signal.SIG_IGN)
+        raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
+
+    previous = {sig: signal.signal(sig, interrupt) for sig in SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
+def stand_in_gpu(root: Path) -> Path:
+    """The node's GPU for SLURM's gres: a device file name SLURM parses (nvidia0: device 0) on /dev/null, a
+    character device every machine has. Jobs see the allocation (CUDA_VISIBLE_DEVICES, SLURM_JOB_GPUS); with
+    no NVIDIA driver torch still finds no CUDA and trains on the CPU."""
+    device = root / "dev/nvidia0"
+    device.parent.mkdir(exist_ok=True)
+    device.symlink_to("/dev/null")
+    return device
+
+
 def write_configs(root: Path, hostname: str, ports: dict[str, int]) -> Path:
     munge_socket = root / "munge/munge.socket"
     auth = f"AuthType=auth/munge\nAuthInfo=socket={munge_socket}\n"
+    # Every daemon binds 127.0.0.1 (its SlurmctldHost, NodeAddr, DbdAddr), not every address of the machine:
+    # NoCtldInAddrAny for slurmctld, NoInAddrAny for slurmd, slurmdbd and the client tools (slurm.conf(5)).
+    loopback = "CommunicationParameters=NoCtldInAddrAny,NoInAddrAny\n"
+    (root / "etc/gres.conf").write_text(f"NodeName={hostname} Name=gpu File={stand_in_gpu(root)}\n")
     conf = root / "etc/slurm.conf"
     conf.write_text(
-        f"ClusterName={CLUSTER}\nSlurmctldHost={hostname}(127.0.0.1)\n{auth}"
+        f"ClusterName={CLUSTER}\nSlurmctldHost={hostname}(127.0.0.1)\n{auth}{loopback}"
         f"SlurmUser=root\nSlurmdUser=root\nSlurmctldPort={ports['slurmctld']}\nSlurmdPort={ports['slurmd']}\n"
         f"StateSaveLocation={root}/state\nSlurmdSpoolDir={root}/spool\n"
         f"SlurmctldPidFile={root}/run/slurmctld.pid\nSlurmdPidFile={root}/run/slurmd.pid\n"
@@ -140,13 +213,14 @@ def write_configs(root: Path, hostname: str, ports: dict[str, int]) -> Path:
         "SchedulerType=sched/backfill\nSlurmctldTimeout=30\nSlurmdTimeout=30\nMinJobAge=300\n"
         f"AccountingStorageType=accounting_storage/slurmdbd\nAccountingStorageHost=127.0.0.1\n"
         f"AccountingStoragePort={ports['slurmdbd']}\nAccountingStoragePass={munge_socket}\n"  # its MUNGE socket
-        "JobCompType=jobcomp/none\n"
-        f"{node_line(hostname)}\n"
+        "AccountingStorageTRES=gres/gpu\nJobCompType=jobcomp/none\nGresTypes=gpu\n"
+        f"{node_line(hostname)} Gres=gpu:1\n"
         f"PartitionName={PARTITION} Nodes={hostname} Default=YES MaxTime=INFINITE State=UP\n"
+        f"PartitionName={GPU_PARTITION} Nodes={hostname} MaxTime=INFINITE State=UP\n"
     )
     dbd = root / "etc/slurmdbd.conf"
     dbd.write_text(
-        f"{auth}DbdHost=localhost\nDbdAddr=127.0.0.1\nDbdPort={ports['slurmdbd']}\nSlurmUser=root\n"
+        f"{auth}{loopback}DbdHost=localhost\nDbdAddr=127.0.0.1\nDbdPort={ports['slurmdbd']}\nSlurmUser=root\n"
         f"LogFile={root}/log/slurmdbd.log\nPidFile={root}/run/slurmdbd.pid\n"
         f"StorageType=accounting_storage/mysql\nStorageHost=127.0.0.1\nStoragePort={ports['mariadb']}\n"
         f"StorageUser=slurm\nStoragePass={DB_PASSWORD}\nStorageLoc=slurm_acct_db\n"
@@ -172,7 +246,7 @@ def running_cluster() -> Iterator[SlurmCluster]:
     for var in [v for v in env if v.startswith("SLURM_") and v != "SLURM_CONF"]:
         del env[var]  # a test started inside a SLURM job must not talk to that job's cluster
     cluster = SlurmCluster(root=root, hostname=hostname, env=env)
-    try:
+    with stop_on_signals(), _stopped(cluster):
         start_munge(cluster)
         start_database(cluster, ports["mariadb"])
         cluster.start("slurmdbd", "slurmdbd", "-D")
@@ -190,11 +264,18 @@ def running_cluster() -> Iterator[SlurmCluster]:
                       f'mount --bind "{root}/etc" /etc/slurm && exec "{which("slurmd")}" -D')
         wait_until("slurmd (node idle)", lambda: cluster.node_state() in ("idle", "mixed"), 90, cluster.logs())
         yield cluster
+
+
+@contextlib.contextmanager
+def _stopped(cluster: SlurmCluster) -> Iterator[None]:
+    """On leaving, however it is left: stop every daemon and remove the cluster's folder."""
+    try:
+        yield
     finally:
         try:
             cluster.stop()
         finally:
-            shutil.rmtree(root, ignore_errors=True)
+            shutil.rmtree(cluster.root, ignore_errors=True)
 
 
 def start_munge(cluster: SlurmCluster) -> None:

@@ -362,6 +362,13 @@ def test_gpu_slots_leave_chosen_devices_and_single_gpus_alone(tmp_path):
     devices.release_all()
 
 
+def test_a_processs_gpu_allocation_is_described_for_its_log():
+    # what `lerojd train` logs: the variables that chose its GPUs (SLURM's job step, pin_gpu's slot), or none
+    step = {"CUDA_VISIBLE_DEVICES": "0", "SLURM_STEP_GPUS": "0", "SLURM_JOB_ID": "7"}
+    assert devices.allocation(step) == "CUDA_VISIBLE_DEVICES=0, SLURM_STEP_GPUS=0"
+    assert devices.allocation({}).startswith("none chosen")
+
+
 class _Payload:
     def __reduce__(self):
         return (Path.touch, (Path(os.environ["PAYLOAD_MARKER"]),))

@@ -4,30 +4,45 @@ its results equal a local run's, and the profile maps every rule to the right ki
 from __future__ import annotations
 
 import json
+import os
 import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
 import torch
 import yaml
 
-from tests.slurm_cluster import slurm_cluster  # noqa: F401 (the fixture)
+from tests.slurm_cluster import GPU_PARTITION, listening_addresses, slurm_cluster  # noqa: F401 (the fixture)
 from tests.workflow_helpers import REPO, snakemake, write_config
 
 PROFILE = REPO / "workflow/profiles/slurm"
 RUN = "results/runs/pointpillars/sstm-R/seed0"
 TARGET = f"{RUN}/test_metrics.json"
 
-# The test cluster has no GPU and two CPUs: the profile's GPU requests and its 8-thread jobs would never be
-# scheduled there, so they are replaced (command-line values replace the profile's whole list). One thread
-# per training, as locally, so that both runs compute bit for bit the same. The first status check comes
-# after 2 s instead of 40 s.
-GPU_LESS = (
+# The test node has two CPUs and one stand-in GPU (tests/slurm_cluster.py): trainings and predictions keep the
+# profile's GPU request (--gpus=1 on partition gpu) and are scheduled on it; only their CPUs per GPU, memory and
+# time limit shrink to the node, and the 8-thread jobs run on its two CPUs (a command-line value replaces the
+# profile's whole list of that key, so every entry kept is repeated). One thread per training, as locally, so
+# that both runs compute bit for bit the same. The first status check comes after 2 s instead of 40 s.
+ON_THE_TEST_NODE = (
     "--set-threads", "dedup=2", "thin=2", "train=1", "predict=1",
-    "--set-resources", "train:gpu=0", "train:slurm_partition=cpu", "train:mem_mb=4000", "train:runtime=20",
-    "predict:gpu=0", "predict:slurm_partition=cpu", "predict:mem_mb=4000", "predict:runtime=20",
+    "--set-resources", "train:gpu=1", "train:slurm_partition=gpu", "train:cpus_per_gpu=1", "train:mem_mb=4000",
+    "train:runtime=20", "predict:gpu=1", "predict:slurm_partition=gpu", "predict:cpus_per_gpu=1",
+    "predict:mem_mb=4000", "predict:runtime=20", "evaluate:slurm_partition=gpu",
     "--slurm-init-seconds-before-status-checks", "2",
 )
+
+
+def test_environment_md_shows_the_command_this_test_runs():
+    blocks = re.findall(r"```bash\n(.*?)```", (REPO / "environment.md").read_text(), flags=re.S)
+    shown = [" ".join(b.replace("\\\n", " ").split()) for b in blocks if "--set-threads" in b]
+    assert shown == [" ".join([".venv/bin/snakemake", "--workflow-profile", "workflow/profiles/slurm", "--configfile",
+                               "config.yaml", TARGET, *ON_THE_TEST_NODE])]
 
 
 def tiny_study(directory: Path) -> None:
@@ -69,20 +84,29 @@ def test_tiny_study_on_slurm_equals_a_local_run(slurm_cluster, tmp_path, monkeyp
 
     for name, value in slurm_cluster.env.items():
         monkeypatch.setenv(name, value)  # SLURM_CONF: the client tools talk to the test cluster
-    out = snakemake(cluster, TARGET, "--workflow-profile", str(PROFILE), *GPU_LESS)
+    out = snakemake(cluster, TARGET, "--workflow-profile", str(PROFILE), *ON_THE_TEST_NODE)
     log = out.stdout + out.stderr
     run_id = re.search(r"SLURM run ID: (\S+)", log).group(1)
 
     # every job went through the scheduler and its accounting: one SLURM job per group or rule job
-    accounted = slurm_cluster.run("sacct", "-X", "--parsable2", "--noheader", "--format=JobName,State",
-                                  "--name", run_id).stdout.split()
-    assert accounted and all(line == f"{run_id}|COMPLETED" for line in accounted)
-    submitted = re.findall(r"submitted with SLURM jobid \d+ \(log: \S+/slurm_logs/(\w+)/", log)
+    accounted = slurm_cluster.run("sacct", "-X", "--parsable2", "--noheader", "--format=JobID,JobName,State,Partition,"
+                                  "AllocTRES", "--name", run_id).stdout.split()
+    assert accounted and all(line.split("|")[1:3] == [run_id, "COMPLETED"] for line in accounted)
+    submitted = dict(re.findall(r"submitted with SLURM jobid (\d+) \(log: \S+/slurm_logs/(\w+)/", log))
     assert len(submitted) == len(accounted)
     # the set-up is one job (group prep), dedup and train one each, predict + evaluate one (group score)
-    assert sorted(name for name in submitted if not name.startswith("group_prep_")) == [
-        "group_score_evaluate_predict", "rule_dedup", "rule_train"], submitted
-    assert len([name for name in submitted if name.startswith("group_prep_")]) == 1
+    names = sorted(submitted.values())
+    assert [name for name in names if not name.startswith("group_prep_")] == [
+        "group_score_evaluate_predict", "rule_dedup", "rule_train"], names
+    assert len([name for name in names if name.startswith("group_prep_")]) == 1
+    # the GPU jobs got the node's GPU, the others none
+    allocated = {submitted[line.split("|")[0]]: line.split("|")[3:] for line in accounted}
+    for name, (partition, tres) in allocated.items():
+        gpu_job = name in ("rule_train", "group_score_evaluate_predict")
+        assert (partition == GPU_PARTITION, "gres/gpu=1" in tres) == (gpu_job, gpu_job), (name, partition, tres)
+    # ... and the training saw its allocation (its log records the variables SLURM set for its job step)
+    assert "GPUs given to this process: CUDA_VISIBLE_DEVICES=0, SLURM_STEP_GPUS=0" in (
+        cluster / RUN / "train.log").read_text()
     assert run_outputs(cluster) == run_outputs(local)
 
 
@@ -118,3 +142,73 @@ def test_slurm_profile_gives_trainings_gpus_and_data_rules_cpu_jobs(tmp_path):
     assert {"synth", "split", "evaluation_regions"} <= groups["prep"] and groups["score"] == {"predict", "evaluate"}
     for rule in set(jobs) - {"train", "predict", "evaluate"}:
         assert "gpu" not in jobs[rule] and jobs[rule]["slurm_partition"] == "cpu", rule
+
+
+@pytest.mark.slurm
+@pytest.mark.slow
+def test_the_daemons_listen_on_loopback_only(slurm_cluster):  # noqa: F811
+    listening = {name: listening_addresses(proc.pid) for name, proc in slurm_cluster.daemons}
+    for name in ("mariadbd", "slurmdbd", "slurmctld", "slurmd"):
+        assert listening[name], f"{name} listens on no TCP port"
+    assert {address for found in listening.values() for address, _ in found} == {"127.0.0.1"}, listening
+    assert not listening["munged"]  # its socket is a file
+
+
+# A test that holds the cluster: it records the daemons and the folder, then waits in a child process, as the
+# SLURM test waits in Snakemake.
+HOLDER = """
+import json, os, subprocess
+from pathlib import Path
+from tests.slurm_cluster import slurm_cluster  # noqa: F401
+
+def test_hold(slurm_cluster):
+    record = Path(os.environ["HOLDER_RECORD"])
+    pids = [proc.pid for _, proc in slurm_cluster.daemons]
+    record.write_text(json.dumps({"root": str(slurm_cluster.root), "pids": pids}))
+    subprocess.run(["sh", "-c", f"echo $$ > {record}.child; exec sleep 600"])
+"""
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"  # a zombie has ended; only its parent has not collected it
+
+
+def wait_for_file(path: Path, proc: subprocess.Popen, timeout_s: float = 180) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not path.exists():
+        assert proc.poll() is None, proc.communicate()[0][-3000:]
+        assert time.monotonic() < deadline, f"no {path.name} within {timeout_s} s"
+        time.sleep(0.2)
+
+
+@pytest.mark.slurm
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL], ids=lambda s: s.name)
+def test_a_killed_test_leaves_no_daemon_running(tmp_path, signum):
+    (tmp_path / "test_holder.py").write_text(HOLDER)
+    record = tmp_path / "record.json"
+    env = dict(os.environ, HOLDER_RECORD=str(record), PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get(
+        "PYTHONPATH", "")]))
+    proc = subprocess.Popen([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(tmp_path)],
+                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    wait_for_file(Path(f"{record}.child"), proc)
+    held = json.loads(record.read_text())
+    child = int(Path(f"{record}.child").read_text())
+    assert all(alive(pid) for pid in held["pids"]) and alive(child)
+    proc.send_signal(signum)  # as a CI timeout (SIGTERM), a closed terminal (SIGHUP) or `kill -9` does
+    out = proc.communicate(timeout=120)[0]
+    deadline = time.monotonic() + 30
+    while any(alive(pid) for pid in held["pids"]) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not [pid for pid in held["pids"] if alive(pid)], out[-3000:]
+    if signum == signal.SIGKILL:  # no code runs in a killed process: the kernel ended the daemons (PDEATHSIG)
+        os.kill(child, signal.SIGKILL)  # what remains of it: the process it waited in, the folder
+        shutil.rmtree(held["root"], ignore_errors=True)
+        return
+    assert not alive(child)  # the process the test was waiting in
+    assert not Path(held["root"]).exists()  # keys, sockets, database: removed
+    assert "KeyboardInterrupt" in out and f"signal {signum.name}" in out

@@ -48,7 +48,7 @@ EVAL_CODE = BASE_CODE + READER_CODE + code_dirs("lerojd/evaluation", "lerojd/ops
 MODEL_CODE = code_dirs("lerojd/models") + code("lerojd/checkpoint.py")
 # the engine (training and `lerojd predict` share it), with every detector and knowledge distillation
 TRAIN_CODE = EVAL_CODE + MODEL_CODE + code_dirs("lerojd/kd") + code("lerojd/kd_terms.py", "lerojd/train.py",
-                                                                  "lerojd/weight_average.py")
+                                                                  "lerojd/weight_average.py", "lerojd/devices.py")
 
 
 # The code of the per-run rules, each behind one digest file (rule code_digest, workflow/rules/code.smk).
