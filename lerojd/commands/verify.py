@@ -57,7 +57,7 @@ def describe(report: Report, command: list[str]) -> str:
         lines += [f"  rm {shlex.quote(str(p))}" for p in report.removals]
     if report.forcerun:
         lines.append("rebuild the outputs and everything made from them (a run without targets also builds "
-                     "whatever else of the study is missing; add your targets to build less):")
+                     "whatever else of the study is missing; name your targets before --forcerun to build less):")
         lines.append(f"  {shlex.join(command)}")
     return "\n".join(lines)
 

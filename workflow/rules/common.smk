@@ -1,4 +1,5 @@
 # Experiment grid, names in paths, wildcard constraints and input functions (all helpers live here).
+import contextlib
 import difflib
 import json
 import os
@@ -201,9 +202,9 @@ def check_fractions():
         if d > 1 and d not in configured:
             missing.setdefault(key, []).append(what if what == f"1/{d}" else f"{what} (1/{d})")
     if missing:
-        lines = [f"  {key}: {', '.join(whats)}" for key, whats in missing.items()]
+        lines = "\n".join(f"  {key}: {', '.join(whats)}" for key, whats in missing.items())
         raise ValueError(f"config thinout.denominators {configured}: other keys ask for fractions it does not list "
-                         "(add them to thinout.denominators, or change those keys):\n" + "\n".join(lines))
+                         f"(add them to thinout.denominators, or change those keys):\n{lines}")
 
 
 check_fractions()
@@ -463,8 +464,11 @@ def config_check_stamp(args):
     import lerojd
 
     folder = Path(tempfile.gettempdir()) / f"lerojd-config-checks-{os.getuid()}"
-    folder.mkdir(mode=0o700, exist_ok=True)
-    if folder.stat().st_uid != os.getuid():
+    try:
+        folder.mkdir(mode=0o700, exist_ok=True)
+        if folder.stat().st_uid != os.getuid():
+            return None
+    except OSError:  # no writable temporary folder: check every time
         return None
     h = hashlib.sha256(json.dumps(args).encode())
     for arg in args:
@@ -501,7 +505,8 @@ def finish_config_check():
     if proc.returncode != 0:
         raise ValueError(err.strip().removeprefix("lerojd check-config: error: "))
     if stamp is not None:
-        stamp.touch()
+        with contextlib.suppress(OSError):
+            stamp.touch()
 
 
 CONFIG_CHECK = start_config_check()

@@ -94,7 +94,7 @@ def schema_error_line(error):
         for key in sorted(set(error.instance) - set(known)):
             close = difflib.get_close_matches(key, known, n=2)
             hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else f"; known: {', '.join(known)}"
-            lines.append(f"config{' ' + where if where else ''}: unknown key {key!r}{hint}")
+            lines.append(f"{f'config {where}' if where else 'config'}: unknown key {key!r}{hint}")
         return "\n".join(lines)
     return f"config {where or '(top level)'}: {error.message}"
 
