@@ -20,6 +20,7 @@ A checkpoint is a plain dict of tensors, numbers, strings, lists and dicts (no p
 from __future__ import annotations
 
 import hashlib
+import io
 import random
 import subprocess
 from functools import lru_cache
@@ -30,7 +31,7 @@ import torch
 
 import lerojd
 from lerojd.errors import DataError
-from lerojd.io import atomic_path
+from lerojd.io import REBUILD_HINT, atomic_path
 
 FORMAT = "lerojd-checkpoint/1"
 
@@ -105,11 +106,13 @@ def save(path: str | Path, checkpoint: dict[str, Any]) -> None:
     """Write atomically (a killed process never leaves a truncated checkpoint), with its content digest."""
     content = {"format": FORMAT, "code_version": code_version(),
                **{k: v for k, v in checkpoint.items() if k != "content_sha256"}}
-    with atomic_path(path) as tmp:
-        try:
-            torch.save({**content, "content_sha256": content_digest(content)}, tmp)
-        except RuntimeError as err:  # torch reports a failed write (e.g. a full disk) as a RuntimeError
-            raise OSError(f"{err}".splitlines()[0]) from err
+    # Serialised in memory, then written by Python: torch's own file writer reports a full disk as
+    # "[enforce fail at inline_container.cc] unexpected pos", where Python's write raises the OSError
+    # (ENOSPC) that atomic_path turns into `<path>: cannot write (No space left on device)`.
+    buffer = io.BytesIO()
+    torch.save({**content, "content_sha256": content_digest(content)}, buffer)
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        fh.write(buffer.getbuffer())
 
 
 def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str, Any]:
@@ -119,13 +122,12 @@ def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str
     try:
         ckpt = torch.load(path, map_location=map_location, weights_only=True)
     except Exception as err:  # torch raises several types for a corrupt or foreign file
-        raise DataError(f"{path}: not a readable checkpoint ({type(err).__name__}: {err})") from None
+        raise DataError(f"{path}: not a readable checkpoint ({type(err).__name__}: {err}); {REBUILD_HINT}") from None
     if not isinstance(ckpt, dict) or ckpt.get("format") != FORMAT:
         raise DataError(f"{path}: not a lerojd checkpoint (format {FORMAT!r} expected)")
     recorded = ckpt.pop("content_sha256", None)
     if recorded is not None and recorded != content_digest(ckpt):
-        raise DataError(f"{path}: corrupt checkpoint (its content differs from its recorded SHA-256); delete "
-                        "it and re-run")
+        raise DataError(f"{path}: corrupt checkpoint (its content differs from its recorded SHA-256); {REBUILD_HINT}")
     return ckpt
 
 

@@ -182,6 +182,22 @@ def test_a_second_invocation_on_the_same_directory_is_refused(prepared, uninterr
     assert outcome(directory, R) == outcome(uninterrupted, R)  # the refused run changed nothing
 
 
+@pytest.mark.slow
+def test_a_second_run_with_other_targets_runs_alongside(prepared, uninterrupted, tmp_path):
+    # what Snakemake's lock guarantees (README, "When something goes wrong"): only runs that would write a
+    # file the other reads or writes are refused (the test above); a figure while a training runs is not
+    directory = copy_of(prepared, tmp_path)
+    train_log = directory / R / "train.log"
+    first = start_snakemake(directory, f"{R}/test_metrics.json")
+    wait_for(lambda: train_log.is_file() and "epoch 1/" in train_log.read_text(), "first epoch", first)
+    assert first.poll() is None
+    second = snakemake(directory, "results/paper/example_frame.png", check=False)
+    assert second.returncode == 0, second.stderr[-3000:]
+    assert (directory / "results/paper/example_frame.png").is_file()
+    assert first.wait(timeout=300) == 0, first.stdout.read()[-3000:]
+    assert outcome(directory, R) == outcome(uninterrupted, R)
+
+
 def flip_a_byte(path: Path) -> None:
     data = bytearray(path.read_bytes())
     data[len(data) // 2] ^= 0x01
@@ -204,10 +220,15 @@ def test_a_failing_training_leaves_the_others_intact_and_a_rerun_retries_only_it
     assert outcome(directory, R) == outcome(uninterrupted, R)  # the other training ran to the end
     assert not (directory / RL / "weights.pt").exists()
 
-    # as the error says: delete it and re-run; only the failed branch would run again (the finished training
-    # is kept), starting with rebuilding the file
-    thin.unlink()
-    assert planned_jobs(directory, *targets, *TRIGGERS) == {"thin": 1, "train": 1, "predict": 1, "evaluate": 1}
+    # as the error says: `lerojd verify` names the file and the command that rebuilds it; only the failed
+    # branch runs again (the finished training is kept), starting with rebuilding the file
+    assert "`lerojd verify` in the workflow directory" in out
+    found = subprocess.run([str(SNAKEMAKE.with_name("lerojd")), "verify"], cwd=directory, capture_output=True,
+                           text=True)
+    assert found.returncode == 1 and found.stdout.strip().endswith(
+        "--forcerun results/data/thin/voxel/f2/indices.npz"), found.stdout
+    assert planned_jobs(directory, *targets, *TRIGGERS, "--forcerun", "results/data/thin/voxel/f2/indices.npz") == {
+        "thin": 1, "train": 1, "predict": 1, "evaluate": 1}
 
 
 @pytest.mark.slow
@@ -282,8 +303,21 @@ except DataError as err:
 import os; print("left:", os.listdir("mnt"))
 """
     result = run_in_small_mount(tmp_path, "size=64k", code)
-    assert "error: mnt/last.pt: cannot write" in result.stdout, result.stderr
+    assert "error: mnt/last.pt: cannot write (No space left on device)" in result.stdout, result.stderr
     assert "left: []" in result.stdout
+
+
+def test_synth_on_a_full_disk_is_one_clear_error_and_leaves_nothing(tmp_path):
+    code = """
+import os
+from lerojd.cli import main
+code = main(["synth", "--out", "mnt/vod", "--frames", "20"])
+print("exit", code, "left:", sorted(os.listdir("mnt")))
+"""
+    result = run_in_small_mount(tmp_path, "size=256k", code)  # room for a few frames of the 20
+    assert "lerojd synth: error: mnt/vod: cannot write (No space left on device)" in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr
+    assert result.stdout.strip() == "exit 2 left: []"  # not the tree, nor its temporary folder
 
 
 SLOT_HOLDER = """
@@ -328,9 +362,24 @@ def test_gpu_slots_leave_chosen_devices_and_single_gpus_alone(tmp_path):
     devices.release_all()
 
 
+def test_a_processs_gpu_allocation_is_described_for_its_log():
+    # what `lerojd train` logs: the variables that chose its GPUs (SLURM's job step, pin_gpu's slot), or none
+    step = {"CUDA_VISIBLE_DEVICES": "0", "SLURM_STEP_GPUS": "0", "SLURM_JOB_ID": "7"}
+    assert devices.allocation(step) == "CUDA_VISIBLE_DEVICES=0, SLURM_STEP_GPUS=0"
+    assert devices.allocation({}).startswith("none chosen")
+
+
 class _Payload:
     def __reduce__(self):
         return (Path.touch, (Path(os.environ["PAYLOAD_MARKER"]),))
+
+
+def test_a_corrupt_index_set_without_a_manifest_is_one_clear_error(tmp_path):
+    path = tmp_path / "indices.npz"
+    IndexSet(["00000", "00001"], [np.arange(1000), np.arange(500)]).save(path)  # no manifest beside it
+    flip_a_byte(path)  # the zip's CRC no longer matches (zipfile.BadZipFile inside numpy)
+    with pytest.raises(DataError, match=rf"^{path}: not an index set \(Bad CRC-32"):
+        IndexSet.load(path)
 
 
 def test_untrusted_checkpoints_data_and_yaml_cannot_run_code(tmp_path, monkeypatch):

@@ -1,6 +1,8 @@
 # Experiment grid, names in paths, wildcard constraints and input functions (all helpers live here).
+import contextlib
 import difflib
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -47,7 +49,7 @@ EVAL_CODE = BASE_CODE + READER_CODE + code_dirs("lerojd/evaluation", "lerojd/ops
 MODEL_CODE = code_dirs("lerojd/models") + code("lerojd/checkpoint.py")
 # the engine (training and `lerojd predict` share it), with every detector and knowledge distillation
 TRAIN_CODE = EVAL_CODE + MODEL_CODE + code_dirs("lerojd/kd") + code("lerojd/kd_terms.py", "lerojd/train.py",
-                                                                  "lerojd/weight_average.py")
+                                                                  "lerojd/weight_average.py", "lerojd/devices.py")
 
 
 # The code of the per-run rules, each behind one digest file (rule code_digest, workflow/rules/code.smk).
@@ -158,11 +160,57 @@ def check_config():
     if config["data"]["source"] == "vod" and not config["data"]["vod_root"]:
         raise ValueError("config data.vod_root: required when data.source is 'vod' "
                          "(on the command line: --config vod_root=/path/to/view_of_delft_PUBLIC)")
+    if config["data"]["source"] == "synth" and config["data"]["vod_root"]:
+        raise ValueError("config data.vod_root: set, but data.source is 'synth' (the workflow would generate the "
+                         "mini-VoD and not read the root); set data.source: vod, or name the root with the "
+                         "top-level vod_root, which does both")
     if config["split"]["method"] == "ranges" and not config["split"]["ranges"]:
         raise ValueError("config split.ranges: required when split.method is 'ranges'")
 
 
 check_config()
+
+
+def fractions_named(text):
+    """The lidar fractions (denominators) an experiment or dataset id names: 'mstm-L-voxel-f8-RL-f16-R' -> 8, 16."""
+    return [int(d) for d in re.findall(r"-f(\d+)(?=-|$)", f"-{text}")]
+
+
+def fractions_asked():
+    """(config key, what, denominator) of every fraction a key other than thinout.denominators asks for: the
+    figure's, Table 2's, the teachers' and each listed experiment's deepest fraction."""
+    asked = [("figures.thinout_denominators", f"1/{d}", d) for d in config["figures"]["thinout_denominators"]]
+    families = config["experiments"]["families"]
+    if "mstm_to_radar" in families:
+        d = config["experiments"]["mstm_to_radar"]["denominator"]
+        asked.append(("experiments.mstm_to_radar.denominator", f"1/{d}", d))
+    for family, key in (("teachers", "datasets"), ("kd", "teachers")):
+        if family in families:
+            for dataset in config["experiments"][family][key]:
+                asked += [(f"experiments.{family}.{key}", dataset, max(fractions_named(dataset)))]
+    for detector in config["detectors"]:
+        listed = (config["per_detector"].get(detector) or {}).get("experiments", "all")
+        for exp_id in [] if listed == "all" else listed:
+            asked += [(f"per_detector.{detector}.experiments", exp_id, max(fractions_named(exp_id) or [1]))]
+    return asked
+
+
+def check_fractions():
+    """Every fraction the study's other keys ask for is one of thinout.denominators (fraction 1, the whole
+    cloud, needs no thinned set): derived lists never silently add thinned sets and trainings beyond the
+    configured fractions (environment.md, "The configuration")."""
+    configured = config["thinout"]["denominators"]
+    missing = {}
+    for key, what, d in fractions_asked():
+        if d > 1 and d not in configured:
+            missing.setdefault(key, []).append(what if what == f"1/{d}" else f"{what} (1/{d})")
+    if missing:
+        lines = "\n".join(f"  {key}: {', '.join(whats)}" for key, whats in missing.items())
+        raise ValueError(f"config thinout.denominators {configured}: other keys ask for fractions it does not list "
+                         f"(add them to thinout.denominators, or change those keys):\n{lines}")
+
+
+check_fractions()
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -308,6 +356,11 @@ CONFIGURED = build_experiments(config)  # the families of experiments.families
 GRID = build_experiments({**config, "experiments": {**config["experiments"], "families": list(FAMILIES)}})
 
 
+# The shared config key a detector's file setting falls back to when its per_detector entry gives none.
+SHARED_FILE_KEYS = {"model_config": "model.config", "train_config": "training.config",
+                    "kd_config": "experiments.kd.config"}
+
+
 def detector_setting(detector):
     """The detector's `per_detector` entry with the shared configs filled in where it gives none (null)."""
     entry = config["per_detector"].get(detector) or {}
@@ -315,6 +368,12 @@ def detector_setting(detector):
             "train_config": entry.get("train_config") or config["training"]["config"],
             "kd_config": entry.get("kd_config") or config["experiments"]["kd"]["config"],
             "experiments": entry.get("experiments", "all")}
+
+
+def setting_key(detector, key):
+    """The config key a detector's file setting comes from: its per_detector entry's, or the shared one."""
+    entry = config["per_detector"].get(detector) or {}
+    return f"per_detector.{detector}.{key}" if entry.get(key) else SHARED_FILE_KEYS[key]
 
 
 def model_config_detector(path):
@@ -364,20 +423,96 @@ def check_kd_variants(detector, exp_ids):
 
 
 def check_detectors():
-    """Each detector's config files exist and its model config describes that detector."""
+    """Each detector's config files exist and its model config describes that detector; the error names the
+    key the file comes from (the detector's per_detector entry, or the shared key it falls back to)."""
     for detector in DETECTORS:
         setting = detector_setting(detector)
         for key in ("model_config", "train_config", "kd_config"):
             if not Path(repo_path(setting[key])).is_file():
-                raise ValueError(f"config per_detector.{detector}.{key}: {setting[key]!r} is not a file "
-                                 "(null takes the shared model.config, training.config or experiments.kd.config)")
+                raise ValueError(f"config {setting_key(detector, key)}: {setting[key]!r} is not a file "
+                                 f"(detector {detector}; relative paths: to the working directory, else to the "
+                                 "repository)")
         named, _ = model_config_detector(repo_path(setting["model_config"]))
         if named != detector:
-            raise ValueError(f"config per_detector.{detector}.model_config: {setting['model_config']} describes "
+            raise ValueError(f"config {setting_key(detector, 'model_config')}: {setting['model_config']} describes "
                              f"detector {named!r}, not {detector!r} (its `detector:` key)")
 
 
 check_detectors()
+
+
+def config_check_args():
+    """`lerojd check-config` options: every train, KD and model config file a training job would read,
+    each once, under the config key that names it."""
+    args, seen = [], set()
+    for detector in DETECTORS:
+        setting = detector_setting(detector)
+        for key, option in (("train_config", "--train-config"), ("kd_config", "--kd-config"),
+                            ("model_config", "--model-config")):
+            path = repo_path(setting[key])
+            if (option, path) not in seen:
+                seen.add((option, path))
+                args += [option, f"{setting_key(detector, key)}={path}"]
+    return ["--scale", config["model"]["scale"], *args]
+
+
+def config_check_stamp(args):
+    """The file whose existence records that these config files passed `lerojd check-config` with this very
+    lerojd code: a planning with unchanged files and code skips the check (it imports torch: seconds, as
+    long as the rest of a small study's planning). Per user, in the temporary folder, like lerojd.devices'
+    GPU slots; None where that folder is not this user's."""
+    import hashlib
+    import tempfile
+
+    import lerojd
+
+    folder = Path(tempfile.gettempdir()) / f"lerojd-config-checks-{os.getuid()}"
+    try:
+        folder.mkdir(mode=0o700, exist_ok=True)
+        if folder.stat().st_uid != os.getuid():
+            return None
+    except OSError:  # no writable temporary folder: check every time
+        return None
+    h = hashlib.sha256(json.dumps(args).encode())
+    for arg in args:
+        if "=" in arg:
+            h.update(Path(arg.split("=", 1)[1]).read_bytes())
+    for module in sorted(Path(lerojd.__file__).parent.rglob("*.py")):
+        h.update(str(module).encode() + module.read_bytes())
+    return folder / h.hexdigest()
+
+
+def start_config_check():
+    """Read the config files with the loaders of `lerojd train`, in a process beside the planning;
+    finish_config_check() collects it. Only the main Snakemake: a job's own Snakemake (SLURM) re-reads the
+    Snakefile, and its configs were checked when the run was planned."""
+    if not workflow.is_main_process:
+        return None
+    import subprocess
+
+    args = config_check_args()
+    stamp = config_check_stamp(args)
+    if stamp is not None and stamp.exists():
+        return None
+    proc = subprocess.Popen([sys.executable, "-m", "lerojd.cli", "check-config", *args],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    return proc, stamp
+
+
+def finish_config_check():
+    """Stop the planning with `lerojd check-config`'s message when a config file is bad (the Snakefile's end)."""
+    if CONFIG_CHECK is None:
+        return
+    proc, stamp = CONFIG_CHECK
+    _, err = proc.communicate()
+    if proc.returncode != 0:
+        raise ValueError(err.strip().removeprefix("lerojd check-config: error: "))
+    if stamp is not None:
+        with contextlib.suppress(OSError):
+            stamp.touch()
+
+
+CONFIG_CHECK = start_config_check()
 RUNS_OF = {d: detector_experiments(d) for d in DETECTORS}  # detector -> experiment ids it trains
 for _detector, _ids in RUNS_OF.items():
     check_kd_variants(_detector, _ids)
