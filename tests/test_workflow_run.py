@@ -7,6 +7,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+import os
 import re
 import shutil
 from pathlib import Path
@@ -217,12 +218,13 @@ def test_forcerun_of_a_stage_plans_it_and_its_consumers(study):
 def test_changing_a_stage_input_reruns_that_stage_and_its_consumers(study):
     # new weights of stage RL 1/2 (the input of stage RL 1/4): that stage and the one after it re-train
     weights = study / f"{RUNS}/mstm-RL-voxel-f2/seed0/weights.pt"
-    kept = weights.read_bytes()
+    kept, stat = weights.read_bytes(), weights.stat()
     shutil.copyfile(study / f"{RUNS}/sstm-RL-voxel-f2/seed0/weights.pt", weights)
     try:
         out = snakemake(study, "--dry-run").stdout
-    finally:
+    finally:  # leave the shared study as it was, its time stamp too (Snakemake compares them)
         weights.write_bytes(kept)
+        os.utime(weights, ns=(stat.st_atime_ns, stat.st_mtime_ns))
     assert set(_trained(out)) == {"mstm-RL-voxel-f4", "mstm-RL-voxel-f4-R"}
     assert f"output: {RUNS}/mstm-RL-voxel-f2/seed0/predictions/test" in out  # its own evaluation too
     assert f"output: {RUNS}/sstm-R/seed0/predictions/test" not in out
