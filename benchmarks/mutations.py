@@ -1,24 +1,44 @@
 """Mutation testing: apply small deliberate bugs to a scratch copy of the repository, one at a time, and
 report which of them the test suite catches.
 
-    .venv/bin/python benchmarks/mutations.py             # every mutant (CPU-heavy: ~15 min on 2 cores)
-    .venv/bin/python benchmarks/mutations.py --list      # the mutants and the tests each one runs
-    .venv/bin/python benchmarks/mutations.py --only selection-keeps-last-epoch --only anchor-z-offset
+    .venv/bin/python benchmarks/mutations.py --check          # every snippet applies; mutants per module
+    .venv/bin/python benchmarks/mutations.py --list           # the mutants and the tests each one runs
+    .venv/bin/python benchmarks/mutations.py                  # every mutant against its own tests
+    .venv/bin/python benchmarks/mutations.py --whole-suite    # ... then the whole suite for each survivor
+    .venv/bin/python benchmarks/mutations.py --module lerojd/thinout.py --module lerojd/datasets.py
+    .venv/bin/python benchmarks/mutations.py --only selection-keeps-last-epoch --only anchor-z-offset --whole-suite
+
+A mutant is the kind of bug a refactor makes (off by one, swapped operands or columns, a wrong frame, a seed
+or key that loses one of its inputs, a threshold on the wrong side or on the wrong quantity, a reduction over
+the wrong axis), named by the behaviour it breaks, with the tests that should catch it. Every module of
+`lerojd/` that holds logic has at least three (`--check` lists any that has fewer); the package `__init__`
+files, the re-export `lerojd/evaluate.py` and the commands that only parse arguments and call one core
+function (`MODULES_WITHOUT_LOGIC`) have none.
 
 The working tree (not the last commit: uncommitted work is what is being checked) is copied with
 `shutil.copytree` into a temporary folder, leaving out .venv, results, .git and caches. First the
 tests of every chosen mutant run there unchanged and must pass; then, for each mutant, one snippet of
-one file is replaced (it must occur exactly once), that mutant's test files run with this repository's
+one file is replaced (it must occur exactly once), that mutant's tests run with this repository's
 .venv python (stopping at the first failure), and the file is restored. A mutant is caught when pytest
-fails; it survives when every test passes. The scratch copy comes first on PYTHONPATH, and the runner
-checks that `lerojd` is imported from it. Prints a Markdown table: mutant, tests run, result, the
-first failing test, seconds.
+fails; it survives its tests when every one passes. `--whole-suite` then runs the whole suite (`tests/`,
+as `make test`) on each survivor, so that a survivor is a gap of the suite and not of its test list: it is
+"caught by the suite" or SURVIVED. The scratch copy comes first on PYTHONPATH, and the runner checks that
+`lerojd` is imported from it (not from the editable install's tree). `--jobs N` runs N mutants at a time,
+each in its own copy. Prints Markdown tables (mutant, module, tests, result, the first failing test,
+seconds) and the share caught; `--markdown FILE` also writes them there. The surviving mutants the suite
+cannot catch (equivalent ones) are listed, with the reason, in docs/conventions.md, section 11.
+
+Mutants anchor on source text. Those of the modules in `MOVING_MODULES` (changed by other branches while
+these were written) form their own table, so that they can be re-anchored after a merge: `--check` names a
+snippet that no longer occurs exactly once.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import os
+import queue
 import shutil
 import subprocess
 import sys
@@ -31,7 +51,19 @@ REPO = Path(__file__).resolve().parents[1]
 PYTHON = REPO / ".venv" / "bin" / "python"
 IGNORE = shutil.ignore_patterns(".venv", "results", ".git", "__pycache__", ".pytest_cache", ".ruff_cache",
                                 ".snakemake", "*.egg-info", "*.pyc")
-TIMEOUT_S = 900  # per pytest run
+TIMEOUT_S = 900  # per pytest run of a mutant's own tests
+SUITE_TIMEOUT_S = 3600  # per whole-suite run
+WHOLE_SUITE = ("tests",)
+# Modules other branches were changing when these mutants were written: their snippets may need re-anchoring.
+MOVING_MODULES = ("lerojd/boxes.py", "lerojd/data/vod.py", "lerojd/data/synth/", "lerojd/commands/split.py",
+                  "lerojd/kd/", "lerojd/report/", "lerojd/commands/fig_")
+# Modules without logic of their own: package __init__ files (imports), a re-export, and commands that parse
+# arguments and call one core function (which has the mutants).
+MODULES_WITHOUT_LOGIC = ("lerojd/evaluate.py", "lerojd/commands/aggregate.py", "lerojd/commands/bootstrap.py",
+                         "lerojd/commands/dedup.py", "lerojd/commands/link_vod.py", "lerojd/commands/synth.py",
+                         "lerojd/commands/tables.py", "lerojd/commands/train.py")
+# Modules with logic but fewer than three distinct behaviours to break: path -> why (none at present).
+FEWER_MUTANTS: dict[str, str] = {}
 
 
 @dataclass(frozen=True)
@@ -41,13 +73,17 @@ class Mutant:
     old: str  # snippet that must occur exactly once in `file`
     new: str  # its replacement: the bug
     tests: tuple[str, ...]  # pytest arguments (files or node ids) that should catch it
-    why: str  # the bug, in words
+    why: str  # the behaviour it breaks, in words
+
+    @property
+    def moving(self) -> bool:
+        return self.file.startswith(MOVING_MODULES)
 
 
 TRAIN_TESTS = ("tests/test_train.py",)
 OVERFIT = "tests/test_models_overfit.py"
 
-MUTANTS = (
+ISSUE7 = (
     # --- the bugs of issue 7 ------------------------------------------------------------------------
     Mutant("predict-writes-no-detections", "lerojd/commands/predict.py",
            'write_prediction_file(tmp / f"{frame}.txt", labels[frame])',
@@ -57,8 +93,8 @@ MUTANTS = (
            'improved = score > state["best_score"]', "improved = True",
            TRAIN_TESTS, "model selection always keeps the last epoch"),
     Mutant("selection-on-test-split", "lerojd/train.py",
-           'val = evaluate_split(model, data["val"], val_gt, device, cfg.eval_batch_size)',
-           'val = evaluate_split(model, data["test"], ground_truth(data["test"]), device, cfg.eval_batch_size)',
+           'val = evaluate_split(evaluated, data["val"], val_gt, device,',
+           'val = evaluate_split(evaluated, data["test"], ground_truth(data["test"]), device,',
            TRAIN_TESTS, "model selection scores the test split instead of val"),
     Mutant("direction-bin-flipped", "lerojd/models/postprocess.py",
            "+ dir_offset + period * dir_labels", "+ dir_offset + period * (1 - dir_labels)",
@@ -104,7 +140,7 @@ MUTANTS = (
            'improved = score > state["best_score"]', 'improved = score >= state["best_score"]',
            TRAIN_TESTS, "an epoch that only equals the best replaces it"),
     Mutant("test-scored-with-last-weights", "lerojd/train.py",
-           '    best = checkpoint.load(best_path)\n    model.load_state_dict(best["model"])\n',
+           '    best = checkpoint.load(best_path)\n    evaluated.load_state_dict(best["model"])\n',
            "    best = checkpoint.load(best_path)\n",
            TRAIN_TESTS, "the test split is evaluated with the last epoch's weights, not the selected one's"),
     Mutant("weights-out-are-the-last-epochs", "lerojd/train.py",
@@ -131,6 +167,985 @@ MUTANTS = (
 )
 
 
+# ============================================================================================================
+# Every other module of lerojd/ (issue 23). `M` adds a mutant; the tests named are the fast ones that should
+# catch it (the whole-suite mode checks the rest of the suite for the survivors).
+# ============================================================================================================
+
+_ADDED: list[Mutant] = []
+
+
+def M(name: str, file: str, old: str, new: str, tests: tuple[str, ...], why: str) -> None:  # noqa: N802
+    _ADDED.append(Mutant(name, file, old, new, tuple(tests), why))
+
+
+# --- lerojd/thinout.py -------------------------------------------------------------------------------------
+THIN = "tests/test_thinout.py"
+MAT = "tests/test_materialise.py"
+M("thin-step-not-in-the-seed", "lerojd/thinout.py",
+  "np.random.SeedSequence([*entropy, int(step)])", "np.random.SeedSequence(entropy)",
+  (f"{THIN}::test_steps_draw_from_different_streams",), "every halving step draws the same stream")
+M("thin-frame-not-in-the-seed", "lerojd/thinout.py",
+  "entropy = [int(v) for v in seed] if isinstance(seed, tuple) else [int(seed)]",
+  "entropy = [int(seed[0])] if isinstance(seed, tuple) else [int(seed)]",
+  (f"{THIN}::test_tuple_seed_per_frame",), "a tuple seed keeps only its first part: every frame draws alike")
+M("knn-keeps-the-farthest", "lerojd/thinout.py",
+  'np.argsort(distance, kind="stable")', 'np.argsort(-distance, kind="stable")',
+  (f"{THIN}::test_knn_keeps_the_points_nearest_the_radar",), "knn keeps the points farthest from the radar")
+M("voxel-pool-skips-rank-p-min", "lerojd/thinout.py",
+  "pool = grouped[rank_in_voxel >= p_min]", "pool = grouped[rank_in_voxel > p_min]",
+  (f"{THIN}::test_voxel_halve_matches_loop_reference",), "each voxel keeps p_min + 1 points, not p_min")
+M("voxel-p-min-share-strict", "lerojd/thinout.py",
+  "ok = (share.denominator * dense_points >= share.numerator * n)",
+  "ok = (share.denominator * dense_points > share.numerator * n)",
+  (f"{THIN}::test_voxel_p_min_hand_cases", f"{THIN}::test_voxel_p_min_matches_brute_force_on_random_counts"),
+  "p_min needs more than 75 % of the points in dense voxels (the release's >, not the paper's >=)")
+M("fraction-1-256-refused", "lerojd/thinout.py",
+  "if d == 1 << k and k <= MAX_EXPONENT:", "if d == 1 << k and k < MAX_EXPONENT:",
+  (f"{THIN}::test_fraction_spellings",), "the fraction 1/256 is refused")
+M("voxel-keys-collide", "lerojd/thinout.py",
+  "dims = ijk.max(axis=0) + 1", "dims = ijk.max(axis=0)",
+  (f"{THIN}::test_voxel_halve_matches_loop_reference",), "the voxel key's strides are one short: voxels merge")
+
+# --- lerojd/data/dedup.py -----------------------------------------------------------------------------------
+DEDUP = "tests/test_split_dedup.py"
+M("crop-keeps-the-far-edge", "lerojd/data/dedup.py",
+  "(xyz[:, 0] < x_max)", "(xyz[:, 0] <= x_max)",
+  (DEDUP, "tests/test_crop_and_split.py"), "a point at exactly x_max (51.2 m) is kept by the open crop")
+M("crop-y-max-on-x", "lerojd/data/dedup.py",
+  "(xyz[:, 1] < y_max)", "(xyz[:, 0] < y_max)",
+  (DEDUP,), "the crop's upper y bound is tested on x")
+M("base-rows-of-the-cropped-cloud", "lerojd/data/dedup.py",
+  "kept = inside[unique_rows(points[inside])]", "kept = unique_rows(points[inside])",
+  (DEDUP,), "base indices point into the cropped rows, not the raw file's")
+M("crop-in-the-wrong-frame", "lerojd/data/dedup.py",
+  "else transform_points(T_crop_lidar, points[:, :3])",
+  "else transform_points(np.linalg.inv(T_crop_lidar), points[:, :3])",
+  (DEDUP,), "the crop box is applied through the inverse transform (radar -> lidar)")
+M("dedup-sorted-by-value", "lerojd/data/dedup.py",
+  "return np.sort(first).astype(np.int64)", "return first.astype(np.int64)",
+  (DEDUP,), "de-duplicated rows come sorted by value, not in file order")
+
+# --- lerojd/data/split.py -----------------------------------------------------------------------------------
+M("sequence-break-one-frame-late", "lerojd/data/split.py",
+  "breaks = np.nonzero((np.diff(ids) != 1) | (steps > max_step))[0] + 1",
+  "breaks = np.nonzero((np.diff(ids) != 1) | (steps > max_step))[0] + 2",
+  (f"{DEDUP}::test_sequences_break_on_gaps_and_jumps",), "a sequence ends one frame after the gap")
+M("split-may-take-every-sequence", "lerojd/data/split.py",
+  "for i in order[:-1]:", "for i in order:",
+  (DEDUP, "tests/test_crop_and_split.py"), "a large val fraction can draw every sequence into val, leaving train empty")
+M("split-seed-ignored", "lerojd/data/split.py",
+  "np.random.default_rng(seed).permutation(len(sequences))", "np.random.default_rng(0).permutation(len(sequences))",
+  (f"{DEDUP}::test_split_whole_sequences_near_target_and_seeded",), "the split's seed is not used")
+M("ranges-exclude-the-last-frame", "lerojd/data/split.py",
+  "lo <= int(f) <= hi", "lo <= int(f) < hi",
+  (f"{DEDUP}::test_ranges",), "an id range [first, last] leaves out `last`")
+
+# --- lerojd/data/indexsets.py -------------------------------------------------------------------------------
+IO = "tests/test_data_io.py"
+M("indexset-rows-off-by-one", "lerojd/data/indexsets.py",
+  "self._row = {f: i for i, f in enumerate(self.frames)}", "self._row = {f: i for i, f in enumerate(self.frames, 1)}",
+  ("tests/test_indexsets.py", MAT), "a freshly built index set answers each frame with the next frame's indices")
+M("indexset-frame-ids-truncated", "lerojd/data/indexsets.py",
+  'frames = np.array(self.frames, dtype="U16")', 'frames = np.array(self.frames, dtype="U4")',
+  (IO,), "saved frame ids are cut to 4 characters")
+M("indexset-load-skips-the-manifest", "lerojd/data/indexsets.py",
+  "        verify_against_manifest(path)\n        try:", "        try:",
+  ("tests/test_indexsets.py",), "a changed index set loads without a check")
+M("indexset-offsets-not-checked", "lerojd/data/indexsets.py",
+  "offsets[-1] != len(indices)", "offsets[-1] > len(indices)",
+  ("tests/test_indexsets.py",), "an index set with more indices than its offsets cover loads")
+
+# --- lerojd/data/thinned.py ---------------------------------------------------------------------------------
+M("thinned-seed-without-the-frame", "lerojd/data/thinned.py",
+  "seed=(p.seed, int(frame))", "seed=p.seed",
+  (MAT,), "every frame of a thinned set draws from the same seed")
+M("thinned-knn-radar-in-the-radar-frame", "lerojd/data/thinned.py",
+  "layout.calib(frame).T_lidar_radar", "layout.calib(frame).T_radar_lidar",
+  (MAT,), "knn matches lidar to radar moved by the inverse transform")
+M("thinned-indices-into-the-parent", "lerojd/data/thinned.py",
+  "return parent_rows[kept], radar_xyz", "return kept, radar_xyz",
+  (MAT,), "a thinned set's indices point into its parent's rows, not the base rows")
+M("thinned-cloud-from-raw-rows", "lerojd/data/thinned.py",
+  "[base_rows[parent_rows], :3]", "[parent_rows, :3]",
+  (MAT,), "the halving sees raw .bin rows instead of the base cloud's")
+M("dedup-radar-crop-in-the-lidar-frame", "lerojd/data/thinned.py",
+  'crop is not None and crop_frame == "radar" else None', 'crop is not None and crop_frame == "lidar" else None',
+  (f"{DEDUP}::test_dedup_command_crops_in_the_radar_frame_and_keeps_the_release_crop_as_an_option",),
+  "the default radar-frame crop is applied to lidar-frame points")
+
+# --- lerojd/data/calib.py -----------------------------------------------------------------------------------
+M("calib-rectification-before-the-transform", "lerojd/data/calib.py",
+  "return R0 @ self.Tr_velo_to_cam", "return self.Tr_velo_to_cam @ R0",
+  (IO, "tests/test_calib.py"), "R0_rect is applied before Tr_velo_to_cam")
+M("calib-lidar-radar-composed-backwards", "lerojd/data/calib.py",
+  "return self.T_radar_cam @ self.T_cam_lidar", "return self.T_cam_lidar @ self.T_radar_cam",
+  (IO,), "lidar -> radar composed in the wrong order")
+M("fov-width-against-the-height", "lerojd/data/calib.py",
+  "(uv[:, 0] < width)", "(uv[:, 0] < height)",
+  (IO, "tests/test_calib.py"),
+  "the image's right edge taken at 1216 px (its height)")
+M("projection-drops-p2-translation", "lerojd/data/calib.py",
+  "uvw = xyz_cam @ P2[:3, :3].T + P2[:3, 3]", "uvw = xyz_cam @ P2[:3, :3].T",
+  (IO, "tests/test_calib.py"), "P2's fourth column (the baseline term) is dropped")
+M("transform-without-transpose", "lerojd/data/calib.py",
+  "out = xyz.astype(np.float64) @ T[:3, :3].T + T[:3, 3]", "out = xyz.astype(np.float64) @ T[:3, :3] + T[:3, 3]",
+  (IO,), "points are rotated by the transpose of the rotation")
+
+# --- lerojd/data/features.py --------------------------------------------------------------------------------
+DS = "tests/test_datasets.py"
+M("lidar-reflectance-in-rcs", "lerojd/data/features.py",
+  'out[:, COLUMN["intensity"]] = intensity', 'out[:, COLUMN["rcs"]] = intensity',
+  (DS, "tests/test_features.py"), "lidar reflectance lands in the radar RCS column")
+M("radar-flag-in-intensity", "lerojd/data/features.py",
+  'out[:, COLUMN["is_radar"]] = 1.0', 'out[:, COLUMN["intensity"]] = 1.0',
+  (DS, "tests/test_features.py"), "radar points get intensity 1 instead of the is_radar flag")
+M("velocity-columns-swapped", "lerojd/data/features.py",
+  '"v_r", "v_r_comp",', '"v_r_comp", "v_r",',
+  ("tests/test_features.py", DS), "the column named v_r_comp holds the uncompensated velocity")
+
+# --- lerojd/datasets.py -------------------------------------------------------------------------------------
+M("augmentation-draw-ignores-the-epoch", "lerojd/datasets.py",
+  "np.random.default_rng([seed, epoch, index])", "np.random.default_rng([seed, index])",
+  (DS,), "a sample gets the same flip, scale and shuffle every epoch")
+M("epoch-order-ignores-the-epoch", "lerojd/datasets.py",
+  "np.random.default_rng([seed, epoch, 2**31 - 1])", "np.random.default_rng([seed, 2**31 - 1])",
+  (f"{DS}::test_epoch_batches_are_a_seeded_permutation",), "every epoch visits the frames in the same order")
+M("lidar-rows-before-radar", "lerojd/datasets.py",
+  "cloud = np.concatenate(parts, axis=0)", "cloud = np.concatenate(parts[::-1], axis=0)",
+  (DS,), "RL clouds stack lidar first")
+M("fov-through-the-lidar-calibration", "lerojd/datasets.py",
+  "fov_mask(cloud[:, :3], calib.T_cam_radar, calib.P2)", "fov_mask(cloud[:, :3], calib.T_cam_lidar, calib.P2)",
+  (DS,), "radar-frame points are tested for the field of view with the lidar's calibration")
+M("thin-indices-taken-as-raw-rows", "lerojd/datasets.py",
+  "rows = rows[keep]", "rows = keep",
+  (DS,), "a thinned set's indices are read as raw rows, not base rows")
+M("point-range-y-max-on-x", "lerojd/datasets.py",
+  "(points[:, 1] >= y0) & (points[:, 1] <= y1)", "(points[:, 1] >= y0) & (points[:, 0] <= y1)",
+  (DS,), "the point-range mask tests y_max on x (drops points beyond x = 25.6 m)")
+M("box-range-needs-every-corner", "lerojd/datasets.py",
+  ".all(axis=2).any(axis=1)", ".all(axis=2).all(axis=1)",
+  (DS,), "training drops boxes with a corner outside the range, not only those with none inside")
+M("drop-last-drops-a-full-batch", "lerojd/datasets.py",
+  "len(batches[-1]) < batch_size", "len(batches[-1]) <= batch_size",
+  (DS,), "drop_last also drops a last batch that is full")
+
+# --- lerojd/augment.py --------------------------------------------------------------------------------------
+M("flip-keeps-the-yaw", "lerojd/augment.py",
+  "        out[:, 1] = -out[:, 1]\n        out[:, 6] = -out[:, 6]\n", "        out[:, 1] = -out[:, 1]\n",
+  (DS,), "a flipped box keeps its heading")
+M("scale-leaves-z", "lerojd/augment.py",
+  "out[:, :3] *= np.float32(params.scale)", "out[:, :2] *= np.float32(params.scale)",
+  (DS,), "global scaling leaves the points' z unscaled")
+M("flip-decision-inverted", "lerojd/augment.py",
+  "flip = bool(rng.random() < config.flip_prob)", "flip = bool(rng.random() > config.flip_prob)",
+  (DS,), "flips with probability 1 - flip_prob")
+M("scale-includes-the-yaw", "lerojd/augment.py",
+  "out[:, :6] *= np.float32(params.scale)", "out[:, :7] *= np.float32(params.scale)",
+  (DS,), "global scaling also scales the box yaw")
+
+# --- lerojd/models/pillars.py -------------------------------------------------------------------------------
+PIL = "tests/test_models_pillars.py"
+M("pillar-top-edge-inside", "lerojd/models/pillars.py",
+  "inside = ((cell >= 0) & (cell < torch.tensor(grid, device=device))).all(dim=1)",
+  "inside = ((cell >= 0) & (cell <= torch.tensor(grid, device=device))).all(dim=1)",
+  (PIL,), "points on the grid's top edge are kept")
+M("pillar-lidar-before-radar", "lerojd/models/pillars.py",
+  '(feats[:, COLUMN["is_radar"]] < 0.5).long()', '(feats[:, COLUMN["is_radar"]] > 0.5).long()',
+  (PIL,), "lidar points fill a pillar before radar points")
+M("pillar-limit-one-too-many", "lerojd/models/pillars.py",
+  "keep_pillar[by_first] = rank_sorted < max_pillars", "keep_pillar[by_first] = rank_sorted <= max_pillars",
+  (PIL,), "max_pillars + 1 pillars kept per sample")
+M("pillar-coords-x-and-y-swapped", "lerojd/models/pillars.py",
+  "(kept_key // nx) % ny, kept_key % nx], dim=1)", "kept_key % nx, (kept_key // nx) % ny], dim=1)",
+  (PIL,), "pillar coords come out (sample, ix, iy)")
+M("pillar-capacity-one-too-many", "lerojd/models/pillars.py",
+  "keep = keep_pillar[pid] & (slot < max_points)", "keep = keep_pillar[pid] & (slot <= max_points)",
+  (PIL,), "a pillar keeps max_points + 1 points")
+
+# --- lerojd/models/vfe.py -----------------------------------------------------------------------------------
+VFE = "tests/test_models_vfe.py"
+M("vfe-centre-x-from-the-row", "lerojd/models/vfe.py",
+  "c[:, 2].to(xyz.dtype) * dx", "c[:, 1].to(xyz.dtype) * dx",
+  (VFE,), "the pillar centre's x is taken from the pillar's row")
+M("vfe-mean-over-the-capacity", "lerojd/models/vfe.py",
+  "padded.sum(dim=1) / pillars.num_points.clamp(min=1).to(xyz.dtype)[:, None]",
+  "padded.sum(dim=1) / float(pillars.max_points)",
+  (VFE,), "the cluster mean divides by the pillar capacity, not the point count")
+M("vfe-variance-without-padding", "lerojd/models/vfe.py",
+  "var = (((y - mean) ** 2).sum(dim=0) + (n_rows - y.shape[0]) * mean ** 2) / n_rows",
+  "var = ((y - mean) ** 2).sum(dim=0) / n_rows",
+  (VFE,), "BatchNorm's batch variance leaves out the padded slots")
+M("vfe-running-variance-biased", "lerojd/models/vfe.py",
+  "mom * var * n_rows / max(n_rows - 1, 1)", "mom * var",
+  (VFE,), "the running variance is updated with the biased variance")
+M("vfe-full-pillars-get-the-pad-value", "lerojd/models/vfe.py",
+  "not_full = (pillars.num_points < p)[:, None]", "not_full = (pillars.num_points <= p)[:, None]",
+  (VFE,), "full pillars also take ReLU(BN(0)) into their max")
+
+# --- lerojd/models/scatter.py -------------------------------------------------------------------------------
+M("scatter-column-major", "lerojd/models/scatter.py",
+  "canvas[coords[:, 0], coords[:, 1] * self.nx + coords[:, 2]] = features.to(dtype)",
+  "canvas[coords[:, 0], coords[:, 2] * self.ny + coords[:, 1]] = features.to(dtype)",
+  (f"{VFE}::test_scatter_places_pillars_at_row_y_column_x",), "pillars scattered column-major (transposed canvas)")
+M("scatter-grid-axes-swapped", "lerojd/models/scatter.py",
+  "self.nx, self.ny = grid_size[0], grid_size[1]", "self.ny, self.nx = grid_size[0], grid_size[1]",
+  (f"{VFE}::test_scatter_places_pillars_at_row_y_column_x",), "the canvas is (nx, ny) instead of (ny, nx)")
+M("scatter-into-the-first-frame", "lerojd/models/scatter.py",
+  "canvas[coords[:, 0], coords[:, 1] * self.nx + coords[:, 2]] = features.to(dtype)",
+  "canvas[torch.zeros_like(coords[:, 0]), coords[:, 1] * self.nx + coords[:, 2]] = features.to(dtype)",
+  (f"{VFE}::test_scatter_places_pillars_at_row_y_column_x",), "every frame's pillars land on frame 0's canvas")
+
+# --- lerojd/models/backbone.py ------------------------------------------------------------------------------
+DET = "tests/test_models_detector.py"
+M("backbone-one-conv-short", "lerojd/models/backbone.py",
+  "        for _ in range(layer_num):\n            layers +=",
+  "        for _ in range(layer_num - 1):\n            layers +=",
+  (DET,), "every block has one 3x3 conv fewer than layer_nums says")
+M("backbone-strides-ignored", "lerojd/models/backbone.py",
+  "layers = _conv_bn_relu(c_in, c_out, stride, eps, momentum)", "layers = _conv_bn_relu(c_in, c_out, 1, eps, momentum)",
+  (DET,), "the blocks' first convs do not downsample")
+M("backbone-input-channels-of-the-upsampled-map", "lerojd/models/backbone.py",
+  "            c_in = c\n", "            c_in = c_up\n",
+  (DET,), "each block reads as many channels as the previous block's upsampled map")
+
+# --- lerojd/models/head.py ----------------------------------------------------------------------------------
+M("head-prior-sign-flipped", "lerojd/models/head.py",
+  "-math.log((1 - cls_prior) / cls_prior)", "math.log((1 - cls_prior) / cls_prior)",
+  (DET,), "the initial class probability is 1 - cls_prior (0.99), not cls_prior")
+M("head-transposes-the-map", "lerojd/models/head.py",
+  "out = F.linear(x.permute(0, 2, 3, 1), weight, bias)", "out = F.linear(x.permute(0, 3, 2, 1), weight, bias)",
+  (DET,), "head maps come out (B, W, H, C): anchors read the transposed location")
+M("head-biases-misassigned", "lerojd/models/head.py",
+  "bias = torch.cat([c.bias for c in convs])", "bias = torch.cat([c.bias for c in reversed(convs)])",
+  (DET,), "the three convs' biases are concatenated in reverse order")
+
+# --- lerojd/models/box_coder.py -----------------------------------------------------------------------------
+BCT = "tests/test_models_box_coder.py"
+M("coder-z-over-the-diagonal", "lerojd/models/box_coder.py",
+  "(zg - za) / ha,", "(zg - za) / diag,", (BCT,), "the z residual is normalised by the BEV diagonal")
+M("coder-decodes-l-and-w-swapped", "lerojd/models/box_coder.py",
+  "torch.exp(dl) * la, torch.exp(dw) * wa", "torch.exp(dl) * wa, torch.exp(dw) * la", (BCT,),
+  "decoding scales l by the anchor's w and w by its l")
+M("coder-yaw-residual-reversed", "lerojd/models/box_coder.py",
+  "rg - ra], dim=-1)", "ra - rg], dim=-1)", (BCT,), "the yaw residual is anchor minus ground truth")
+
+# --- lerojd/models/anchors.py -------------------------------------------------------------------------------
+ANC = "tests/test_models_anchors.py"
+M("anchor-classes-rotation-major", "lerojd/models/anchors.py",
+  "return ids.expand(h * w, num_classes, num_rotations).reshape(-1)",
+  "return ids.expand(h * w, num_classes, num_rotations).transpose(1, 2).reshape(-1)",
+  (f"{ANC}::test_layout_positions_and_heights", f"{ANC}::test_detector_anchors_match_the_head_layout"),
+  "anchor class ids in (rotation, class) order, not the anchors' (class, rotation)")
+M("anchor-bottom-from-the-length", "lerojd/models/anchors.py",
+  "bottom = boxes[:, 2] - boxes[:, 5] / 2", "bottom = boxes[:, 2] - boxes[:, 3] / 2",
+  (f"{ANC}::test_bottom_heights_are_per_class_medians",), "a box's bottom is its z minus half its length")
+M("anchor-bottom-mean", "lerojd/models/anchors.py",
+  "np.median(bottom[labels == c])", "np.mean(bottom[labels == c])",
+  (f"{ANC}::test_bottom_heights_are_per_class_medians",), "anchor heights are per-class means, not medians")
+M("anchor-y-over-the-x-range", "lerojd/models/anchors.py",
+  "ys = torch.linspace(point_cloud_range[1], point_cloud_range[4], h,",
+  "ys = torch.linspace(point_cloud_range[0], point_cloud_range[3], h,",
+  (f"{ANC}::test_layout_positions_and_heights",), "anchor rows spread over the x range")
+
+# --- lerojd/models/targets.py -------------------------------------------------------------------------------
+TGT = "tests/test_models_targets.py"
+M("nearest-bev-swaps-at-a-right-angle", "lerojd/models/targets.py",
+  "swap = (yaw >= math.pi / 4)[:, None]", "swap = (yaw >= math.pi / 2)[:, None]",
+  (TGT,), "nearest-BEV boxes swap l and w only at 90 degrees")
+M("targets-no-ignore-band", "lerojd/models/targets.py",
+  "neg = anchor_max < unmatched[cand_cls]", "neg = anchor_max < matched[cand_cls]",
+  (TGT,), "batched assignment: anchors between the thresholds become background, not ignored")
+M("targets-unmatched-gt-forces-anchors", "lerojd/models/targets.py",
+  '"amax")\n    gt_max = torch.where(gt_max > 0,', '"amax")\n    gt_max = torch.where(gt_max >= 0,',
+  (TGT,), "batched assignment: a GT box that overlaps nothing forces every zero-IoU candidate positive")
+M("targets-class-ids-not-shifted", "lerojd/models/targets.py",
+  "classes = gt_boxes[..., :7], (gt_boxes[..., 7].long() - 1).clamp(min=0)",
+  "classes = gt_boxes[..., :7], gt_boxes[..., 7].long().clamp(min=0)",
+  (TGT,), "batched assignment reads class id + 1 as the class: cars match pedestrian anchors")
+M("targets-candidate-reach-too-short", "lerojd/models/targets.py",
+  "reach = torch.stack([half[slot_class == c].max() for c in range(k)]) + 1e-3",
+  "reach = torch.stack([half[slot_class == c].min() for c in range(k)]) + 1e-3",
+  (TGT,), "candidate anchors searched within the smallest half-extent of the class's anchors")
+
+# --- lerojd/models/losses.py (two more mutants in the issue-7 block above) ----------------------------------
+LOSS = "tests/test_models_losses.py"
+M("focal-alpha-on-the-negatives", "lerojd/models/losses.py",
+  "alpha_t = (1 - alpha) + targets * (2 * alpha - 1)", "alpha_t = alpha + targets * (1 - 2 * alpha)",
+  (LOSS,), "focal alpha weighs the negatives, 1 - alpha the positives")
+M("loss-normalised-by-cared-anchors", "lerojd/models/losses.py",
+  "normaliser = positives.sum(dim=1, keepdim=True).clamp(min=1)",
+  "normaliser = cared.sum(dim=1, keepdim=True).clamp(min=1)",
+  (LOSS,), "losses divided by the non-ignored anchors instead of the positives")
+M("sin-difference-cancels", "lerojd/models/losses.py",
+  "target = torch.cat([target[..., :6], torch.cos(p) * torch.sin(t)], dim=-1)",
+  "target = torch.cat([target[..., :6], torch.sin(p) * torch.cos(t)], dim=-1)",
+  (LOSS,), "both angle slots hold sin(p)cos(t): no angle loss")
+M("ignored-anchors-weighed", "lerojd/models/losses.py",
+  "cls_w = cared.to(cls_preds.dtype) / normaliser",
+  "cls_w = torch.ones_like(labels, dtype=cls_preds.dtype) / normaliser",
+  (LOSS,), "ignored anchors (-1) count in the classification loss")
+M("direction-loss-scaled-by-lambda-cls", "lerojd/models/losses.py",
+  "dir_weight=c.dir_weight * lambda_reg)", "dir_weight=c.dir_weight * lambda_cls)",
+  ("tests/test_kd_losses.py::test_weighted_loss_scales_the_parts_of_the_plain_detection_loss",),
+  "KD's lambda_cls scales the direction loss, not lambda_reg")
+
+# --- lerojd/models/postprocess.py ---------------------------------------------------------------------------
+NMS = "tests/test_models_nms.py"
+M("score-threshold-strict", "lerojd/models/postprocess.py",
+  "mask = scores >= score_thresh", "mask = scores > score_thresh",
+  (NMS,), "a detection scoring exactly score_thresh is dropped")
+M("nms-keeps-one-too-many", "lerojd/models/postprocess.py",
+  "if len(keep) >= max_keep:", "if len(keep) > max_keep:", (NMS,), "NMS keeps max_keep + 1 boxes")
+M("nms-lowest-score-first", "lerojd/models/postprocess.py",
+  "order = torch.sort(scores, descending=True, stable=True).indices",
+  "order = torch.sort(scores, descending=False, stable=True).indices", (NMS,), "NMS walks the boxes lowest score first")
+M("direction-period-halved", "lerojd/models/postprocess.py",
+  "period = 2 * math.pi / num_dir_bins", "period = math.pi / num_dir_bins", (NMS,),
+  "decoding folds the yaw into a quarter-turn")
+
+# --- lerojd/models/batch.py ---------------------------------------------------------------------------------
+M("collate-class-ids-not-shifted", "lerojd/models/batch.py",
+  "(lab + 1).astype(np.float32)", "lab.astype(np.float32)",
+  (f"{DET}::test_collate_pads_boxes_and_prefixes_the_sample_index",), "class 0 (Car) looks like padding")
+M("collate-sample-index-zero", "lerojd/models/batch.py",
+  "np.full((len(p), 1), i, dtype=np.float32)", "np.full((len(p), 1), 0, dtype=np.float32)",
+  (f"{DET}::test_collate_pads_boxes_and_prefixes_the_sample_index",), "every point is tagged as sample 0")
+M("collate-padding-first", "lerojd/models/batch.py",
+  "gt[i, : len(b)] = b", "gt[i, g_max - len(b):] = b",
+  (f"{DET}::test_collate_pads_boxes_and_prefixes_the_sample_index",), "ground-truth padding rows come first")
+
+# --- lerojd/models/config.py --------------------------------------------------------------------------------
+MCFG = "tests/test_models_config.py"
+M("feature-map-width-and-height-swapped", "lerojd/models/config.py",
+  "return ny // self.feature_stride, nx // self.feature_stride",
+  "return nx // self.feature_stride, ny // self.feature_stride",
+  (MCFG, DET), "the head's map is (W, H): anchors and maps disagree on a non-square range")
+M("anchor-thresholds-checked-the-wrong-way", "lerojd/models/config.py",
+  "if not 0.0 < a.unmatched_threshold <= a.matched_threshold <= 1.0:",
+  "if not 0.0 < a.matched_threshold <= a.unmatched_threshold <= 1.0:",
+  (MCFG,), "the shipped anchors (matched 0.6 > unmatched 0.45) are refused")
+M("config-integers-truncated", "lerojd/models/config.py",
+  "if kind is int and (isinstance(value, bool) or float(value) != int(float(value))):",
+  "if kind is int and isinstance(value, bool):",
+  (MCFG,), "a non-integer count (layer_nums 2.5) is truncated to 2 silently")
+M("config-z-pillar-check-off", "lerojd/models/config.py",
+  "if cfg.grid_size[2] != 1:", "if cfg.grid_size[2] < 1:",
+  (MCFG,), "a pillar size that cuts z into several layers is accepted")
+
+# --- lerojd/models/config_io.py -----------------------------------------------------------------------------
+M("grid-size-truncated", "lerojd/models/config_io.py",
+  "int(round((r[i + 3] - r[i]) / s[i]))", "int((r[i + 3] - r[i]) / s[i])",
+  (MCFG,), "51.2 / 0.16 = 319.99... gives 319 cells")
+M("anchors-per-location-summed", "lerojd/models/config_io.py",
+  "return len(self.anchors) * len(self.anchor_rotations)", "return len(self.anchors) + len(self.anchor_rotations)",
+  (ANC,), "classes + rotations anchors per location")
+M("config-dict-keeps-the-layout", "lerojd/models/config_io.py",
+  '        d.pop("feature_columns", None)\n', "",
+  (MCFG,), "to_dict writes the fixed point layout, which from_dict refuses")
+
+# --- lerojd/models/registry.py ------------------------------------------------------------------------------
+M("scale-overridden-by-base", "lerojd/models/registry.py",
+  'merged = {**(doc["base"] or {}), **(scales[scale] or {})}',
+  'merged = {**(scales[scale] or {}), **(doc["base"] or {})}',
+  (MCFG,), "the base block overrides the scale's keys")
+M("registry-default-detector-for-all", "lerojd/models/registry.py",
+  'name = str(d.get("detector", DEFAULT_DETECTOR))', "name = DEFAULT_DETECTOR",
+  ("tests/test_models_dsvt.py::test_config_round_trips_and_bad_keys_name_themselves",),
+  "a checkpoint's model config is always read as PointPillars'")
+M("registry-scale-check-inverted", "lerojd/models/registry.py",
+  "if scale not in scales:", "if scale in scales:",
+  (MCFG,), "every known scale is refused")
+
+# --- lerojd/models/pointpillars.py --------------------------------------------------------------------------
+M("decode-every-frame-with-frame-0", "lerojd/models/pointpillars.py",
+  "select_detections(boxes[i], cls_preds[i].float(),", "select_detections(boxes[i], cls_preds[0].float(),",
+  (DET,), "every frame of a batch is scored with frame 0's class map")
+M("pillar-limits-swapped", "lerojd/models/pointpillars.py",
+  "cfg.max_pillars_train, cfg.max_pillars_eval, cfg.radar_priority)",
+  "cfg.max_pillars_eval, cfg.max_pillars_train, cfg.radar_priority)",
+  (DET,), "training uses the eval pillar limit and evaluation the training one")
+M("detector-loss-weights-swapped", "lerojd/models/pointpillars.py",
+  "return anchor_head_loss(self, preds, gt_boxes, lambda_cls, lambda_reg)",
+  "return anchor_head_loss(self, preds, gt_boxes, lambda_reg, lambda_cls)",
+  ("tests/test_kd_losses.py::test_weighted_loss_scales_the_parts_of_the_plain_detection_loss",),
+  "KD's lambda_cls and lambda_reg swapped")
+
+# --- lerojd/models/dsvt/sets.py -----------------------------------------------------------------------------
+DSVT = "tests/test_models_dsvt.py"
+M("dsvt-windows-mix-samples", "lerojd/models/dsvt/sets.py",
+  "window_id = (coords[:, 0] * per_x + x // wx) * per_y + y // wy", "window_id = (x // wx) * per_y + y // wy",
+  (DSVT,), "pillars of different frames share a window (the sample is dropped from the window key)")
+M("dsvt-local-y-modulo-wx", "lerojd/models/dsvt/sets.py",
+  "local=torch.stack([x % wx, y % wy], dim=1)", "local=torch.stack([x % wx, y % wx], dim=1)",
+  (DSVT,), "in-window y taken modulo the window's width")
+M("dsvt-set-rank-rounded-up", "lerojd/models/dsvt/sets.py",
+  'torch.div(slot * n_w, k_w, rounding_mode="floor")', 'torch.div(slot * n_w + k_w - 1, k_w, rounding_mode="floor")',
+  (DSVT,), "slot j takes the pillar of rank ceil(j n / k), not floor: Eq. 3 off by one")
+M("dsvt-padding-marks-the-first-slot", "lerojd/models/dsvt/sets.py",
+  "padding[..., 1:] = indices[..., 1:] == indices[..., :-1]",
+  "padding[..., :-1] = indices[..., 1:] == indices[..., :-1]",
+  (DSVT,), "the first of two repeated slots is marked padding, not the repeat")
+M("dsvt-pool-position-y-major", "lerojd/models/dsvt/sets.py",
+  "position = (coords[:, 2] % sx) * sy + coords[:, 1] % sy", "position = (coords[:, 1] % sy) * sx + coords[:, 2] % sx",
+  (DSVT,), "a fine pillar's cell in its coarse pillar counted y-major")
+
+# --- lerojd/models/dsvt/attention.py ------------------------------------------------------------------------
+M("dsvt-position-from-the-window-corner", "lerojd/models/dsvt/attention.py",
+  "pos = local.to(torch.float32) - half", "pos = local.to(torch.float32)",
+  (DSVT,), "in-window positions measured from the corner, not the window centre")
+M("attention-scaled-by-the-model-width", "lerojd/models/dsvt/attention.py",
+  "* (c // h) ** -0.5", "* c ** -0.5", (DSVT,), "scores scaled by 1/sqrt(d_model) instead of 1/sqrt(head width)")
+M("attention-masks-padded-queries", "lerojd/models/dsvt/attention.py",
+  "padding[:, None, None, :]", "padding[:, None, :, None]", (DSVT,),
+  "padding masked as queries, so padded slots still serve as keys")
+M("attention-position-in-the-values", "lerojd/models/dsvt/attention.py",
+  "v = self.v(x)\n", "v = self.v(x + pos)\n", (DSVT,), "the position embedding is added to the values too")
+M("encoder-drops-the-outer-residual", "lerojd/models/dsvt/attention.py",
+  "return self.norm_out(y + x)", "return self.norm_out(y)", (DSVT,),
+  "the encoder layer loses its outer residual add")
+
+# --- lerojd/models/dsvt/transformer.py ----------------------------------------------------------------------
+M("dsvt-blocks-all-on-partition-0", "lerojd/models/dsvt/transformer.py",
+  "positions, sets = parts[b % 2]", "positions, sets = parts[0]", (DSVT,),
+  "the shifted hybrid partition is never used")
+M("dsvt-block-residual-dropped", "lerojd/models/dsvt/transformer.py",
+  "return self.norm(y + x)", "return self.norm(y)", (DSVT,), "a DSVT block loses its residual add")
+M("dsvt-hybrid-window-not-scaled-in-y", "lerojd/models/dsvt/transformer.py",
+  "return (wx, wy), (wx * hx, wy * hy)", "return (wx, wy), (wx * hx, wy)", (DSVT,),
+  "the hybrid windows grow along x only")
+
+# --- lerojd/models/dsvt/vfe.py ------------------------------------------------------------------------------
+M("dsvt-vfe-centre-x-from-the-row", "lerojd/models/dsvt/vfe.py",
+  "centre = torch.stack([c[:, 2].to(xyz.dtype) * dx", "centre = torch.stack([c[:, 1].to(xyz.dtype) * dx",
+  (DSVT,), "the dynamic VFE's pillar centre x is taken from the row")
+M("dsvt-vfe-no-radar-priority", "lerojd/models/dsvt/vfe.py",
+  "max_pillars=everything, radar_priority=True)", "max_pillars=everything, radar_priority=False)",
+  (DSVT,), "the point cap keeps the first points in input order, not radar first")
+M("dsvt-vfe-pillar-max-not-repeated", "lerojd/models/dsvt/vfe.py",
+  "torch.repeat_interleave(pillar_max, counts, dim=0)",
+  "pillar_max[torch.repeat_interleave(torch.arange(counts.numel(), device=counts.device), counts).flip(0)]",
+  (DSVT,), "each point is concatenated with another pillar's max")
+M("dsvt-vfe-mean-is-a-max", "lerojd/models/dsvt/vfe.py",
+  'mean = torch.segment_reduce(xyz, "mean", lengths=pillars.counts, unsafe=True)',
+  'mean = torch.segment_reduce(xyz, "max", lengths=pillars.counts, unsafe=True)',
+  (DSVT,), "the cluster offset is taken from the pillar's max, not its mean")
+
+# --- lerojd/models/dsvt/center_targets.py -------------------------------------------------------------------
+M("center-sigma-too-wide", "lerojd/models/dsvt/center_targets.py",
+  "sigma = (2 * r + 1).double() / 6", "sigma = (2 * r + 1).double() / 3", (DSVT,), "gaussians twice as wide")
+M("center-heatmap-transposed", "lerojd/models/dsvt/center_targets.py",
+  "flat = (bi * num_classes + cls)[:, None, None] * (h * w) + y * w + x",
+  "flat = (bi * num_classes + cls)[:, None, None] * (h * w) + x * h + y",
+  (DSVT,), "heatmap peaks drawn at (x, y) transposed")
+M("center-codes-offsets-swapped", "lerojd/models/dsvt/center_targets.py",
+  "codes = torch.stack([cx - ix, cy - iy,", "codes = torch.stack([cy - iy, cx - ix,", (DSVT,),
+  "the sub-cell offsets are coded (y, x)")
+M("center-keeps-one-object-too-many", "lerojd/models/dsvt/center_targets.py",
+  "real &= rank < num_max_objs", "real &= rank <= num_max_objs", (DSVT,), "num_max_objs + 1 objects kept per frame")
+
+# --- lerojd/models/dsvt/center_head.py ----------------------------------------------------------------------
+M("center-focal-squared-penalty", "lerojd/models/dsvt/center_head.py",
+  "* (1 - target) ** 4", "* (1 - target) ** 2", (DSVT,), "the penalty reduction is (1 - t)^2, not ^4")
+M("center-decode-yaw-swapped", "lerojd/models/dsvt/center_head.py",
+  "yaw = torch.atan2(codes[..., 7], codes[..., 6])", "yaw = torch.atan2(codes[..., 6], codes[..., 7])",
+  (DSVT,), "the yaw is decoded as atan2(cos, sin)")
+M("center-decode-cell-x-and-y-swapped", "lerojd/models/dsvt/center_head.py",
+  "x = (index % width).to(codes.dtype) + codes[..., 0]",
+  "x = torch.div(index, width, rounding_mode=\"floor\").to(codes.dtype) + codes[..., 0]",
+  (DSVT,), "a cell's column taken from its row")
+M("center-rectifier-exponents-swapped", "lerojd/models/dsvt/center_head.py",
+  "scores = scores.pow(1 - r) * iou.pow(r)", "scores = scores.pow(r) * iou.pow(1 - r)", (DSVT,),
+  "IoU rectification weighs the score by r and the IoU by 1 - r")
+M("center-labels-from-the-wrong-division", "lerojd/models/dsvt/center_head.py",
+  'labels = torch.div(which, top, rounding_mode="floor")', "labels = which % k", (DSVT,),
+  "a candidate's class taken from its rank within the class, not its class block")
+
+# --- lerojd/models/dsvt/detector.py -------------------------------------------------------------------------
+M("dsvt-loss-lambdas-swapped", "lerojd/models/dsvt/detector.py",
+  'lambda_cls if k == "hm" else lambda_reg', 'lambda_reg if k == "hm" else lambda_cls', (DSVT,),
+  "KD's lambda_cls scales the regression terms, lambda_reg the heatmap")
+M("dsvt-canvas-of-the-first-stage", "lerojd/models/dsvt/detector.py",
+  "nx, ny = cfg.stage_shapes[-1]", "nx, ny = cfg.stage_shapes[0]", (DSVT,),
+  "the BEV canvas has the first stage's size after downsampling")
+M("dsvt-rectification-always-off", "lerojd/models/dsvt/detector.py",
+  "iou_rectifier=self.iou_rectifier if c.use_iou_to_rectify_score else None",
+  "iou_rectifier=None", (DSVT,), "scores are never rectified by the IoU map")
+
+# --- lerojd/models/dsvt/config.py ---------------------------------------------------------------------------
+M("dsvt-stage-shapes-floor", "lerojd/models/dsvt/config.py",
+  "shapes.append((math.ceil(shapes[-1][0] / sx), math.ceil(shapes[-1][1] / sy)))",
+  "shapes.append((shapes[-1][0] // sy, shapes[-1][1] // sx))", (DSVT,), "stage grids divide x by sy and y by sx")
+M("dsvt-feature-stride-inverted", "lerojd/models/dsvt/config.py",
+  "return self.bev_stride * self.layer_strides[0] // self.upsample_strides[0]",
+  "return self.bev_stride * self.upsample_strides[0] // self.layer_strides[0]", (DSVT,),
+  "the head's stride is upsample / layer stride")
+M("dsvt-heads-need-not-divide", "lerojd/models/dsvt/config.py",
+  "if any(cfg.d_model % h for h in cfg.num_heads) or min(cfg.num_heads) < 1:",
+  "if min(cfg.num_heads) < 1:", (DSVT,), "a head count that does not divide d_model is accepted")
+
+# --- lerojd/models/dsvt/bev_backbone.py ---------------------------------------------------------------------
+M("resblock-no-final-relu", "lerojd/models/dsvt/bev_backbone.py",
+  "return torch.relu(self.body(x) + self.shortcut(x))", "return self.body(x) + self.shortcut(x)", (DSVT,),
+  "a residual block returns negative values (no ReLU after the add)")
+M("resblock-one-short", "lerojd/models/dsvt/bev_backbone.py",
+  "for _ in range(layer_num)]", "for _ in range(layer_num - 1)]", (DSVT,),
+  "every level has one plain residual block fewer than layer_nums says")
+M("resblock-shortcut-unprojected", "lerojd/models/dsvt/bev_backbone.py",
+  "blocks = [BasicBlock(c_in, c_out, stride, True, eps, momentum)]",
+  "blocks = [BasicBlock(c_in, c_out, stride, c_in != c_out, eps, momentum)]", (DSVT,),
+  "a level's first block projects its shortcut only when the width changes (not for the stride)")
+
+# --- lerojd/models/voxel_rcnn/backbone3d.py -----------------------------------------------------------------
+VR = "tests/test_models_voxel_rcnn.py"
+M("voxel-z-from-y", "lerojd/models/voxel_rcnn/backbone3d.py",
+  "z = torch.floor((vox.features[first, 2] - lo) / dz).long()",
+  "z = torch.floor((vox.features[first, 1] - lo) / dz).long()",
+  (VR,), "a voxel's z layer computed from its first point's y")
+M("voxel-coords-x-and-y-swapped", "lerojd/models/voxel_rcnn/backbone3d.py",
+  "coords = torch.stack([vox.coords[:, 0], z, vox.coords[:, 1], vox.coords[:, 2]], dim=1)",
+  "coords = torch.stack([vox.coords[:, 0], z, vox.coords[:, 2], vox.coords[:, 1]], dim=1)",
+  (VR,), "voxel coords come out (sample, z, x, y)")
+M("height-compression-z-major", "lerojd/models/voxel_rcnn/backbone3d.py",
+  "canvas[k[:, 0], k[:, 2] * w + k[:, 3], :, k[:, 1]] = feats.to(dtype)",
+  "canvas.view(volume.batch_size, h * w, d, c)[k[:, 0], k[:, 2] * w + k[:, 3], k[:, 1]] = feats.to(dtype)",
+  (VR,), "BEV channels stacked z * C + c, not c * D + z")
+M("mean-vfe-voxel-limits-swapped", "lerojd/models/voxel_rcnn/backbone3d.py",
+  "limit = self.max_voxels_train if self.training else self.max_voxels_eval",
+  "limit = self.max_voxels_eval if self.training else self.max_voxels_train",
+  (VR,), "training uses the eval voxel limit and evaluation the training one")
+
+# --- lerojd/models/voxel_rcnn/roi_head.py -------------------------------------------------------------------
+M("refined-centre-turned-backwards", "lerojd/models/voxel_rcnn/roi_head.py",
+  "centre = rotate_z(local[:, None, 0:3], rois[:, 6])[:, 0] + rois[:, 0:3]",
+  "centre = rotate_z(local[:, None, 0:3], -rois[:, 6])[:, 0] + rois[:, 0:3]",
+  (VR,), "refined boxes turn the canonical residual by -yaw back into the radar frame")
+M("refined-yaw-not-added", "lerojd/models/voxel_rcnn/roi_head.py",
+  "local[:, 6:7] + rois[:, 6:7]], dim=1)", "local[:, 6:7]], dim=1)", (VR,),
+  "a refined box's yaw is the residual alone, without the RoI's yaw")
+M("rcnn-regression-over-all-rois", "lerojd/models/voxel_rcnn/roi_head.py",
+  ".sum() / n_fg * cfg.rcnn_reg_weight", ".sum() / max(fg.numel(), 1) * cfg.rcnn_reg_weight", (VR,),
+  "the RoI regression loss is divided by every RoI, not the regressed ones")
+M("local-anchors-keep-the-yaw", "lerojd/models/voxel_rcnn/roi_head.py",
+  "return torch.cat([torch.zeros_like(rois[:, :3]), rois[:, 3:6], torch.zeros_like(rois[:, 6:])], dim=1)",
+  "return torch.cat([torch.zeros_like(rois[:, :3]), rois[:, 3:6], rois[:, 6:]], dim=1)", (VR,),
+  "the canonical reference keeps the RoI's yaw")
+
+# --- lerojd/models/voxel_rcnn/proposals.py ------------------------------------------------------------------
+M("nms-bound-extents-swapped", "lerojd/models/voxel_rcnn/proposals.py",
+  "half = torch.stack([boxes[:, 3] * c + boxes[:, 4] * s, boxes[:, 3] * s + boxes[:, 4] * c], dim=1) / 2",
+  "half = torch.stack([boxes[:, 3] * s + boxes[:, 4] * c, boxes[:, 3] * c + boxes[:, 4] * s], dim=1) / 2",
+  (f"{VR}::test_bounded_nms_keeps_what_rotated_nms_keeps",), "the overlap bound's rectangle is turned 90 degrees")
+M("foreground-above-the-larger-threshold", "lerojd/models/voxel_rcnn/proposals.py",
+  "fg = (max_iou >= min(reg_fg_thresh, cls_fg_thresh))", "fg = (max_iou >= max(reg_fg_thresh, cls_fg_thresh))",
+  (VR,), "foreground RoIs need IoU >= 0.75 instead of 0.55")
+M("hard-background-share-of-the-easy", "lerojd/models/voxel_rcnn/proposals.py",
+  "n_hard = min(int(n_bg_take * hard_bg_ratio), hard.numel())",
+  "n_hard = min(int(n_bg_take * (1 - hard_bg_ratio)), hard.numel())", (VR,),
+  "hard background drawn at 1 - hard_bg_ratio")
+M("roi-score-target-inverted", "lerojd/models/voxel_rcnn/proposals.py",
+  "cls = ((iou - cls_bg_thresh) / (cls_fg_thresh - cls_bg_thresh)).clamp(0.0, 1.0)",
+  "cls = ((cls_fg_thresh - iou) / (cls_fg_thresh - cls_bg_thresh)).clamp(0.0, 1.0)", (VR,),
+  "the IoU-guided score target falls with the IoU")
+M("canonical-frame-turned-backwards", "lerojd/models/voxel_rcnn/proposals.py",
+  "centre = rotate_z((gt[:, None, 0:3] - rois[:, None, 0:3]), -yaw_roi)[:, 0]",
+  "centre = rotate_z((gt[:, None, 0:3] - rois[:, None, 0:3]), yaw_roi)[:, 0]", (VR,),
+  "GT centres turned by +yaw into the RoI's frame")
+M("corner-loss-takes-the-worse-heading", "lerojd/models/voxel_rcnn/proposals.py",
+  "dist = torch.minimum(", "dist = torch.maximum(", (VR,), "the corner loss takes the flipped box when it is worse")
+M("iou3d-height-overlap-from-the-bottoms", "lerojd/models/voxel_rcnn/proposals.py",
+  "top = torch.minimum((a[:, 2] + a[:, 5] / 2)[:, None], (b[:, 2] + b[:, 5] / 2)[None, :])",
+  "top = torch.minimum((a[:, 2] + a[:, 5])[:, None], (b[:, 2] + b[:, 5])[None, :])", (VR,),
+  "box tops at z + h instead of z + h / 2 (z taken as the bottom)")
+
+# --- lerojd/models/voxel_rcnn/detector.py -------------------------------------------------------------------
+M("rcnn-decode-every-frame-from-frame-0", "lerojd/models/voxel_rcnn/detector.py",
+  'm = (preds["roi_batch"] == i) & (scores >= c.score_thresh)',
+  'm = (preds["roi_batch"] == 0) & (scores >= c.score_thresh)',
+  (VR,), "every frame of a batch gets frame 0's refined boxes")
+M("rcnn-eval-proposals-of-training", "lerojd/models/voxel_rcnn/detector.py",
+  "c.proposal_pre_eval, c.proposal_post_eval,", "c.proposal_pre_train, c.proposal_post_train,",
+  (VR,), "evaluation keeps the training proposal counts (9000 / 512 instead of 2048 / 100)")
+M("rcnn-corner-loss-scaled-by-lambda-cls", "lerojd/models/voxel_rcnn/detector.py",
+  '"rcnn_corner": rcnn["rcnn_corner"] * lambda_reg}', '"rcnn_corner": rcnn["rcnn_corner"] * lambda_cls}',
+  (VR,), "KD's lambda_cls scales the corner loss, not lambda_reg")
+
+# --- lerojd/models/voxel_rcnn/config.py ---------------------------------------------------------------------
+M("sparse-shape-without-the-extra-layer", "lerojd/models/voxel_rcnn/config.py",
+  "return nz + 1, ny, nx", "return nz, ny, nx", (VR,), "the backbone grid lacks OpenPCDet's extra z layer")
+M("rcnn-feature-map-transposed", "lerojd/models/voxel_rcnn/config.py",
+  "        _, h, w = self.level_shapes[5]\n        return h, w",
+  "        _, h, w = self.level_shapes[5]\n        return w, h",
+  (VR,), "the RPN map size is (W, H)")
+M("rcnn-threshold-order-unchecked", "lerojd/models/voxel_rcnn/config.py",
+  "0.0 <= cfg.cls_bg_thresh_lo <= cfg.cls_bg_thresh < cfg.cls_fg_thresh <= 1.0",
+  "0.0 <= cfg.cls_bg_thresh_lo <= cfg.cls_fg_thresh <= 1.0", (VR,),
+  "a score-target band with cls_bg_thresh >= cls_fg_thresh is accepted")
+
+# --- lerojd/ops/sparse_conv.py ------------------------------------------------------------------------------
+SC = "tests/test_sparse_conv.py"
+M("sparse-keys-x-and-y-swapped", "lerojd/ops/sparse_conv.py",
+  "return ((coords[:, 0] * z + coords[:, 1]) * y + coords[:, 2]) * x + coords[:, 3]",
+  "return ((coords[:, 0] * z + coords[:, 1]) * x + coords[:, 3]) * y + coords[:, 2]",
+  (SC,), "linear keys order sites (z, x, y): the rows are no longer sorted by key")
+M("strided-non-integral-positions", "lerojd/ops/sparse_conv.py",
+  "per_axis.append((o, (num == o * st[a]) & (o >= 0) & (o < out_shape[a])))",
+  "per_axis.append((o, (o >= 0) & (o < out_shape[a])))", (SC,),
+  "a strided conv also links inputs that fall between output sites")
+M("conv-output-one-short", "lerojd/ops/sparse_conv.py",
+  "(n + 2 * p - k) // s + 1 for n", "(n + 2 * p - k) // s for n", (SC,), "the output grid is one site short per axis")
+M("neighbour-past-the-top-edge", "lerojd/ops/sparse_conv.py",
+  "((coords[:, 1 + a, None] + d) < index.shape[a])", "((coords[:, 1 + a, None] + d) <= index.shape[a])",
+  (SC,), "a neighbour one past the grid's far edge wraps into the next row")
+M("submanifold-centre-weight-of-offset-0", "lerojd/ops/sparse_conv.py",
+  "out = features @ weight[rules.centre]", "out = features @ weight[0]", (SC,),
+  "every site's self-link uses the first kernel offset's weight")
+
+# --- lerojd/ops/voxel_roi_pool.py ---------------------------------------------------------------------------
+M("rotate-z-clockwise", "lerojd/ops/voxel_roi_pool.py",
+  "return torch.stack([x * c - y * s, x * s + y * c, points[..., 2]], dim=-1)",
+  "return torch.stack([x * c + y * s, -x * s + y * c, points[..., 2]], dim=-1)", (VR,),
+  "RoI grid points turned clockwise")
+M("roi-grid-points-at-the-corners", "lerojd/ops/voxel_roi_pool.py",
+  "local = (idx[None] + 0.5) / grid_size * size - size / 2", "local = idx[None] / grid_size * size - size / 2",
+  (VR,), "grid points at the sub-voxels' corners, not their centres")
+M("query-offsets-prune-reachable", "lerojd/ops/voxel_roi_pool.py",
+  "max(abs(d) - 0.5, 0.0) * s", "abs(d) * s", (VR,), "offsets whose voxels a query can reach are pruned")
+M("voxel-centres-z-first", "lerojd/ops/voxel_roi_pool.py",
+  "xyz = coords[:, [3, 2, 1]].to(torch.float32) + 0.5", "xyz = coords[:, [1, 2, 3]].to(torch.float32) + 0.5",
+  (VR,), "voxel centres read (z, y, x) as (x, y, z)")
+M("unfilled-slots-repeat-the-last", "lerojd/ops/voxel_roi_pool.py",
+  "idx = torch.where(slot < count[:, None], idx, idx[:, :1])",
+  "idx = torch.where(slot < count[:, None], idx, idx[:, -1:])", (VR,),
+  "unfilled neighbour slots repeat the last slot (0) instead of the first neighbour")
+
+# --- lerojd/ops/rotated_iou.py (one more mutant in the issue-7 block above) ---------------------------------
+RIOU = "tests/test_rotated_iou.py"
+M("sensor-yaw-not-negated", "lerojd/ops/rotated_iou.py",
+  "boxes[:, 3], boxes[:, 4], -boxes[:, 6]], dim=1)", "boxes[:, 3], boxes[:, 4], boxes[:, 6]], dim=1)",
+  (RIOU,), "sensor-frame boxes enter the clockwise kernel with their counter-clockwise yaw")
+M("iou-union-with-a-squared-length", "lerojd/ops/rotated_iou.py",
+  "union = (a[:, 2] * a[:, 3] + b[:, 2] * b[:, 3]).to(torch.float64) - inter",
+  "union = (a[:, 2] * a[:, 3] + b[:, 2] * b[:, 2]).to(torch.float64) - inter", (RIOU,),
+  "the second box's area is l * l")
+M("inside-test-strict", "lerojd/ops/rotated_iou.py",
+  "return (abab >= abap) & (abap >= 0) & (adad >= adap) & (adap >= 0)",
+  "return (abab > abap) & (abap > 0) & (adad > adap) & (adap > 0)", (RIOU,),
+  "a corner on the other box's edge is not inside (the devkit's test is inclusive)")
+
+# --- lerojd/evaluation/core.py ------------------------------------------------------------------------------
+EV = "tests/test_evaluate.py"
+M("metrics-bev-and-3d-swapped", "lerojd/evaluation/core.py",
+  'overlap = {"bev": pairs.bev, "3d": pairs.d3}', 'overlap = {"bev": pairs.d3, "3d": pairs.bev}', (EV,),
+  "BEV AP computed from 3D overlaps and 3D AP from BEV ones")
+M("frames-default-to-the-ground-truth", "lerojd/evaluation/core.py",
+  "frames = list(predictions) if frames is None else list(frames)",
+  "frames = list(gt) if frames is None else list(frames)",
+  (EV,), "evaluate scores every ground-truth frame, not the predicted ones")
+M("taken-pairs-gt-and-dt-swapped", "lerojd/evaluation/core.py",
+  "take_pairs(self.pairs, self.gt, self.dt, gt, dt, picks)", "take_pairs(self.pairs, self.gt, self.dt, dt, gt, picks)",
+  (EV,), "a taken frame set shifts gt rows by the detections' starts")
+M("occlusion-and-height-swapped", "lerojd/evaluation/core.py",
+  "gt_flags = gt_ignore_flags(gt_boxes, cls, region, min_height, max_occlusion)",
+  "gt_flags = gt_ignore_flags(gt_boxes, cls, region, max_occlusion, min_height)", (EV,),
+  "ground truth filtered with the height and occlusion limits swapped")
+
+# --- lerojd/evaluation/matching.py --------------------------------------------------------------------------
+M("gt-height-limit-inclusive", "lerojd/evaluation/matching.py",
+  "(gt.height <= min_height)", "(gt.height < min_height)", (EV, "tests/test_evaluate_devkit.py"),
+  "ground truth exactly 40 px high is counted")
+M("overlap-threshold-inclusive", "lerojd/evaluation/matching.py",
+  "keep = (overlap > min_overlap)", "keep = (overlap >= min_overlap)", (EV, "tests/test_evaluate_devkit.py"),
+  "an overlap equal to the IoU threshold matches")
+M("r11-without-recall-0", "lerojd/evaluation/matching.py",
+  "points, divisor = range(0, N_SAMPLE_PTS, 4), 11", "points, divisor = range(4, N_SAMPLE_PTS + 1, 4), 11",
+  (EV,), "11-point AP samples recall 0.1 .. 1.0 instead of 0 .. 1.0")
+M("precision-prefix-max", "lerojd/evaluation/matching.py",
+  "precision = np.maximum.accumulate(precision[::-1])[::-1]", "precision = np.maximum.accumulate(precision)",
+  (EV,), "precision interpolated by the maximum over lower recalls, not higher ones")
+M("threshold-step-of-41-points", "lerojd/evaluation/matching.py",
+  "current += 1 / (num_sample_pts - 1.0)", "current += 1 / num_sample_pts", (EV, "tests/test_evaluate_devkit.py"),
+  "score thresholds sampled at recall steps of 1/41 instead of 1/40")
+M("tp-takes-the-lowest-score", "lerojd/evaluation/matching.py",
+  "pick = s.argmax(axis=1)", "pick = np.where(free, -s, np.inf).argmin(axis=1)",
+  (EV, "tests/test_evaluate_devkit.py"), "the threshold pass matches each box to its lowest-scoring candidate")
+
+# --- lerojd/evaluation/overlaps.py --------------------------------------------------------------------------
+M("rotation-offset-on-the-ground-truth", "lerojd/evaluation/overlaps.py",
+  "gt_bev, dt_bev = _bev_rows(gt, 0.0), _bev_rows(dt, DT_ROTATION_OFFSET)",
+  "gt_bev, dt_bev = _bev_rows(gt, DT_ROTATION_OFFSET), _bev_rows(dt, 0.0)", ("tests/test_evaluate_devkit.py",),
+  "the devkit's 0.01 rad goes on the ground truth instead of the detections")
+M("dims-h-and-w-swapped", "lerojd/evaluation/overlaps.py",
+  'dims_lhw=cat("dims_hwl", (3,), np.float64)[:, [2, 0, 1]]',
+  'dims_lhw=cat("dims_hwl", (3,), np.float64)[:, [2, 1, 0]]',
+  (EV, "tests/test_evaluate_devkit.py"), "label dims read as (l, w, h) where (l, h, w) is meant")
+M("height-overlap-upwards", "lerojd/evaluation/overlaps.py",
+  "iw = np.minimum(dy, gy) - np.maximum(dy - dh, gy - gh)", "iw = np.minimum(dy, gy) - np.maximum(dy - dh, gy - dh)",
+  (EV, "tests/test_evaluate_devkit.py"), "the ground truth's top taken at its bottom minus the detection's height")
+M("pairs-of-the-first-frame", "lerojd/evaluation/overlaps.py",
+  "d = np.repeat(dt_start[gt_frame] - first_pair, per_gt) + np.arange(total)",
+  "d = np.repeat(dt_start[0] - first_pair, per_gt) + np.arange(total)", (EV,),
+  "every ground-truth box is paired with the first frame's detections")
+
+# --- lerojd/evaluation/protocol.py (five more in the issue-7 block above) -----------------------------------
+M("iou-threshold-one-allowed", "lerojd/evaluation/protocol.py",
+  "not 0.0 <= value < 1.0", "not 0.0 <= value <= 1.0", (f"{EV}::test_iou_set_parsing",),
+  "an IoU threshold of 1 (no box can match) is accepted")
+
+# --- lerojd/predictions.py ----------------------------------------------------------------------------------
+PRED = "tests/test_evaluate_predictions.py"
+M("alpha-with-swapped-atan2", "lerojd/predictions.py",
+  "alpha = ry - np.arctan2(loc[:, 0], loc[:, 2])", "alpha = ry - np.arctan2(loc[:, 2], loc[:, 0])", (PRED,),
+  "alpha = ry - atan2(z, x) instead of atan2(x, z)")
+M("image-box-clipped-at-the-size", "lerojd/predictions.py",
+  "limit = np.array([width - 1, height - 1], dtype=np.float64)", "limit = np.array([width, height], dtype=np.float64)",
+  (PRED,), "2D boxes clipped at 1936 x 1216 instead of 1935 x 1215")
+M("predictions-through-the-lidar-calibration", "lerojd/predictions.py",
+  "loc, dims_hwl, ry = sensor_to_camera(boxes, calib.T_cam_radar)",
+  "loc, dims_hwl, ry = sensor_to_camera(boxes, calib.T_cam_lidar)",
+  (PRED,), "radar-frame detections converted with the lidar's calibration")
+M("corners-behind-the-camera-kept", "lerojd/predictions.py",
+  "uv, front = uv.reshape(-1, 8, 2), (depth > 0).reshape(-1, 8)",
+  "uv, front = uv.reshape(-1, 8, 2), (depth > -np.inf).reshape(-1, 8)",
+  (PRED,), "corners behind the camera enter the 2D box")
+
+# --- lerojd/checkpoint.py -----------------------------------------------------------------------------------
+CK = "tests/test_faults.py::test_a_corrupt_epoch_checkpoint_is_refused"
+M("digest-ignores-dtype-and-shape", "lerojd/checkpoint.py",
+  '            h.update(f"T{t.dtype}{tuple(t.shape)}".encode())\n', "",
+  ("tests/test_checkpoint.py",), "a reshaped or retyped tensor keeps the checkpoint's digest")
+M("load-skips-the-digest", "lerojd/checkpoint.py",
+  "if recorded is not None and recorded != content_digest(ckpt):",
+  "if recorded is None and recorded != content_digest(ckpt):",
+  (CK,), "a changed checkpoint loads without complaint")
+M("seed-ignored-by-torch", "lerojd/checkpoint.py",
+  "torch.manual_seed(seed)", "torch.manual_seed(0)", ("tests/test_checkpoint.py",),
+  "every seed initialises the weights alike")
+M("digest-ignores-dict-keys", "lerojd/checkpoint.py",
+  "                h.update(repr(key).encode())\n", "", ("tests/test_checkpoint.py",),
+  "two checkpoints that differ only in a key name share a digest")
+
+# --- lerojd/weight_average.py -------------------------------------------------------------------------------
+WA = "tests/test_weight_average.py"
+M("ema-warmup-too-slow", "lerojd/weight_average.py",
+  "(1.0 + updates) / (5.0 + updates)", "(1.0 + updates) / (10.0 + updates)", (WA,), "the EMA warm-up is slower")
+M("ema-weights-reversed", "lerojd/weight_average.py",
+  "torch._foreach_lerp_(avg, cur, 1.0 - d)", "torch._foreach_lerp_(avg, cur, d)", (WA,),
+  "the average moves by d towards the model, not 1 - d")
+M("ema-buffers-copied", "lerojd/weight_average.py",
+  "if value.dtype.is_floating_point:", "if value.requires_grad:", (WA,),
+  "BatchNorm's running statistics are copied, not averaged")
+M("ema-counter-frozen", "lerojd/weight_average.py",
+  "        self.updates += 1\n", "", (WA,), "the decay never leaves its first warm-up value")
+
+# --- lerojd/schedule.py -------------------------------------------------------------------------------------
+SCH = "tests/test_schedule.py"
+M("anneal-cubed", "lerojd/schedule.py",
+  "g = pct ** (1.0 / 3.0) if cube_root else pct", "g = pct ** 3.0 if cube_root else pct", (SCH,),
+  "the adapted schedule anneals with cos(pi pct^3)")
+M("decay-phase-from-step-0", "lerojd/schedule.py",
+  "pct = (step - warm) / max(total_steps - warm, 1)", "pct = step / max(total_steps, 1)", (SCH,),
+  "the decay phase measures progress from step 0")
+M("final-lr-without-div-factor", "lerojd/schedule.py",
+  "anneal(config.lr, low / config.final_div, pct, config.cube_root)",
+  "anneal(config.lr, config.lr / config.final_div, pct, config.cube_root)", (SCH,),
+  "the LR ends at lr / final_div, not lr / div_factor / final_div")
+M("warm-up-momentum-rises", "lerojd/schedule.py",
+  "anneal(mom_hi, mom_lo, pct, config.cube_root)", "anneal(mom_lo, mom_hi, pct, config.cube_root)", (SCH,),
+  "beta1 rises during the warm-up instead of falling")
+
+# --- lerojd/precision.py ------------------------------------------------------------------------------------
+PREC = "tests/test_precision.py"
+M("bf16-needs-every-flag", "lerojd/precision.py",
+  "any(f in cpu_flags() for f in CPU_BF16_FLAGS)", "all(f in cpu_flags() for f in CPU_BF16_FLAGS)",
+  (f"{PREC}::test_auto_picks_bf16_only_where_the_cpu_has_bf16_units",), "auto needs both AMX-BF16 and AVX-512 BF16")
+M("auto-inverted", "lerojd/precision.py",
+  'return "bf16" if fast_bf16(device) else "fp32"', 'return "fp32" if fast_bf16(device) else "bf16"',
+  (f"{PREC}::test_auto_picks_bf16_only_where_the_cpu_has_bf16_units",), "auto picks bf16 where it is slow")
+M("autocast-in-float16", "lerojd/precision.py",
+  "torch.autocast(device.type, dtype=torch.bfloat16)", "torch.autocast(device.type, dtype=torch.float16)",
+  (f"{PREC}::test_bf16_forward_gives_float32_head_maps_close_to_fp32", SC), "bf16 runs autocast in float16")
+
+# --- lerojd/devices.py --------------------------------------------------------------------------------------
+FLT = "tests/test_faults.py"
+M("gpu-slot-lock-shared", "lerojd/devices.py",
+  "fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)", "fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)",
+  (f"{FLT}::test_gpu_slots_spread_processes_over_the_gpus_and_free_on_exit",), "two processes can hold one GPU slot")
+M("gpu-pinning-on-one-gpu", "lerojd/devices.py",
+  "    if count <= 1:\n        return None", "    if count < 1:\n        return None",
+  (f"{FLT}::test_gpu_slots_leave_chosen_devices_and_single_gpus_alone",), "a single-GPU machine is pinned too")
+M("gpu-slots-from-the-last", "lerojd/devices.py",
+  "    for slot in range(slots):\n", "    for slot in reversed(range(slots)):\n",
+  (f"{FLT}::test_gpu_slots_spread_processes_over_the_gpus_and_free_on_exit",), "slots are claimed from the last one")
+
+# --- lerojd/io.py -------------------------------------------------------------------------------------------
+M("plain-keeps-tuples", "lerojd/io.py",
+  "if isinstance(value, list | tuple):", "if isinstance(value, list):", (MCFG,),
+  "config tuples survive plain(): a JSON round trip no longer gives back the same dict")
+M("folder-manifest-ignores-added-files", "lerojd/io.py",
+  "    present = {p.name for p in folder.iterdir() if p.is_file() and p.name != FOLDER_MANIFEST\n"
+  "               and not p.name.startswith(\".\")}\n",
+  "    present = set(sums)\n",
+  ("tests/test_io.py",), "a file added to a checked folder goes unnoticed")
+M("atomic-write-publishes-a-failed-block", "lerojd/io.py",
+  "        yield tmp_path\n        os.replace(tmp_path, path)\n",
+  "        try:\n            yield tmp_path\n        finally:\n            os.replace(tmp_path, path)\n",
+  ("tests/test_io.py",), "a block that fails half-way still publishes its partial output")
+M("sha-check-inverted", "lerojd/io.py",
+  "if sha256_file(path) != expected:", "if sha256_file(path) == expected:", ("tests/test_io.py",),
+  "intact files are refused and changed ones accepted")
+
+# --- lerojd/train_config.py ---------------------------------------------------------------------------------
+TR = "tests/test_train.py"
+M("refine-stage-gets-the-first-limit", "lerojd/train_config.py",
+  'return self.max_epochs_first if stage == "first" else self.max_epochs_refine',
+  'return self.max_epochs_refine if stage == "first" else self.max_epochs_first', ("tests/test_train_config.py",),
+  "a first stage runs the refinement epoch limit and vice versa")
+M("digest-depends-on-key-order", "lerojd/train_config.py",
+  'json.dumps(plain(obj), sort_keys=True, separators=(",", ":"))', 'json.dumps(plain(obj), separators=(",", ":"))',
+  ("tests/test_train_config.py",), "the config digest changes with the order of the keys")
+M("unknown-keys-reversed", "lerojd/train_config.py",
+  "unknown = sorted(set(data) - set(names))", "unknown = sorted(set(names) - set(data))",
+  (f"{TR}::test_bad_config_keys_are_errors",), "unknown keys pass, and a config missing keys is refused")
+M("config-floats-truncated-to-int", "lerojd/train_config.py",
+  "if isinstance(value, bool) or (kind is int and isinstance(value, float) and not value.is_integer()):",
+  "if isinstance(value, bool):", ("tests/test_train_config.py",), "batch_size: 2.5 is read as 2")
+
+# --- lerojd/kd_terms.py -------------------------------------------------------------------------------------
+M("unsupported-terms-reversed", "lerojd/kd_terms.py",
+  "return sorted(VARIANT_TERMS[variant] - DETECTOR_TERMS.get(detector, frozenset()))",
+  "return sorted(DETECTOR_TERMS.get(detector, frozenset()) - VARIANT_TERMS[variant])",
+  ("tests/test_kd_distill.py::test_a_variant_the_detector_does_not_offer_is_refused",),
+  "the terms a detector offers beyond the variant are reported as missing")
+M("dsvt-offers-label-kd", "lerojd/kd_terms.py",
+  '"dsvt_p": frozenset({"feature"}),', '"dsvt_p": frozenset({"feature", "label"}),',
+  ("tests/test_kd_distill.py::test_a_variant_the_detector_does_not_offer_is_refused", "tests/test_kd_terms.py"),
+  "DSVT-P is offered label-KD, which no test trains")
+M("offered-variants-inverted", "lerojd/kd_terms.py",
+  "return [v for v in VARIANTS if not unsupported_terms(detector, v)]",
+  "return [v for v in VARIANTS if unsupported_terms(detector, v)]",
+  ("tests/test_kd_distill.py::test_a_variant_the_detector_does_not_offer_is_refused", "tests/test_kd_terms.py"),
+  "offered_variants lists the variants a detector cannot train")
+
+# --- lerojd/cli.py ------------------------------------------------------------------------------------------
+M("cli-error-status-1", "lerojd/cli.py",
+  "        return 2\n    return 0", "        return 1\n    return 0",
+  (f"{TR}::test_cli_reports_a_bad_key_without_a_traceback",),
+  "a LerojdError exits with status 1 instead of 2")
+M("cli-pins-gpus-for-cpu-stages", "lerojd/cli.py",
+  "if known.stage in GPU_STAGES:", "if known.stage not in GPU_STAGES:", ("tests/test_cli.py",),
+  "the data stages claim a GPU slot and train / predict do not")
+M("cli-error-as-a-traceback", "lerojd/cli.py",
+  "    except LerojdError as err:\n", "    except NotImplementedError as err:\n",
+  (f"{TR}::test_cli_reports_a_bad_key_without_a_traceback",), "a bad input ends in a traceback")
+
+# --- lerojd/parallel.py -------------------------------------------------------------------------------------
+M("map-frames-pool-out-of-order", "lerojd/parallel.py",
+  "for result in pool.map(fn, items, chunksize=max(1, len(items) // (8 * workers))):",
+  "for result in reversed(list(pool.map(fn, items, chunksize=max(1, len(items) // (8 * workers))))):",
+  (f"{MAT}::test_thin_is_deterministic_and_seeded", "tests/test_parallel.py"),
+  "with several workers, results come back in reverse order")
+M("map-frames-drops-the-last", "lerojd/parallel.py",
+  "            for item in items:\n", "            for item in items[:-1]:\n", (MAT,),
+  "one worker skips the last frame")
+M("map-frames-workers-capped-by-one", "lerojd/parallel.py",
+  "workers = max(1, min(workers, os.cpu_count() or 1, len(items) or 1))",
+  "workers = max(1, min(workers, os.cpu_count() or 1, len(items) - 1))", ("tests/test_parallel.py",),
+  "two items never run in two processes (the worker count is capped one short)")
+
+# --- lerojd/torch_threads.py --------------------------------------------------------------------------------
+M("thread-count-not-restored", "lerojd/torch_threads.py",
+  "        torch.set_num_threads(threads)\n", "        pass\n", ("tests/test_parallel.py",),
+  "one_torch_thread leaves torch at one thread")
+M("thread-count-restored-to-one", "lerojd/torch_threads.py",
+  "    threads = torch.get_num_threads()\n    torch.set_num_threads(1)",
+  "    torch.set_num_threads(1)\n    threads = torch.get_num_threads()", ("tests/test_parallel.py",),
+  "the count is read after it was set: the block ends at one thread")
+M("thread-count-restored-only-on-success", "lerojd/torch_threads.py",
+  "    try:\n        yield\n    finally:\n        torch.set_num_threads(threads)",
+  "    yield\n    torch.set_num_threads(threads)", ("tests/test_parallel.py",),
+  "an exception in the block leaves torch at one thread")
+
+# --- lerojd/errors.py ---------------------------------------------------------------------------------------
+M("data-error-not-a-lerojd-error", "lerojd/errors.py",
+  "class DataError(LerojdError):", "class DataError(Exception):", (f"{THIN}::test_errors_are_lerojd_errors",),
+  "a malformed file escapes the CLI's error handling")
+M("config-error-not-a-lerojd-error", "lerojd/errors.py",
+  "class ConfigError(LerojdError):", "class ConfigError(Exception):", (f"{THIN}::test_errors_are_lerojd_errors",),
+  "a bad config value escapes the CLI's error handling")
+M("config-error-is-a-data-error", "lerojd/errors.py",
+  "class ConfigError(LerojdError):", "class ConfigError(DataError):", ("tests/test_cli.py",),
+  "a bad config value is reported as a data (file) error")
+
+# --- lerojd/commands/anchor_heights.py ----------------------------------------------------------------------
+WR = "tests/test_workflow_report.py::test_anchor_heights_are_measured_in_the_radar_frame"
+M("anchor-heights-in-the-camera-frame", "lerojd/commands/anchor_heights.py",
+  "layout.calib(frame).T_radar_cam))", "np.eye(4)))", (WR,), "bottom heights measured on camera-frame boxes")
+M("anchor-heights-rounding-step", "lerojd/commands/anchor_heights.py",
+  'anchor["bottom_height"] = round(round(float(height) / STEP) * STEP, 2)',
+  'anchor["bottom_height"] = round(float(height), 1)',
+  (WR,), "heights rounded to 0.1 m instead of 0.05 m")
+M("anchor-heights-of-the-base-block-only", "lerojd/commands/anchor_heights.py",
+  'blocks = [anchors] + [s["anchors"] for s in (doc.get("scales") or {}).values() if s and "anchors" in s]',
+  "blocks = [anchors]", (WR,), "a scale's own anchors keep their configured heights")
+
+# --- lerojd/commands/thin.py --------------------------------------------------------------------------------
+M("thin-parent-check-inverted", "lerojd/commands/thin.py",
+  "if (step == 1) != (args.parent is None):", "if (step == 1) == (args.parent is None):", (MAT,),
+  "thin refuses 1/2 without a parent and 1/4 with one")
+M("thin-step-of-the-denominator", "lerojd/commands/thin.py",
+  'step = thinout.fraction_exponent(f"1/{args.denominator}")', "step = args.denominator // 2", (MAT,),
+  "the halving step is D / 2 instead of log2 D")
+M("thin-manifest-parent-is-base", "lerojd/commands/thin.py",
+  'manifest["parent"] = str(args.parent) if args.parent else "base"', 'manifest["parent"] = "base"',
+  (f"{MAT}::test_thin_chain_nested_exact_counts_and_matches_thin",),
+  "every manifest says it was built from the base set")
+
+# --- lerojd/commands/export.py ------------------------------------------------------------------------------
+EXP = "tests/test_export.py"
+M("export-edges-of-the-first-box", "lerojd/commands/export.py",
+  "edges = (BOX_EDGES[None] + 8 * np.arange(len(boxes))[:, None, None]).reshape(-1, 2)",
+  "edges = np.tile(BOX_EDGES, (len(boxes), 1))", (EXP,), "every box's edges join the first box's corners")
+M("export-boxes-in-the-lidar-frame", "lerojd/commands/export.py",
+  "boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, layout.calib(frame).T_radar_cam)",
+  "boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, np.linalg.inv(layout.calib(frame).T_cam_lidar))",
+  (EXP,), "exported boxes are in the lidar frame, the clouds in the radar frame")
+M("export-thin-without-the-base", "lerojd/commands/export.py",
+  'assembler = FrameAssembler(layout, "L", base=base_set, thin=_load_for(spec.path, frame), config=config)',
+  'assembler = FrameAssembler(layout, "L", base=None, thin=_load_for(spec.path, frame), config=config)',
+  (EXP,), "thinned clouds index the raw rows instead of the base rows")
+
+# --- lerojd/commands/evaluate.py ----------------------------------------------------------------------------
+EVC = "tests/test_evaluate_cli.py"
+M("evaluate-cli-frames-of-the-ground-truth", "lerojd/commands/evaluate.py",
+  "frames = read_frame_ids(frames_file) if frames_file is not None else list(pred_files)",
+  "frames = read_frame_ids(frames_file) if frames_file is not None else list(gt_files)", (EVC,),
+  "without --frames, every ground-truth frame is scored")
+M("evaluate-cli-skips-the-manifest", "lerojd/commands/evaluate.py",
+  "    verify_folder_manifest(pred_dir)", "    pass", (EVC, "tests/test_io.py"),
+  "a prediction folder changed after `lerojd predict` is scored")
+M("evaluate-cli-missing-gt-tolerated", "lerojd/commands/evaluate.py",
+  "        if frame not in gt_files:\n", "        if frame not in gt_files and frame not in pred_files:\n", (EVC,),
+  "a prediction without a ground-truth file is not named")
+
+# --- lerojd/commands/predict.py (one more mutant in the issue-7 block above) --------------------------------
+M("predict-modality-of-the-checkpoint-always", "lerojd/commands/predict.py",
+  'modality = modality or ckpt["run"]["modality"]', 'modality = ckpt["run"]["modality"]',
+  ("tests/test_predict.py",), "--modality is ignored")
+M("predict-split-ignored", "lerojd/commands/predict.py",
+  'frames = read_frame_ids(Path(split_dir) / f"{split}.txt")', 'frames = read_frame_ids(Path(split_dir) / "test.txt")',
+  ("tests/test_predict.py",), "--split is ignored: the test split is always predicted")
+M("predict-in-fp32-always", "lerojd/commands/predict.py",
+  'model.precision = ckpt["run"].get("precision") or resolve_precision(train_cfg.precision, dev)',
+  'model.precision = "fp32"', ("tests/test_predict.py",), "a bf16 training is predicted in fp32")
+
+
+MUTANTS: tuple[Mutant, ...] = (*ISSUE7, *_ADDED)
+
+
+# ------------------------------------------------------------------------------------------------ the runner
+
+
 def copy_tree(dst: Path) -> Path:
     root = dst / "repo"
     shutil.copytree(REPO, root, ignore=IGNORE, symlinks=True)
@@ -148,18 +1163,23 @@ def check_import(root: Path) -> None:
         sys.exit(f"error: lerojd is imported from {out.stdout.strip()}, not from the scratch copy {root}")
 
 
-def run_tests(root: Path, tests: tuple[str, ...]) -> tuple[int, float, str]:
+def run_tests(root: Path, tests: tuple[str, ...], timeout: float = TIMEOUT_S) -> tuple[int, float, str]:
     """(pytest exit status, seconds, the first failed test or else the last lines of the output);
     status -1 on a timeout."""
     cmd = [str(PYTHON), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
     t0 = time.perf_counter()
     try:
-        proc = subprocess.run(cmd, cwd=root, env=env_for(root), capture_output=True, text=True, timeout=TIMEOUT_S)
+        proc = subprocess.run(cmd, cwd=root, env=env_for(root), capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return -1, time.perf_counter() - t0, "timeout"
     lines = (proc.stdout + proc.stderr).strip().splitlines()
     failed = [line.split()[1] for line in lines if line.startswith(("FAILED ", "ERROR "))]
     return proc.returncode, time.perf_counter() - t0, failed[0] if failed else "\n".join(lines[-3:])
+
+
+def snippet_count(root: Path, mutant: Mutant) -> int:
+    path = root / mutant.file
+    return path.read_text().count(mutant.old) if path.is_file() else 0
 
 
 def apply(root: Path, mutant: Mutant) -> str:
@@ -179,56 +1199,163 @@ def outcome(status: int) -> str:
         return "SURVIVED"
     if status == 1:
         return "caught"
+    if status in (2, 3, 4, 5):  # interrupted, internal error, usage error (a test that does not exist), none ran
+        return f"error (pytest status {status})"
     return "timeout" if status == -1 else f"caught (pytest status {status})"
+
+
+def run_mutant(root: Path, mutant: Mutant, tests: tuple[str, ...], timeout: float) -> tuple[str, str, float]:
+    """(result, first failing test, seconds) of `tests` with `mutant` applied in the scratch copy `root`."""
+    original = apply(root, mutant)
+    try:
+        status, seconds, tail = run_tests(root, tests, timeout)
+    finally:
+        (root / mutant.file).write_text(original)
+    caught_by = tail.replace("tests/", "") if status == 1 and "::" in tail else ""
+    return outcome(status), caught_by, seconds
+
+
+def run_all(roots: list[Path], chosen: list[Mutant], tests_of, timeout: float, label: str) -> dict[str, tuple]:
+    """Run every chosen mutant against `tests_of(mutant)`, len(roots) at a time (one scratch copy each)."""
+    free: queue.Queue[Path] = queue.Queue()
+    for root in roots:
+        free.put(root)
+
+    def job(mutant: Mutant) -> tuple[str, tuple]:
+        root = free.get()
+        try:
+            result = run_mutant(root, mutant, tests_of(mutant), timeout)
+        finally:
+            free.put(root)
+        print(f"{label} {mutant.name}: {result[0]} {result[1]} ({result[2]:.0f} s)", flush=True)
+        return mutant.name, result
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=len(roots)) as pool:
+        return dict(pool.map(job, chosen))
+
+
+def modules() -> list[str]:
+    """Every module of lerojd/ with logic (package __init__ files and MODULES_WITHOUT_LOGIC left out)."""
+    return sorted(str(p.relative_to(REPO)) for p in (REPO / "lerojd").rglob("*.py")
+                  if p.name != "__init__.py" and str(p.relative_to(REPO)) not in MODULES_WITHOUT_LOGIC)
+
+
+def check(chosen: list[Mutant]) -> int:
+    """Every snippet occurs exactly once in the working tree and its replacement compiles and differs;
+    every module with logic has >= 3 mutants."""
+    problems = []
+    for m in chosen:
+        count = snippet_count(REPO, m)
+        if count != 1:
+            problems.append(f"{'moving ' if m.moving else ''}mutant {m.name}: the snippet occurs {count} times "
+                            f"in {m.file}")
+        elif m.old == m.new:
+            problems.append(f"mutant {m.name}: the replacement equals the snippet")
+        else:
+            try:  # a mutant is a bug, not a syntax error
+                compile((REPO / m.file).read_text().replace(m.old, m.new), m.file, "exec")
+            except SyntaxError as err:
+                problems.append(f"mutant {m.name}: the mutated {m.file} does not compile ({err})")
+    per_module = {path: sum(m.file == path for m in MUTANTS) for path in modules()}
+    few = {path: n for path, n in per_module.items() if n < 3 and path not in FEWER_MUTANTS}
+    problems += [f"module {path}: {n} mutant(s), fewer than 3" for path, n in few.items()]
+    print("\n".join(problems))
+    print(f"{len(chosen)} mutants checked; {len(per_module)} modules with logic, {len(per_module) - len(few)} with "
+          f">= 3 mutants or a reason for fewer ({len(MUTANTS)} mutants in all, "
+          f"{sum(m.moving for m in MUTANTS)} in modules other branches change)")
+    return 1 if problems else 0
+
+
+def baseline_tests(chosen: list[Mutant]) -> tuple[str, ...]:
+    """The tests of the chosen mutants, once each; node ids of a file that runs whole are left out."""
+    every = dict.fromkeys(t for m in chosen for t in m.tests)
+    files = {t for t in every if "::" not in t}
+    return tuple(t for t in every if t.split("::")[0] not in files or "::" not in t)
+
+
+def table(rows: list[tuple], whole_suite: bool) -> str:
+    head = "| mutant | module | bug | tests | result | first failing test | s |\n|---|---|---|---|---|---|---|\n"
+    lines = []
+    for m, result, caught_by, seconds in rows:
+        tests = ", ".join(t.replace("tests/", "") for t in m.tests)
+        lines.append(f"| {m.name} | {m.file.removeprefix('lerojd/')} | {m.why} | {tests} | {result} | {caught_by} | "
+                     f"{seconds:.0f} |")
+    return head + "\n".join(lines) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--only", action="append", metavar="NAME", help="run only this mutant (repeatable)")
+    parser.add_argument("--module", action="append", metavar="PATH",
+                        help="run only the mutants of this file, e.g. lerojd/thinout.py (repeatable)")
+    parser.add_argument("--group", choices=("all", "own", "moving"), default="all",
+                        help="moving: only the mutants of MOVING_MODULES; own: only the others")
     parser.add_argument("--list", action="store_true", help="list the mutants and their tests, run nothing")
+    parser.add_argument("--check", action="store_true",
+                        help="check that every snippet applies and every module has >= 3 mutants, run nothing")
+    parser.add_argument("--whole-suite", action="store_true",
+                        help="run the whole suite (tests/) for every mutant that survives its own tests")
+    parser.add_argument("--jobs", type=int, default=1, help="mutants run at a time, each in its own copy")
+    parser.add_argument("--markdown", type=Path, help="also write the tables to this file")
     args = parser.parse_args(argv)
     names = [m.name for m in MUTANTS]
     assert len(set(names)) == len(names), "mutant names must be unique"
-    chosen = [m for m in MUTANTS if not args.only or m.name in args.only]
     unknown = sorted(set(args.only or []) - set(names))
     if unknown:
         parser.error(f"unknown mutant(s) {', '.join(unknown)}; see --list")
+    chosen = [m for m in MUTANTS if (not args.only or m.name in args.only)
+              and (not args.module or m.file in args.module)
+              and (args.group == "all" or m.moving == (args.group == "moving"))]
+    if args.check:
+        return check(chosen)
     if args.list:
         for m in chosen:
             print(f"{m.name}: {m.why}\n    {m.file}; tests: {' '.join(m.tests)}")
         return 0
 
     with tempfile.TemporaryDirectory(prefix="lerojd-mutations-") as tmp:
-        root = copy_tree(Path(tmp))
-        check_import(root)
-        baseline = tuple(dict.fromkeys(t for m in chosen for t in m.tests))
+        roots = [copy_tree(Path(tmp) / str(j)) for j in range(max(1, args.jobs))]
+        for root in roots:
+            check_import(root)
         # every snippet must apply before anything runs (a stale mutant fails fast)
         for m in chosen:
-            (root / m.file).write_text(apply(root, m))
-        status, seconds, tail = run_tests(root, baseline)
-        print(f"baseline (no mutant): {' '.join(baseline)}: status {status} in {seconds:.0f} s", flush=True)
+            (roots[0] / m.file).write_text(apply(roots[0], m))
+        baseline = baseline_tests(chosen)
+        status, seconds, tail = run_tests(roots[0], baseline, timeout=SUITE_TIMEOUT_S)
+        print(f"baseline (no mutant): {len(baseline)} test arguments: status {status} in {seconds:.0f} s", flush=True)
         if status != 0:
             print(tail)
             sys.exit("error: the tests fail without any mutant; fix them first")
-        rows = []
-        for m in chosen:
-            original = apply(root, m)
-            try:
-                status, seconds, tail = run_tests(root, m.tests)
-            finally:
-                (root / m.file).write_text(original)
-            caught_by = tail.replace("tests/", "") if status > 0 and "::" in tail else ""
-            rows.append((m, outcome(status), caught_by, seconds))
-            print(f"{m.name}: {outcome(status)} {caught_by} ({seconds:.0f} s)", flush=True)
+        results = run_all(roots, chosen, lambda m: m.tests, TIMEOUT_S, "own tests")
+        survivors = [m for m in chosen if results[m.name][0] == "SURVIVED"]
+        if args.whole_suite and survivors:
+            suite = run_all(roots, survivors, lambda m: WHOLE_SUITE, SUITE_TIMEOUT_S, "whole suite")
+            for m in survivors:
+                result, caught_by, seconds = suite[m.name]
+                result = "caught by the suite" if result == "caught" else result
+                results[m.name] = (result, caught_by, results[m.name][2] + seconds)
 
-    print("\n| mutant | bug | tests run | result | first failing test | s |\n| --- | --- | --- | --- | --- | --- |")
-    for m, result, caught_by, seconds in rows:
-        print(f"| {m.name} | {m.why} | {', '.join(t.replace('tests/', '') for t in m.tests)} | {result} | "
-              f"{caught_by} | {seconds:.0f} |")
-    survived = [m.name for m, result, _, _ in rows if result == "SURVIVED"]
-    print(f"\n{len(rows) - len(survived)} of {len(rows)} caught" + (f"; survived: {', '.join(survived)}"
-                                                                   if survived else ""))
-    return 1 if survived else 0
+    rows = [(m, *results[m.name]) for m in chosen]
+    out = []
+    for title, group in (("Mutants", [r for r in rows if not r[0].moving]),
+                         ("Mutants in modules other branches change (re-anchor after a merge)",
+                          [r for r in rows if r[0].moving])):
+        if group:
+            out.append(f"\n### {title}\n\n" + table(group, args.whole_suite))
+    caught = [r for r in rows if r[1].startswith("caught")]
+    survived = [r[0].name for r in rows if r[1] == "SURVIVED"]
+    errors = [r[0].name for r in rows if not r[1].startswith(("caught", "SURVIVED"))]
+    summary = (f"\n{len(caught)} of {len(rows)} caught ({100 * len(caught) / max(len(rows), 1):.1f} %)"
+               + (" by their own tests and, for their survivors, the whole suite" if args.whole_suite else
+                  " by their own tests")
+               + (f"; survived: {', '.join(survived)}" if survived else "")
+               + (f"; errors / timeouts: {', '.join(errors)}" if errors else ""))
+    out.append(summary + "\n")
+    text = "".join(out)
+    print(text)
+    if args.markdown:
+        args.markdown.write_text(text)
+    return 1 if survived or errors else 0
 
 
 if __name__ == "__main__":

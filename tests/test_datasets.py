@@ -17,6 +17,7 @@ from lerojd.datasets import (
     FrameAssembler,
     epoch_batches,
     range_mask_boxes,
+    range_mask_points,
 )
 from lerojd.errors import ConfigError
 from tests.tiny_vod import RADAR, T_LIDAR_RADAR, write_tiny_vod
@@ -184,3 +185,36 @@ def test_same_generator_same_draw():
     assert 0.95 <= scales.min() and scales.max() <= 1.05
     assert 60 < sum(d.flip for d in draws) < 140
     assert augment.draw(augment.AugmentConfig(flip_prob=0.0), np.random.default_rng(0)).flip is False
+
+
+def test_each_draw_depends_on_seed_epoch_and_sample(vod):
+    # docs/conventions.md, section 9: every augmentation and shuffle comes from (seed, epoch, sample index)
+    ds = DetectionDataset(assembler(vod, "R"), vod["frames"], augment_config=augment.AugmentConfig(), seed=1,
+                          training=True)
+    scale = {(s, e, i): DetectionDataset(ds.assembler, ds.frames, augment_config=ds.augment_config, seed=s,
+                                         training=True)[(e, i)]["aug"]["scale"]
+             for s in (1, 2) for e in (0, 1) for i in (0, 1)}
+    assert len(set(scale.values())) == len(scale)  # continuous draws: any change of the key changes them
+    assert ds[(1, 1)]["aug"]["scale"] == scale[(1, 1, 1)]
+
+
+def test_the_point_range_mask_is_inclusive_in_x_and_y_only():
+    points = np.array([[0.0, -25.6, 9.0], [51.2, 25.6, -9.0], [30.0, 0.0, 0.0], [51.3, 0.0, 0.0],
+                       [-0.1, 0.0, 0.0], [10.0, 25.7, 0.0], [10.0, -25.7, 0.0]])
+    keep = range_mask_points(points, (0.0, -25.6, -3.0, 51.2, 25.6, 2.0))
+    assert keep.tolist() == [True, True, True, False, False, False, False]
+
+
+def test_drop_last_drops_only_a_short_last_batch():
+    assert [len(b) for b in epoch_batches(8, 4, 0, 0, drop_last=True)] == [4, 4]
+    assert [len(b) for b in epoch_batches(9, 4, 0, 0, drop_last=True)] == [4, 4]
+    assert [len(b) for b in epoch_batches(3, 4, 0, 0, drop_last=True)] == []
+
+
+def test_scaling_scales_every_coordinate_about_the_sensor():
+    points = np.array([[10.0, -2.0, 1.5, 7.0, 1.0, 2.0, -1.0, 0.0, 1.0]], dtype=np.float32)
+    out = augment.apply_points(augment.AugParams(flip=False, scale=0.95), points)
+    np.testing.assert_allclose(out[0, :3], [9.5, -1.9, 1.425], rtol=1e-6)
+    np.testing.assert_array_equal(out[0, 3:], points[0, 3:])
+    box = augment.apply_boxes(augment.AugParams(flip=True, scale=1.05), np.array([[10.0, 2.0, -0.5, 4, 2, 1.5, 0.3]]))
+    np.testing.assert_allclose(box[0], [10.5, -2.1, -0.525, 4.2, 2.1, 1.575, -0.3], rtol=1e-6)

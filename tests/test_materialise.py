@@ -119,3 +119,19 @@ def test_thin_rejects_bad_requests(vod_root, tmp_path, capsys):
     assert "not 2^-k" in capsys.readouterr().err
     assert run_thin(vod_root, tmp_path, "random", 4) == 2  # 1/4 needs its parent 1/2
     assert "--parent is required" in capsys.readouterr().err
+
+
+def test_each_frame_draws_from_its_own_seed(vod_root, tmp_path):
+    # docs/conventions.md, section 4: the materialiser passes seed = (config seed, frame id) and step s, so a
+    # frame's set is the halving of its own base cloud under that seed, whatever the other frames are
+    base, _ = run_dedup(vod_root, tmp_path)
+    assert run_thin(vod_root, tmp_path, "random", 2, None, "--seed", "7") == 0
+    assert run_thin(vod_root, tmp_path, "random", 4, 2, "--seed", "7") == 0
+    half, quarter = IndexSet.load(tmp_path / "random2.npz"), IndexSet.load(tmp_path / "random4.npz")
+    layout = VodLayout(vod_root)
+    for frame in FRAMES:
+        lidar = read_lidar(layout.lidar_bin(frame))[base[frame], :3]
+        kept = thinout.halve("random", lidar, seed=(7, int(frame)), step=1)
+        np.testing.assert_array_equal(half[frame], kept)
+        np.testing.assert_array_equal(quarter[frame], kept[thinout.halve("random", lidar[kept], seed=(7, int(frame)),
+                                                                          step=2)])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -108,6 +109,62 @@ def test_eval_mode_uses_the_eval_pillar_limit():
     assert model.train().pillarizer(points).num_points.numel() == 100
     assert model.eval().pillarizer(points).num_points.numel() == 200
 
+
+
+def test_every_block_has_a_strided_conv_then_layer_nums_convs():
+    # docs/pointpillars.md, section 1.4: block = Conv3x3(stride s) + BN + ReLU, then layer_num x Conv3x3
+    cfg = load_model_config(YAML, "paper")
+    backbone = build_detector(cfg).backbone
+    for block, deblock, n, s, up in zip(backbone.blocks, backbone.deblocks, cfg.layer_nums, cfg.layer_strides,
+                                         cfg.upsample_strides, strict=True):
+        convs = [m for m in block if isinstance(m, torch.nn.Conv2d)]
+        assert [c.stride for c in convs] == [(s, s)] + [(1, 1)] * n
+        assert sum(isinstance(m, torch.nn.BatchNorm2d) for m in block) == sum(isinstance(m, torch.nn.ReLU)
+                                                                               for m in block) == 1 + n
+        assert (deblock[0].kernel_size, deblock[0].stride) == ((up, up), (up, up))
+
+
+def test_the_head_starts_at_the_class_prior_and_reads_one_location():
+    cfg = load_model_config(YAML, "small")
+    head = build_detector(cfg).head
+    c = head.conv_cls.in_channels
+    x = torch.zeros(1, c, 5, 8)
+    with torch.no_grad():
+        out = head(x)
+        torch.testing.assert_close(torch.sigmoid(out["cls"]), torch.full_like(out["cls"], cfg.cls_prior))
+        x[0, :, 3, 6] = torch.randn(c)  # an impulse at row 3, column 6 changes that location only
+        moved = head(x)
+    assert moved["cls"].shape == (1, 5, 8, cfg.anchors_per_location * cfg.num_classes)
+    for key in ("cls", "box", "dir"):
+        changed = (moved[key] != out[key]).any(dim=-1)[0]
+        assert changed.nonzero().tolist() == [[3, 6]]
+
+
+def test_the_map_size_follows_a_non_square_range():
+    cfg = dataclasses.replace(load_model_config(YAML, "small"), point_cloud_range=(0.0, -12.8, -3.0, 51.2, 12.8, 2.0))
+    assert cfg.grid_size == (128, 64, 1) and cfg.feature_map_size == (32, 64)
+    model = build_detector(cfg).eval()
+    with torch.no_grad():
+        preds = model(collate([random_sample(0, 2000, np.random.default_rng(0))]))
+    assert preds["cls"].shape[1:3] == cfg.feature_map_size
+    assert model.anchors.view(32, 64, -1, 7)[0, 63, 0, 0] == pytest.approx(51.2)  # anchors span x along columns
+
+
+def test_a_batch_decodes_as_its_frames_one_by_one():
+    torch.manual_seed(0)
+    cfg = dataclasses.replace(load_model_config(YAML, "small"), nms_pre_max=64)
+    model = build_detector(cfg).eval()
+    with torch.no_grad():
+        model.head.conv_cls.bias.normal_(0.0, 2.0)  # scores above the threshold, different per anchor
+        batch = collate([random_sample(i, 3000, np.random.default_rng(i)) for i in range(2)])
+        preds = model(batch)
+        together = model.decode(preds)
+        alone = [model.decode({k: v[i:i + 1] for k, v in preds.items()})[0] for i in range(2)]
+    assert all(len(d["boxes"]) > 0 for d in together)
+    assert not torch.equal(together[0]["scores"], together[1]["scores"])
+    for a, b in zip(together, alone, strict=True):
+        for key in ("boxes", "scores", "labels"):
+            assert torch.equal(a[key], b[key])
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
 def test_cuda_matches_cpu():
