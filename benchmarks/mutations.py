@@ -61,7 +61,8 @@ MOVING_MODULES = ("lerojd/boxes.py", "lerojd/data/vod.py", "lerojd/data/synth/",
 # arguments and call one core function (which has the mutants).
 MODULES_WITHOUT_LOGIC = ("lerojd/evaluate.py", "lerojd/commands/aggregate.py", "lerojd/commands/bootstrap.py",
                          "lerojd/commands/dedup.py", "lerojd/commands/link_vod.py", "lerojd/commands/synth.py",
-                         "lerojd/commands/tables.py", "lerojd/commands/train.py")
+                         "lerojd/commands/tables.py", "lerojd/commands/train.py",
+                         "lerojd/commands/fig_frame.py", "lerojd/commands/fig_mstm.py")
 # Modules with logic but fewer than three distinct behaviours to break: path -> why (none at present).
 FEWER_MUTANTS: dict[str, str] = {}
 
@@ -1138,6 +1139,374 @@ M("predict-split-ignored", "lerojd/commands/predict.py",
 M("predict-in-fp32-always", "lerojd/commands/predict.py",
   'model.precision = ckpt["run"].get("precision") or resolve_precision(train_cfg.precision, dev)',
   'model.precision = "fp32"', ("tests/test_predict.py",), "a bf16 training is predicted in fp32")
+
+
+# ============================================================================================================
+# Mutants in MOVING_MODULES: boxes.py, data/vod.py, data/synth/* and commands/split.py (issue 18), kd/*
+# (issue 19), report/* and commands/fig_*.py (issue 21). Their snippets were taken from the tree this branch
+# started from; after a merge, `--check --group moving` names those that need re-anchoring.
+# ============================================================================================================
+KDL, KDR, KDD = "tests/test_kd_losses.py", "tests/test_kd_roi_align.py", "tests/test_kd_distill.py"
+SYN, PHY, REP = "tests/test_synth.py", "tests/test_synth_physics.py", "tests/test_workflow_report.py"
+
+# --- lerojd/boxes.py (three more in the issue-7 block) ------------------------------------------------------
+M("points-in-boxes-height-of-the-length", "lerojd/boxes.py",
+  "& (np.abs(d[..., 2]) <= boxes[:, 5] / 2)", "& (np.abs(d[..., 2]) <= boxes[:, 3] / 2)",
+  (IO, DS), "points inside a box are tested against half its length vertically")
+
+# --- lerojd/data/vod.py -------------------------------------------------------------------------------------
+M("radar-folders-swapped", "lerojd/data/vod.py",
+  'RADAR_DIRS = {1: "radar", 5: "radar_5frames"}', 'RADAR_DIRS = {1: "radar_5frames", 5: "radar"}',
+  (f"{DS}::test_single_scan_radar_is_configurable",), "radar_scans 1 reads the 5-scan folder and 5 the single scan")
+M("label-location-off-by-one", "lerojd/data/vod.py",
+  "loc=values[:, 10:13], ry=values[:, 13],", "loc=values[:, 9:12], ry=values[:, 13],", (IO,),
+  "a label's location is read from the length and the first two coordinates")
+M("frame-ids-of-any-length", "lerojd/data/vod.py",
+  "if not (token.isdigit() and len(token) == 5):", "if not token.isdigit():", ("tests/test_vod_layout.py",),
+  "an image set with 4- or 6-digit ids is accepted")
+M("infinite-points-accepted", "lerojd/data/vod.py",
+  "bad = ~np.isfinite(points)", "bad = np.isnan(points)", ("tests/test_vod_layout.py",),
+  "a point cloud with inf coordinates is read without complaint")
+
+# --- lerojd/data/synth/sensors.py ---------------------------------------------------------------------------
+M("rig-calib-composed-backwards", "lerojd/data/synth/sensors.py",
+  "Tr_velo_to_cam=self.T_cam_ego @ T_ego_sensor", "Tr_velo_to_cam=T_ego_sensor @ self.T_cam_ego",
+  (f"{SYN}::test_layout_reads_back",), "the calib files compose the sensor and camera poses in the wrong order")
+M("principal-point-swapped", "lerojd/data/synth/sensors.py",
+  "return np.array([[FX, 0.0, CX, 0.0], [0.0, FY, CY, 0.0], [0.0, 0.0, 1.0, 0.0]])",
+  "return np.array([[FX, 0.0, CY, 0.0], [0.0, FY, CX, 0.0], [0.0, 0.0, 1.0, 0.0]])",
+  (f"{SYN}::test_layout_reads_back",), "P2 holds the principal point (cy, cx)")
+M("camera-axes-not-transposed", "lerojd/data/synth/sensors.py",
+  "T[:3, :3] = SENSOR_TO_CAMERA_AXES.T", "T[:3, :3] = SENSOR_TO_CAMERA_AXES",
+  (f"{SYN}::test_layout_reads_back", f"{SYN}::test_labels_are_vod_like"),
+  "the camera is mounted with the inverse axis rotation (it looks backwards and sideways)")
+
+# --- lerojd/data/synth/labels.py ----------------------------------------------------------------------------
+M("label-corners-below-the-ground", "lerojd/data/synth/labels.py",
+  "y = np.array([0, 0, 0, 0, -1, -1, -1, -1]) * h[:, None]", "y = np.array([0, 0, 0, 0, 1, 1, 1, 1]) * h[:, None]",
+  (f"{SYN}::test_2d_boxes_are_projected_3d_corners",), "2D boxes from 3D boxes hanging below their bottom")
+M("label-corners-l-and-w-swapped", "lerojd/data/synth/labels.py",
+  "x = np.array([1, 1, -1, -1, 1, 1, -1, -1]) / 2 * l[:, None]",
+  "x = np.array([1, 1, -1, -1, 1, 1, -1, -1]) / 2 * w[:, None]",
+  (f"{SYN}::test_2d_boxes_are_projected_3d_corners",), "2D boxes from corners spanning the width along the heading")
+M("label-range-along-x-only", "lerojd/data/synth/labels.py",
+  "(np.hypot(centre_lidar[:, 0], centre_lidar[:, 1]) <= MAX_LABEL_RANGE)", "(centre_lidar[:, 0] <= MAX_LABEL_RANGE)",
+  (f"{SYN}::test_labels_are_vod_like",), "objects up to 50 m ahead are labelled however far to the side")
+
+# --- lerojd/data/synth/frame.py -----------------------------------------------------------------------------
+M("lidar-written-once", "lerojd/data/synth/frame.py",
+  "write_points(layout.lidar_bin(frame), np.repeat(data.lidar, 2, axis=0))",
+  "write_points(layout.lidar_bin(frame), data.lidar)", (f"{SYN}::test_every_lidar_point_is_written_twice",),
+  "the lidar files hold every point once, not twice as VoD's")
+M("single-scan-holds-every-scan", "lerojd/data/synth/frame.py",
+  "data.radar[data.radar[:, 6] == 0]", "data.radar[data.radar[:, 6] <= 0]", (f"{SYN}::test_radar_time_columns",),
+  "radar/ holds all five scans")
+M("pose-of-the-ego-not-inverted", "lerojd/data/synth/frame.py",
+  "rig.T_cam_ego @ np.linalg.inv(T_world_ego))", "rig.T_cam_ego @ T_world_ego)",
+  (f"{SYN}::test_poses_follow_ego_motion_and_separate_sequences",), "pose files hold camera <- ego <- world inverted")
+
+# --- lerojd/data/synth/radar.py -----------------------------------------------------------------------------
+M("compensation-subtracts-the-ego", "lerojd/data/synth/radar.py",
+  "v_comp = v_r + ego_radial", "v_comp = v_r - ego_radial",
+  (f"{SYN}::test_compensated_velocity_matches_ego_speed_from_poses",), "ego-motion compensation has the wrong sign")
+M("older-scans-in-the-future", "lerojd/data/synth/radar.py",
+  "np.full(len(r), float(-k))", "np.full(len(r), float(k))", (f"{SYN}::test_radar_time_columns",),
+  "older scans get time +k instead of -k")
+M("merge-keeps-the-weakest", "lerojd/data/synth/radar.py",
+  "order = np.lexsort((-snr, *cell.T[::-1]))", "order = np.lexsort((snr, *cell.T[::-1]))",
+  (f"{PHY}::test_detections_of_one_actor_in_one_resolution_cell_merge_into_the_strongest",),
+  "a resolution cell keeps its weakest detection")
+M("radar-range-law-squared", "lerojd/data/synth/radar.py",
+  "- 40.0 * np.log10(np.maximum(r, spec.min_range) / 10.0)", "- 20.0 * np.log10(np.maximum(r, spec.min_range) / 10.0)",
+  (f"{PHY}::test_detection_probability_falls_with_range_and_rises_with_rcs",), "the SNR falls with r^2, not r^4")
+
+# --- lerojd/data/synth/lidar.py -----------------------------------------------------------------------------
+M("lidar-farther-hit-wins", "lerojd/data/synth/lidar.py",
+  "better = t < sub", "better = t > sub", (f"{SYN}::test_lidar_occlusion_by_hand",),
+  "the depth buffer keeps the farthest hit: no occlusion")
+M("lidar-return-law-base-e", "lerojd/data/synth/lidar.py",
+  "return (1.0 - np.exp2(-power)) * (1.0 - spec.dropout)", "return (1.0 - np.exp(-power)) * (1.0 - spec.dropout)",
+  (f"{PHY}::test_lidar_returns_thin_out_with_range_and_darkness",),
+  "a reference surface at the reference range returns 63 % of its beams, not 50 %")
+M("lidar-hits-behind-the-origin", "lerojd/data/synth/lidar.py",
+  "hit = (t_far >= t_near) & (t_near > 0)", "hit = t_far >= t_near", (f"{SYN}::test_lidar_occlusion_by_hand",),
+  "boxes behind the lidar block its rays")
+
+# --- lerojd/data/synth/scene.py -----------------------------------------------------------------------------
+M("ego-speed-doubled", "lerojd/data/synth/scene.py",
+  "return ((self.pose(t + h) @ p) - (self.pose(t - h) @ p))[:3] / (2 * h)",
+  "return ((self.pose(t + h) @ p) - (self.pose(t - h) @ p))[:3] / h",
+  (f"{SYN}::test_compensated_velocity_matches_ego_speed_from_poses",), "the radar's own velocity is twice the ego's")
+M("ego-turned-backwards", "lerojd/data/synth/scene.py",
+  "T[:2, :2] = [[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]]",
+  "T[:2, :2] = [[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]]",
+  (f"{SYN}::test_compensated_velocity_matches_ego_speed_from_poses",), "the ego faces the mirror of its heading")
+M("actor-parts-turned-backwards", "lerojd/data/synth/scene.py",
+  "offset = np.column_stack([c * x - s * y, s * x + c * y, self.part_centre[:, 2]])",
+  "offset = np.column_stack([c * x + s * y, -s * x + c * y, self.part_centre[:, 2]])",
+  ("tests/test_synth_actors.py",), "a turned actor's parts are placed by the inverse rotation")
+
+# --- lerojd/data/synth/actors.py ----------------------------------------------------------------------------
+M("sizes-l-and-w-swapped", "lerojd/data/synth/actors.py",
+  "return np.clip(rng.normal(mean, std), low, high)", "return np.clip(rng.normal(mean, std), low, high)[[1, 0, 2]]",
+  (f"{SYN}::test_labels_are_vod_like", "tests/test_synth_actors.py"), "label sizes come out (w, l, h)")
+M("car-body-to-the-length", "lerojd/data/synth/actors.py",
+  "body_top = 0.62 * h", "body_top = 0.62 * l", ("tests/test_synth_actors.py",),
+  "a car's body reaches 0.62 of its length up, out of its label box")
+M("car-cabin-behind-the-car", "lerojd/data/synth/actors.py",
+  "(*_box(-0.08 * l, 0.0, body_top, h, 0.55 * l, 0.92 * w), 0.6 * refl)]",
+  "(*_box(-0.8 * l, 0.0, body_top, h, 0.55 * l, 0.92 * w), 0.6 * refl)]", ("tests/test_synth_actors.py",),
+  "a car's cabin sits behind the car, outside its label box")
+
+# --- lerojd/data/synth/__init__.py --------------------------------------------------------------------------
+M("synth-overwrites-an-existing-tree", "lerojd/data/synth/__init__.py",
+  "if out_root.exists() and not overwrite:", "if out_root.exists() and overwrite:",
+  (f"{SYN}::test_existing_tree_is_not_overwritten",), "generate replaces an existing tree without --force")
+M("sequence-lengths-one-short", "lerojd/data/synth/__init__.py",
+  "lengths = 1 + np.floor(raw).astype(int)", "lengths = np.floor(raw).astype(int)",
+  (f"{SYN}::test_plan_keeps_whole_sequences_and_two_training_sequences",), "sequences can have no frame")
+M("plan-leaves-one-training-sequence", "lerojd/data/synth/__init__.py",
+  "if n_seq - len(val) <= 2:", "if n_seq - len(val) <= 1:",
+  (f"{SYN}::test_plan_keeps_whole_sequences_and_two_training_sequences",),
+  "the official val set may leave a single training sequence (the split stage needs two)")
+
+# --- lerojd/commands/split.py -------------------------------------------------------------------------------
+SPL = "tests/test_split_command.py"
+M("split-test-is-the-official-train", "lerojd/commands/split.py",
+  'test = sorted(read_frame_ids(layout.image_set("val")))', 'test = sorted(read_frame_ids(layout.image_set("train")))',
+  (SPL,), "the test split is VoD's official training set")
+M("split-ego-position-not-inverted", "lerojd/commands/split.py",
+  'positions.append(np.linalg.inv(pose["odomToCamera"])[:3, 3])', 'positions.append(pose["odomToCamera"][:3, 3])',
+  (SPL,), "sequences are cut on the odometry origin seen from the camera, not the camera's position")
+M("split-ranges-overlap-allowed", "lerojd/commands/split.py",
+  "if set(train) & set(val):", "if set(train) & set(val) and not val:", (SPL,),
+  "overlapping train and val ranges are accepted")
+
+# --- lerojd/commands/fig_qualitative.py ---------------------------------------------------------------------
+FQ = "tests/test_fig_qualitative.py"
+M("busiest-frame-ties-to-the-later", "lerojd/commands/fig_qualitative.py",
+  "key=lambda i: (counts[i], -i)", "key=lambda i: (counts[i], i)", (FQ,), "ties between frames go to the later one")
+M("busiest-frame-counts-every-class", "lerojd/commands/fig_qualitative.py",
+  "counts = [int(np.isin(read_labels(layout.label(f)).name, DETECTION_CLASSES).sum()) for f in frames]",
+  "counts = [len(read_labels(layout.label(f))) for f in frames]", (FQ,),
+  "the busiest frame counts the classes the evaluation ignores too")
+M("qualitative-score-threshold-strict", "lerojd/commands/fig_qualitative.py",
+  "det.select(np.asarray(det.score) >= args.score_threshold)", "det.select(np.asarray(det.score) > args.score_threshold)",
+  (FQ,), "a detection scoring exactly the threshold is not drawn")
+
+# --- lerojd/commands/fig_thinout.py -------------------------------------------------------------------------
+M("fig-thinout-radar-in-the-radar-frame", "lerojd/commands/fig_thinout.py",
+  "transform_points(layout.calib(frame).T_lidar_radar,", "transform_points(layout.calib(frame).T_radar_lidar,",
+  ("tests/test_fig_thinout_command.py",), "the figure's radar points are moved by the inverse transform")
+M("fig-thinout-frame-of-the-last", "lerojd/commands/fig_thinout.py",
+  "frame = args.frame or base.frames[0]", "frame = args.frame or base.frames[-1]",
+  ("tests/test_fig_thinout_command.py",), "without --frame, the last frame is drawn instead of the first")
+M("fig-thinout-thin-arg-split-at-every-colon", "lerojd/commands/fig_thinout.py",
+  'parts = text.split(":", 2)', 'parts = text.split(":")', ("tests/test_fig_thinout_command.py",),
+  "a --thin path that holds a colon is refused")
+
+# --- lerojd/kd/losses.py ------------------------------------------------------------------------------------
+M("kd-confident-threshold-strict", "lerojd/kd/losses.py",
+  ".max(dim=-1).values >= score_thresh", ".max(dim=-1).values > score_thresh", (KDL,),
+  "an anchor whose teacher probability equals the threshold is not distilled")
+M("kd-logit-reg-normalised-over-the-batch", "lerojd/kd/losses.py",
+  "normaliser = mask.sum(dim=1).clamp(min=1).to(student_box.dtype)  # (B,)",
+  "normaliser = mask.sum().clamp(min=1).to(student_box.dtype).expand(b)  # (B,)", (KDL,),
+  "logit-KD regression normalised by the batch's confident anchors, not each sample's")
+M("kd-logit-cls-on-teacher-logits", "lerojd/kd/losses.py",
+  "return F.mse_loss(p_s, torch.sigmoid(teacher_cls).to(p_s.dtype))", "return F.mse_loss(p_s, teacher_cls.to(p_s.dtype))",
+  (KDL,), "student probabilities compared with teacher logits")
+M("kd-label-duplicates-kept", "lerojd/kd/losses.py",
+  "keep &= (iou <= duplicate_iou).all(dim=1)", "keep &= (iou <= duplicate_iou).any(dim=1)", (KDL,),
+  "a teacher box duplicating one GT box is kept when another GT box is far")
+M("kd-label-tau-inclusive", "lerojd/kd/losses.py",
+  'keep = det["scores"] > tau[labels]', 'keep = det["scores"] >= tau[labels]', (KDL,),
+  "a teacher box scoring exactly tau is added")
+
+# --- lerojd/kd/roi_align.py ---------------------------------------------------------------------------------
+M("roi-samples-across-the-length", "lerojd/kd/roi_align.py",
+  "across = steps.view(1, grid, 1) * boxes[:, 4].view(-1, 1, 1)", "across = steps.view(1, grid, 1) * boxes[:, 3].view(-1, 1, 1)",
+  (KDR,), "samples across a box span its length")
+M("roi-y-normalised-by-the-x-range", "lerojd/kd/roi_align.py",
+  "2 * (pts[..., 1] - ymin) / (ymax - ymin) - 1", "2 * (pts[..., 1] - ymin) / (xmax - xmin) - 1",
+  (KDR,), "sample y normalised by the x extent of the range")
+M("roi-align-corners", "lerojd/kd/roi_align.py",
+  'padding_mode="zeros",\n                               align_corners=False)', 'padding_mode="zeros",\n                               align_corners=True)',
+  (KDR,), "grid_sample with align_corners: samples half a cell off")
+M("roi-turned-clockwise", "lerojd/kd/roi_align.py",
+  "y = boxes[:, 1].view(-1, 1, 1) + s * along + c * across", "y = boxes[:, 1].view(-1, 1, 1) - s * along + c * across",
+  (KDR,), "a turned box's samples run along the mirrored heading")
+
+# --- lerojd/kd/config.py ------------------------------------------------------------------------------------
+M("student-epochs-to-the-refine-limit", "lerojd/kd/config.py",
+  "return dataclasses.replace(train, max_epochs_first=kd.epochs,", "return dataclasses.replace(train, max_epochs_refine=kd.epochs,",
+  (KDL,), "the student's epoch limit lands on the refinement stage it never runs")
+M("student-keeps-the-train-lr", "lerojd/kd/config.py",
+  "schedule=dataclasses.replace(train.schedule, lr=kd.lr))", "schedule=train.schedule)", (KDL,),
+  "the student trains at the train config's peak LR, not the KD config's")
+M("kd-tau-range-unchecked", "lerojd/kd/config.py",
+  "if not self.tau or not all(0.0 <= t <= 1.0 for t in self.tau):", "if not self.tau:", (KDL,),
+  "a label-KD threshold above 1 is accepted")
+
+# --- lerojd/kd/distill.py -----------------------------------------------------------------------------------
+M("kd-logit-weights-swapped", "lerojd/kd/distill.py",
+  'out["l_cls"] = w.l_cls * logit_cls_loss', 'out["l_cls"] = w.l_reg * logit_cls_loss', (KDL,),
+  "logit-KD classification weighed by lambda_l-reg")
+M("kd-label-gt-unused", "lerojd/kd/distill.py",
+  "        total, parts = model.weighted_loss(preds, gt, w.cls, w.reg)\n        kd = kd_losses(",
+  '        total, parts = model.weighted_loss(preds, batch["gt_boxes"], w.cls, w.reg)\n        kd = kd_losses(',
+  (KDD,), "label-KD's merged boxes never reach the detection loss")
+M("kd-adapter-always-training", "lerojd/kd/distill.py",
+  "self.adapter.train(model.training)", "self.adapter.train(True)", (KDD,),
+  "the feature adapter's BatchNorm stays in training mode while the student evaluates")
+
+# --- lerojd/kd/teacher.py -----------------------------------------------------------------------------------
+M("teacher-tracks-running-stats", "lerojd/kd/teacher.py",
+  "                    module.track_running_stats = False  # batch statistics, buffers left as they are\n", "",
+  (f"{KDD}::test_teacher_in_train_bn_mode_uses_batch_statistics_but_never_updates",),
+  "a train-mode teacher updates its BatchNorm running statistics")
+M("teacher-sees-the-student-cloud", "lerojd/kd/teacher.py",
+  '"points": s["teacher_points"]}', '"points": s["points"]}', (KDD,),
+  "collate_with_teacher puts the student's points in the teacher's batch")
+M("teacher-modality-unchecked", "lerojd/kd/teacher.py",
+  "if modality is not None and trained_on is not None and trained_on != modality:",
+  "if modality is not None and trained_on is None and trained_on != modality:", (KDD,),
+  "a teacher trained on another modality than --teacher-modality is accepted")
+
+# --- lerojd/kd/engine.py ------------------------------------------------------------------------------------
+KDT = "tests/test_kd_train.py"
+M("teacher-on-the-run-base", "lerojd/kd/engine.py",
+  "base = kd.teacher_base if kd.teacher_base is not None else run_base", "base = run_base",
+  ("tests/test_kd_engine.py",), "the teacher's own base index set is ignored")
+M("teacher-thin-dropped", "lerojd/kd/engine.py",
+  "thin=load_index_set(kd.teacher_thin), config=data)", "thin=None, config=data)", ("tests/test_kd_engine.py",),
+  "the teacher sees its full lidar instead of its thinned set")
+M("resume-key-without-the-teacher", "lerojd/kd/engine.py",
+  "return [self.teacher_weights, self.teacher_thin, self.teacher_base]",
+  "return [self.teacher_thin, self.teacher_base]", ("tests/test_kd_engine.py",),
+  "a student resumes a checkpoint made against another teacher")
+
+# --- lerojd/report/aggregate.py -----------------------------------------------------------------------------
+AGG = "tests/test_report_aggregate.py"
+M("aggregate-every-detector-for-every-experiment", "lerojd/report/aggregate.py",
+  'for detector in exp.get("detectors", manifest["detectors"]):', 'for detector in manifest["detectors"]:',
+  (AGG,), "every detector is expected to have run every experiment")
+M("aggregate-val-from-test", "lerojd/report/aggregate.py",
+  '(("test", test, test_path), ("val", train.get("val") or {}, train_path))',
+  '(("test", test, test_path), ("val", train.get("test") or {}, train_path))', (AGG,),
+  "the val rows hold the training's own test AP")
+M("aggregate-accepts-nan", "lerojd/report/aggregate.py",
+  "if not isinstance(ap, int | float) or not math.isfinite(ap):", "if not isinstance(ap, int | float):",
+  (AGG,), "a NaN AP reaches the tables")
+
+# --- lerojd/report/bootstrap.py -----------------------------------------------------------------------------
+M("bootstrap-90-percent-interval", "lerojd/report/bootstrap.py",
+  '"ci_low": float(np.percentile(draws[key], 2.5)),', '"ci_low": float(np.percentile(draws[key], 5.0)),',
+  (REP,), "the interval's lower end is the 5th percentile")
+M("bootstrap-one-seed-per-resample", "lerojd/report/bootstrap.py",
+  "seeds_a = rng.integers(0, len(runs_a), size=len(runs_a))", "seeds_a = rng.integers(0, len(runs_a), size=1)",
+  (REP,), "each resample draws one of A's seeds instead of as many as A has")
+M("bootstrap-difference-reversed", "lerojd/report/bootstrap.py",
+  '{"diff": point_a[key] - point_b[key],', '{"diff": point_b[key] - point_a[key],', (REP,),
+  "the point estimate is B - A")
+
+# --- lerojd/report/notation.py ------------------------------------------------------------------------------
+M("notation-mstm-share-of-the-first-stage", "lerojd/report/notation.py",
+  'share = f"1-{_fraction(max(lidar_dens), style)}"', 'share = f"1-{_fraction(min(lidar_dens), style)}"',
+  (REP,), "an MSTM chain is named by its first lidar fraction, not its last")
+M("notation-knn-abbreviated", "lerojd/report/notation.py",
+  'SHORT = {"random": "rand", "knn": "knn", "voxel": "vox"}', 'SHORT = {"random": "rand", "knn": "kNN", "voxel": "vox"}',
+  (REP,), "knn is written kNN, not as the paper's knn")
+M("notation-dataset-needs-no-f", "lerojd/report/notation.py",
+  'parts[2].startswith("f") and parts[2][1:].isdigit()', "parts[2][1:].isdigit()", (REP,),
+  "a dataset id with x16 for f16 is accepted")
+
+# --- lerojd/report/paper.py ---------------------------------------------------------------------------------
+PWT = "tests/test_workflow_paper_numbers.py"
+M("paper-table-columns-shifted", "lerojd/report/paper.py",
+  "return {exp: dict(zip(columns, values, strict=True)) for exp, values in rows.items()}",
+  "return {exp: dict(zip(columns[1:] + columns[:1], values, strict=True)) for exp, values in rows.items()}",
+  (REP, PWT), "the paper's numbers are read one column to the left")
+M("paper-detector-tables-of-every-table", "lerojd/report/paper.py",
+  'if "detector" in block}', "}", (REP,), "every paper table counts as a detector's own table")
+M("paper-label-of-the-caption", "lerojd/report/paper.py",
+  'return paper_numbers()["tables"].get(name, {}).get("label")', 'return paper_numbers()["tables"].get(name, {}).get("caption")',
+  (REP, PWT), "a table's source label is its caption")
+
+# --- lerojd/report/tables.py --------------------------------------------------------------------------------
+M("table-cells-of-bev-ap", "lerojd/report/tables.py",
+  'sel = metrics[(metrics["split"] == "test") & (metrics["kind"] == "3d") & (metrics["detector"] == detector)',
+  'sel = metrics[(metrics["split"] == "test") & (metrics["kind"] == "bev") & (metrics["detector"] == detector)',
+  (REP,), "table cells hold BEV AP instead of 3D AP")
+M("table-std-of-the-population", "lerojd/report/tables.py",
+  '"std": grouped.std(ddof=1)', '"std": grouped.std(ddof=0)', (REP,), "the std over seeds divides by n, not n - 1")
+M("ranks-lowest-first", "lerojd/report/tables.py",
+  "distinct = sorted({v for v in values if np.isfinite(v)}, reverse=True)",
+  "distinct = sorted({v for v in values if np.isfinite(v)})", (REP,), "the lowest AP of a column is marked best")
+M("table-deltas-of-the-bev", "lerojd/report/tables.py",
+  'sel = bootstrap[(bootstrap["baseline"] == table.baseline) & (bootstrap["kind"] == "3d")',
+  'sel = bootstrap[(bootstrap["baseline"] == table.baseline) & (bootstrap["kind"] == "bev")', (REP,),
+  "Table 2's differences are taken from the BEV bootstrap")
+
+# --- lerojd/report/table_kd.py ------------------------------------------------------------------------------
+M("kd-table-references-fill-every-column", "lerojd/report/table_kd.py",
+  'return row if variant == "init" else None', "return row", (REP,),
+  "reference rows fill every variant's column with their own run")
+M("kd-table-ranks-the-references", "lerojd/report/table_kd.py",
+  "means = [cells[(t, variant, region)][0] for t in spec.teachers]\n            rank.update({(t, variant, region): r for t, r in zip(spec.teachers,",
+  "means = [cells[(t, variant, region)][0] for t in spec.rows]\n            rank.update({(t, variant, region): r for t, r in zip(spec.rows,",
+  (REP,), "reference rows take part in the column ranking")
+M("kd-table-teacher-best-of-the-column", "lerojd/report/table_kd.py",
+  "means = [cells[(teacher, v, region)][0] for v in spec.variants]",
+  "means = [cells[(t, spec.variants[0], region)][0] for t in spec.teachers]", (REP,),
+  "each teacher's best variant marked from the Init column of all teachers")
+
+# --- lerojd/report/fig_mstm.py ------------------------------------------------------------------------------
+FM = "tests/test_report_fig_mstm.py"
+M("curve-fraction-1-of-the-method", "lerojd/report/fig_mstm.py",
+  '        return f"sstm-{modality}-f1"', '        return f"{method}-{modality}-f1"', (FM,),
+  "the MSTM curve's fraction-1 point looks for an mstm-*-f1 run, which does not exist")
+M("curves-of-val", "lerojd/report/fig_mstm.py",
+  'sel = metrics[(metrics["split"] == "test") & (metrics["kind"] == "3d") & (metrics["class"] == "mAP")',
+  'sel = metrics[(metrics["split"] == "val") & (metrics["kind"] == "3d") & (metrics["class"] == "mAP")', (FM,),
+  "Fig. 3 plots the val mAP")
+M("differences-star-when-the-interval-holds-0", "lerojd/report/fig_mstm.py",
+  'star = " *" if r["ci_low"] > 0 or r["ci_high"] < 0 else ""', 'star = " *" if r["ci_low"] > 0 and r["ci_high"] < 0 else ""',
+  (FM,), "no difference is ever starred")
+
+# --- lerojd/report/fig_thinout.py ---------------------------------------------------------------------------
+FT = "tests/test_fig_thinout.py"
+M("fig-thinout-index-past-the-cloud", "lerojd/report/fig_thinout.py",
+  "if index.size and (index.min() < 0 or index.max() >= n):", "if index.size and (index.min() < 0 or index.max() > n):",
+  (FT,), "an index equal to the cloud size passes the check")
+M("fig-thinout-float-indices", "lerojd/report/fig_thinout.py",
+  "if index.ndim != 1 or (index.size and not np.issubdtype(index.dtype, np.integer)):", "if index.ndim != 1:",
+  (FT,), "float kept-index arrays are accepted")
+M("fig-thinout-strategy-unchecked", "lerojd/report/fig_thinout.py",
+  "if strategy not in STRATEGIES:", "if not strategy:", (FT,), "an unknown strategy's cell is drawn")
+
+# --- lerojd/report/fig_frame.py -----------------------------------------------------------------------------
+FIG = "tests/test_report_figures.py"
+M("frame-figure-mirrored", "lerojd/report/fig_frame.py",
+  "ax.set_xlim(y_max, y_min)  # y points left", "ax.set_xlim(y_min, y_max)  # y points left", (FIG,),
+  "the BEV shows the sensor's left on the right")
+M("frame-figure-names-unchecked", "lerojd/report/fig_frame.py",
+  "    if len(names) != len(boxes):\n        raise ValueError(f\"{len(boxes)} boxes but {len(names)} names\")\n", "",
+  (f"{SYN}::test_render_frame_writes_png_and_pdf",), "boxes and names of different lengths are not named as such")
+M("frame-figure-without-the-pdf", "lerojd/report/fig_frame.py",
+  "tmp_pdf = stack.enter_context(atomic_path(out_pdf)) if out_pdf is not None else None", "tmp_pdf = None",
+  (f"{SYN}::test_render_frame_writes_png_and_pdf",), "the PDF asked for is never written")
+
+# --- lerojd/report/fig_qualitative.py -----------------------------------------------------------------------
+M("qualitative-figure-mirrored", "lerojd/report/fig_qualitative.py",
+  "            ax.set_xlim(y_max, y_min)\n", "            ax.set_xlim(y_min, y_max)\n", (FIG,),
+  "the qualitative panels show the sensor's left on the right")
+M("qualitative-radar-x-across", "lerojd/report/fig_qualitative.py",
+  "ax.scatter(radar[:, 1], radar[:, 0], s=2.0", "ax.scatter(radar[:, 0], radar[:, 1], s=2.0", (FIG,),
+  "radar points drawn with x across and y up")
+M("qualitative-gt-in-detection-blue", "lerojd/report/fig_qualitative.py",
+  '[GT_COLOUR] * len(panel["gt"])', '[DET_COLOURS["Car"]] * len(panel["gt"])', (FIG,),
+  "ground truth drawn in the cars' blue, not orange")
 
 
 MUTANTS: tuple[Mutant, ...] = (*ISSUE7, *_ADDED)
