@@ -1291,7 +1291,8 @@ M("busiest-frame-counts-every-class", "lerojd/commands/fig_qualitative.py",
   "counts = [len(read_labels(layout.label(f))) for f in frames]", (FQ,),
   "the busiest frame counts the classes the evaluation ignores too")
 M("qualitative-score-threshold-strict", "lerojd/commands/fig_qualitative.py",
-  "det.select(np.asarray(det.score) >= args.score_threshold)", "det.select(np.asarray(det.score) > args.score_threshold)",
+  "det.select(np.asarray(det.score) >= args.score_threshold)",
+  "det.select(np.asarray(det.score) > args.score_threshold)",
   (FQ,), "a detection scoring exactly the threshold is not drawn")
 
 # --- lerojd/commands/fig_thinout.py -------------------------------------------------------------------------
@@ -1314,7 +1315,8 @@ M("kd-logit-reg-normalised-over-the-batch", "lerojd/kd/losses.py",
   "normaliser = mask.sum().clamp(min=1).to(student_box.dtype).expand(b)  # (B,)", (KDL,),
   "logit-KD regression normalised by the batch's confident anchors, not each sample's")
 M("kd-logit-cls-on-teacher-logits", "lerojd/kd/losses.py",
-  "return F.mse_loss(p_s, torch.sigmoid(teacher_cls).to(p_s.dtype))", "return F.mse_loss(p_s, teacher_cls.to(p_s.dtype))",
+  "return F.mse_loss(p_s, torch.sigmoid(teacher_cls).to(p_s.dtype))",
+  "return F.mse_loss(p_s, teacher_cls.to(p_s.dtype))",
   (KDL,), "student probabilities compared with teacher logits")
 M("kd-label-duplicates-kept", "lerojd/kd/losses.py",
   "keep &= (iou <= duplicate_iou).all(dim=1)", "keep &= (iou <= duplicate_iou).any(dim=1)", (KDL,),
@@ -1325,13 +1327,15 @@ M("kd-label-tau-inclusive", "lerojd/kd/losses.py",
 
 # --- lerojd/kd/roi_align.py ---------------------------------------------------------------------------------
 M("roi-samples-across-the-length", "lerojd/kd/roi_align.py",
-  "across = steps.view(1, grid, 1) * boxes[:, 4].view(-1, 1, 1)", "across = steps.view(1, grid, 1) * boxes[:, 3].view(-1, 1, 1)",
+  "across = steps.view(1, grid, 1) * boxes[:, 4].view(-1, 1, 1)",
+  "across = steps.view(1, grid, 1) * boxes[:, 3].view(-1, 1, 1)",
   (KDR,), "samples across a box span its length")
 M("roi-y-normalised-by-the-x-range", "lerojd/kd/roi_align.py",
   "2 * (pts[..., 1] - ymin) / (ymax - ymin) - 1", "2 * (pts[..., 1] - ymin) / (xmax - xmin) - 1",
   (KDR,), "sample y normalised by the x extent of the range")
 M("roi-align-corners", "lerojd/kd/roi_align.py",
-  'padding_mode="zeros",\n                               align_corners=False)', 'padding_mode="zeros",\n                               align_corners=True)',
+  'padding_mode="zeros",\n                               align_corners=False)',
+  'padding_mode="zeros",\n                               align_corners=True)',
   (KDR,), "grid_sample with align_corners: samples half a cell off")
 M("roi-turned-clockwise", "lerojd/kd/roi_align.py",
   "y = boxes[:, 1].view(-1, 1, 1) + s * along + c * across", "y = boxes[:, 1].view(-1, 1, 1) - s * along + c * across",
@@ -1339,7 +1343,8 @@ M("roi-turned-clockwise", "lerojd/kd/roi_align.py",
 
 # --- lerojd/kd/config.py ------------------------------------------------------------------------------------
 M("student-epochs-to-the-refine-limit", "lerojd/kd/config.py",
-  "return dataclasses.replace(train, max_epochs_first=kd.epochs,", "return dataclasses.replace(train, max_epochs_refine=kd.epochs,",
+  "return dataclasses.replace(train, max_epochs_first=kd.epochs,",
+  "return dataclasses.replace(train, max_epochs_refine=kd.epochs,",
   (KDL,), "the student's epoch limit lands on the refinement stage it never runs")
 M("student-keeps-the-train-lr", "lerojd/kd/config.py",
   "schedule=dataclasses.replace(train.schedule, lr=kd.lr))", "schedule=train.schedule)", (KDL,),
@@ -1415,7 +1420,8 @@ M("notation-mstm-share-of-the-first-stage", "lerojd/report/notation.py",
   'share = f"1-{_fraction(max(lidar_dens), style)}"', 'share = f"1-{_fraction(min(lidar_dens), style)}"',
   (REP,), "an MSTM chain is named by its first lidar fraction, not its last")
 M("notation-knn-abbreviated", "lerojd/report/notation.py",
-  'SHORT = {"random": "rand", "knn": "knn", "voxel": "vox"}', 'SHORT = {"random": "rand", "knn": "kNN", "voxel": "vox"}',
+  'SHORT = {"random": "rand", "knn": "knn", "voxel": "vox"}',
+  'SHORT = {"random": "rand", "knn": "kNN", "voxel": "vox"}',
   (REP,), "knn is written kNN, not as the paper's knn")
 M("notation-dataset-needs-no-f", "lerojd/report/notation.py",
   'parts[2].startswith("f") and parts[2][1:].isdigit()', "parts[2][1:].isdigit()", (REP,),
@@ -1430,7 +1436,8 @@ M("paper-table-columns-shifted", "lerojd/report/paper.py",
 M("paper-detector-tables-of-every-table", "lerojd/report/paper.py",
   'if "detector" in block}', "}", (REP,), "every paper table counts as a detector's own table")
 M("paper-label-of-the-caption", "lerojd/report/paper.py",
-  'return paper_numbers()["tables"].get(name, {}).get("label")', 'return paper_numbers()["tables"].get(name, {}).get("caption")',
+  'return paper_numbers()["tables"].get(name, {}).get("label")',
+  'return paper_numbers()["tables"].get(name, {}).get("caption")',
   (REP, PWT), "a table's source label is its caption")
 
 # --- lerojd/report/tables.py --------------------------------------------------------------------------------
@@ -1453,8 +1460,10 @@ M("kd-table-references-fill-every-column", "lerojd/report/table_kd.py",
   'return row if variant == "init" else None', "return row", (REP,),
   "reference rows fill every variant's column with their own run")
 M("kd-table-ranks-the-references", "lerojd/report/table_kd.py",
-  "means = [cells[(t, variant, region)][0] for t in spec.teachers]\n            rank.update({(t, variant, region): r for t, r in zip(spec.teachers,",
-  "means = [cells[(t, variant, region)][0] for t in spec.rows]\n            rank.update({(t, variant, region): r for t, r in zip(spec.rows,",
+  "means = [cells[(t, variant, region)][0] for t in spec.teachers]\n"
+  "            rank.update({(t, variant, region): r for t, r in zip(spec.teachers,",
+  "means = [cells[(t, variant, region)][0] for t in spec.rows]\n"
+  "            rank.update({(t, variant, region): r for t, r in zip(spec.rows,",
   (REP,), "reference rows take part in the column ranking")
 M("kd-table-teacher-best-of-the-column", "lerojd/report/table_kd.py",
   "means = [cells[(teacher, v, region)][0] for v in spec.variants]",
@@ -1471,7 +1480,8 @@ M("curves-of-val", "lerojd/report/fig_mstm.py",
   'sel = metrics[(metrics["split"] == "val") & (metrics["kind"] == "3d") & (metrics["class"] == "mAP")', (FM,),
   "Fig. 3 plots the val mAP")
 M("differences-star-when-the-interval-holds-0", "lerojd/report/fig_mstm.py",
-  'star = " *" if r["ci_low"] > 0 or r["ci_high"] < 0 else ""', 'star = " *" if r["ci_low"] > 0 and r["ci_high"] < 0 else ""',
+  'star = " *" if r["ci_low"] > 0 or r["ci_high"] < 0 else ""',
+  'star = " *" if r["ci_low"] > 0 and r["ci_high"] < 0 else ""',
   (FM,), "no difference is ever starred")
 
 # --- lerojd/report/fig_thinout.py ---------------------------------------------------------------------------

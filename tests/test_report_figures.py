@@ -40,7 +40,8 @@ def qualitative_image(tmp_path, name, radar_xy=None, gt=None) -> np.ndarray:
 
 
 def test_qualitative_panels_put_left_on_the_left_and_forward_up(tmp_path):
-    far_left, near_right = qualitative_image(tmp_path, "a", (45.0, 20.0)), qualitative_image(tmp_path, "b", (5.0, -20.0))
+    far_left = qualitative_image(tmp_path, "a", (45.0, 20.0))
+    near_right = qualitative_image(tmp_path, "b", (5.0, -20.0))
     col_a, row_a = columns_rows((far_left - near_right).sum(axis=2) > 1.0)  # radar points: white on dark grey
     col_b, row_b = columns_rows((near_right - far_left).sum(axis=2) > 1.0)
     assert col_a < col_b and row_a < row_b
