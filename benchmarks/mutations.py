@@ -674,9 +674,10 @@ M("dsvt-rectification-always-off", "lerojd/models/dsvt/detector.py",
   "iou_rectifier=None", (DSVT,), "scores are never rectified by the IoU map")
 
 # --- lerojd/models/dsvt/config.py ---------------------------------------------------------------------------
-M("dsvt-stage-shapes-floor", "lerojd/models/dsvt/config.py",
-  "shapes.append((math.ceil(shapes[-1][0] / sx), math.ceil(shapes[-1][1] / sy)))",
-  "shapes.append((shapes[-1][0] // sy, shapes[-1][1] // sx))", (DSVT,), "stage grids divide x by sy and y by sx")
+M("dsvt-feature-map-transposed", "lerojd/models/dsvt/config.py",
+  "return ny // self.feature_stride, nx // self.feature_stride",
+  "return nx // self.feature_stride, ny // self.feature_stride", (DSVT,),
+  "the head's map size is (W, H): targets and maps disagree on a non-square range")
 M("dsvt-feature-stride-inverted", "lerojd/models/dsvt/config.py",
   "return self.bev_stride * self.layer_strides[0] // self.upsample_strides[0]",
   "return self.bev_stride * self.upsample_strides[0] // self.layer_strides[0]", (DSVT,),

@@ -218,3 +218,13 @@ def test_scaling_scales_every_coordinate_about_the_sensor():
     np.testing.assert_array_equal(out[0, 3:], points[0, 3:])
     box = augment.apply_boxes(augment.AugParams(flip=True, scale=1.05), np.array([[10.0, 2.0, -0.5, 4, 2, 1.5, 0.3]]))
     np.testing.assert_allclose(box[0], [10.5, -2.1, -0.525, 4.2, 2.1, 1.575, -0.3], rtol=1e-6)
+
+
+def test_the_loader_order_is_redrawn_every_epoch():
+    # the keys carry the epoch; the order itself must also change with it (docs/conventions.md, section 9)
+    def order(seed, epoch):
+        return [i for batch in epoch_batches(50, 8, seed, epoch) for _, i in batch]
+
+    assert order(3, 1) == order(3, 1) and sorted(order(3, 1)) == list(range(50))
+    assert len({tuple(order(3, e)) for e in range(5)}) == 5
+    assert order(3, 1) != order(4, 1)

@@ -486,3 +486,129 @@ def test_set_attention_is_attention_among_each_sets_real_members():
                 heads.append(w @ v[real, cols])
             ref[real] = attn.out(torch.cat(heads, dim=1))
     torch.testing.assert_close(out.detach(), ref, atol=1e-5, rtol=1e-5)
+
+
+def test_window_positions_are_relative_to_the_window_centre():
+    from lerojd.models.dsvt.attention import window_position
+
+    local = torch.tensor([[0, 0], [11, 5], [6, 3]])
+    relative = torch.tensor([[-6.0, -4.0], [5.0, 1.0], [0.0, -1.0]])  # (x - 12 / 2, y - 8 / 2)
+    torch.testing.assert_close(window_position(local, (12, 8), False), relative)
+    torch.testing.assert_close(window_position(local, (12, 8), True), relative / torch.tensor([6.0, 4.0]) * math.pi)
+
+
+def test_encoder_layers_and_blocks_compose_as_dsvts():
+    """An encoder layer is norm_out(x + norm2(y + ff(y))) with y = norm1(x + attention); a block runs its
+    Y_MAJOR then its X_MAJOR layer (each with its own position embedding) and adds its input back."""
+    from lerojd.models.dsvt.transformer import DSVTBlock
+
+    torch.manual_seed(0)
+    coords = random_pillars(3)
+    win = window_partition(coords, (50, 40), (12, 12), (0, 0))
+    sets = set_partition(win, (12, 12), 36)
+    n, c = len(coords), 8
+    block = DSVTBlock(c, 2, 16, 0.0, "gelu").eval()
+    x, positions = torch.randn(n, c), win.local.float() - 6
+    with torch.no_grad():
+        y = x
+        for order, layer in zip((Y_MAJOR, X_MAJOR), block.encoders, strict=True):
+            pos = block.pos_embeddings[order](positions)
+            att = layer.attn(y, pos, sets.indices[order], sets.padding[order], sets.slot_of_pillar[order])
+            z = layer.norm1(y + att)
+            y = layer.norm_out(layer.norm2(z + layer.ff(z)) + y)
+        torch.testing.assert_close(block(x, positions, sets), block.norm(y + x), atol=1e-5, rtol=1e-5)
+
+
+def test_the_blocks_of_a_stage_alternate_the_plain_and_the_hybrid_partition():
+    torch.manual_seed(0)
+    cfg = tiny_config(num_blocks=[3])
+    dsvt = build_detector(cfg).dsvt.eval()
+    features, coords = torch.randn(300, cfg.d_model), random_pillars(1, grid=cfg.stage_shapes[0], samples=1)[:300]
+    with torch.no_grad():
+        parts = dsvt.partitions(coords, 0)
+        x = features
+        for b, block in enumerate(dsvt.stages[0]):
+            x = block(x, *parts[b % 2])
+        out, _ = dsvt(features, coords)
+    torch.testing.assert_close(out, x)
+
+
+def test_decoding_labels_every_candidate_of_a_class_and_rectifies_per_class():
+    h, w = 16, 20
+    preds = {"hm": torch.full((1, 3, h, w), -9.0), "center": torch.zeros(1, 2, h, w),
+             "center_z": torch.zeros(1, 1, h, w), "dim": torch.log(torch.full((1, 3, h, w), 0.6)),
+             "rot": torch.zeros(1, 2, h, w), "iou": torch.zeros(1, 1, h, w)}  # predicted IoU 0.5 everywhere
+    preds["rot"][:, 0] = 1.0
+    for y, x, logit in ((2, 3, 2.0), (12, 15, 1.0), (7, 9, 0.5)):  # three cyclists far apart
+        preds["hm"][0, 2, y, x] = logit
+    preds["hm"][0, 0, 9, 1] = 1.5  # and a car
+    r = torch.tensor([0.68, 0.71, 0.65])
+    out = decode_center(preds, point_cloud_range=(0.0, -3.2, -3.0, 8.0, 3.2, 2.0), cell=(0.4, 0.4), max_objects=10,
+                        score_thresh=0.1, post_center_limit_range=(-80, -80, -10, 80, 80, 10), iou_rectifier=r,
+                        nms_thresh=0.01, nms_pre_max=100, nms_post_max=10)[0]
+    def rectified(logit: float, label: int) -> float:  # score^(1 - r) iou^r with the class's own r
+        return float(torch.sigmoid(torch.tensor(logit)) ** (1 - r[label]) * 0.5 ** r[label])
+
+    assert sorted(out["labels"].tolist()) == [0, 2, 2, 2]
+    assert float(out["scores"][out["labels"] == 0][0]) == pytest.approx(rectified(1.5, 0), rel=1e-5)
+    cyclists = sorted(out["scores"][out["labels"] == 2].tolist(), reverse=True)
+    assert cyclists == pytest.approx([rectified(v, 2) for v in (2.0, 1.0, 0.5)], rel=1e-5)
+
+
+def test_the_detector_decodes_with_the_configured_rectifier_and_scales_its_loss_parts():
+    torch.manual_seed(0)
+    cfg = tiny_config()
+    model = build_detector(cfg).eval()
+    batch = tiny_batch()
+    with torch.no_grad():
+        preds = model(batch)
+        kw = {"point_cloud_range": cfg.point_cloud_range, "cell": model.cell, "max_objects": cfg.max_obj_per_sample,
+              "score_thresh": cfg.score_thresh, "post_center_limit_range": cfg.post_center_limit_range,
+              "nms_thresh": cfg.nms_thresh, "nms_pre_max": cfg.nms_pre_max, "nms_post_max": cfg.nms_post_max}
+        preds["hm"] = preds["hm"] + 3.0  # scores well above the threshold
+        got = model.decode(preds)
+        want = decode_center(preds, iou_rectifier=torch.tensor(cfg.iou_rectifier), **kw)
+        plain = decode_center(preds, iou_rectifier=None, **kw)
+    assert cfg.use_iou_to_rectify_score and len(got[0]["scores"]) > 0
+    for a, b in zip(got, want, strict=True):
+        assert torch.equal(a["scores"], b["scores"]) and torch.equal(a["boxes"], b["boxes"])
+    assert not torch.equal(got[0]["scores"], plain[0]["scores"])
+    model.train()
+    preds = model(batch)
+    _, ones = model.weighted_loss(preds, batch["gt_boxes"], 1.0, 1.0)
+    _, scaled = model.weighted_loss(preds, batch["gt_boxes"], 0.5, 3.0)
+    for key, factor in (("hm", 0.5), ("loc", 3.0), ("iou", 3.0), ("iou_reg", 3.0)):
+        assert float(scaled[key].detach()) == pytest.approx(factor * float(ones[key].detach()), rel=1e-5), key
+
+
+def test_the_paper_bev_backbone_levels_are_residual_blocks_as_dsvts():
+    """docs/dsvt.md, section 1.6: a level is a BasicBlock with the level's stride and a projecting 1x1 shortcut,
+    then layer_num plain BasicBlocks; a BasicBlock is ReLU(body(x) + shortcut(x))."""
+    from lerojd.models.dsvt.bev_backbone import BasicBlock
+
+    torch.manual_seed(0)
+    cfg = load_model_config(YAML, "paper")
+    backbone = build_detector(cfg).backbone.eval()
+    for level, n, stride in zip(backbone.blocks, cfg.layer_nums, cfg.layer_strides, strict=True):
+        blocks = list(level)
+        assert len(blocks) == 1 + n and all(isinstance(b, BasicBlock) for b in blocks)
+        assert blocks[0].body[0].stride == (stride, stride)
+        assert isinstance(blocks[0].shortcut, torch.nn.Sequential)  # projected, also where the width stays
+        assert all(isinstance(b.shortcut, torch.nn.Identity) for b in blocks[1:])
+    x = torch.randn(1, cfg.d_model, 16, 16)
+    with torch.no_grad():
+        out = backbone(x)
+        block = backbone.blocks[1][0]
+        y = torch.randn(1, cfg.num_filters[0], 8, 8)
+        torch.testing.assert_close(block(y), torch.relu(block.body(y) + block.shortcut(y)))
+    assert out.shape == (1, sum(cfg.num_upsample_filters), 16, 16) and bool((out >= 0).all())
+    assert bool((block(y) == 0).any())  # the ReLU clips: without it the sum would be negative somewhere
+
+
+def test_the_feature_map_size_follows_a_non_square_range():
+    cfg = tiny_config(point_cloud_range=[0.0, -3.2, -3.0, 12.8, 3.2, 2.0])
+    assert cfg.grid_size == (32, 16, 1) and cfg.feature_map_size == (8, 16)
+    model = build_detector(cfg).eval()
+    with torch.no_grad():
+        preds = model(tiny_batch())
+    assert preds["hm"].shape[-2:] == cfg.feature_map_size

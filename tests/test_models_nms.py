@@ -74,3 +74,13 @@ def test_decoding_with_the_target_direction_bin_recovers_the_heading():
     out = decode_with_direction(deltas, dir_logits, anchors, 0.78539, 0.0, 2)[0, :, 6]
     torch.testing.assert_close(torch.cos(out), torch.cos(yaw), atol=1e-4, rtol=0)
     torch.testing.assert_close(torch.sin(out), torch.sin(yaw), atol=1e-4, rtol=0)
+
+
+def test_a_score_equal_to_the_threshold_is_kept():
+    # OpenPCDet keeps scores >= SCORE_THRESH; the threshold here is exactly the second box's float32 score
+    boxes = torch.tensor([[5.0, 0.0, 0.0, 3.9, 1.6, 1.5, 0.0], [15.0, 0.0, 0.0, 0.8, 0.6, 1.7, 0.0]])
+    logits = torch.tensor([[2.0, -9.0, -9.0], [-9.0, -0.5, -9.0]])
+    thresh = float(torch.sigmoid(torch.tensor(-0.5)))
+    out = select_detections(boxes, logits, thresh, 4096, 0.01, 500)
+    assert out["labels"].tolist() == [0, 1]
+    assert select_detections(boxes, logits, thresh + 1e-6, 4096, 0.01, 500)["labels"].tolist() == [0]

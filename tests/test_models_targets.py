@@ -93,3 +93,20 @@ def test_batched_assignment_on_candidates_equals_the_full_assignment():
         assert torch.equal(labels[b], ref_l)
         torch.testing.assert_close(targets[b], ref_t)
     assert int((labels[0] > 0).sum()) >= 6 and set(labels[2].tolist()) == {0}
+
+
+def test_batched_assignment_keeps_the_ignore_band_and_the_forced_anchors():
+    # the hand cases above, through the batched assignment, in the second frame of a batch
+    anchors, classes = grid_anchors()
+    gt = torch.zeros(2, 2, 8)
+    gt[0, 0] = torch.tensor([2.0, -6.0, 0.32, 0.8, 0.6, 1.73, 0.0, 2])  # a pedestrian on an anchor
+    gt[1, 0] = torch.tensor([10.9, 4.0, 0.08, 3.9, 1.6, 1.56, 0.0, 1])  # IoU 0.625 and 0.56 (ignored)
+    gt[1, 1] = torch.tensor([6.5, 0.0, 0.32, 0.8, 0.6, 1.73, 0.0, 2])  # best IoU 0.23: forced positive
+    labels, targets = assign_targets(anchors, GRID, classes, gt, MATCHED, UNMATCHED)
+    assert labels[1, index(6, 5, 0, 0)] == 1 and labels[1, index(6, 6, 0, 0)] == -1
+    assert labels[1, index(4, 3, 1, 0)] == 2
+    assert int((labels[1] > 0).sum()) == 2 and int((labels[1] == -1).sum()) == 1
+    # frame 0: the pedestrian anchor it stands on, and the turned one (IoU 0.36 / 0.6 = 0.6 >= 0.5)
+    assert labels[0, index(1, 1, 1, 0)] == labels[0, index(1, 1, 1, 1)] == 2 and int((labels[0] != 0).sum()) == 2
+    best = index(4, 3, 1, 0)
+    torch.testing.assert_close(decode_boxes(targets[1, best:best + 1], anchors[best:best + 1]), gt[1, 1:2, :7])

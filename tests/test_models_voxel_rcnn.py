@@ -325,3 +325,133 @@ def test_kd_variants_of_the_study_train_both_stages(variant):
     assert student.roi_head.cls_out.weight.grad is not None
     if variant == "feature":
         assert parts["feat"] > 0 and distiller.adapter[0].weight.grad is not None
+
+
+# --- voxels and height compression by hand -------------------------------------------------------------------
+
+def test_voxels_are_sample_z_y_x_with_the_mean_of_their_points():
+    from lerojd.models.voxel_rcnn.backbone3d import voxelize
+
+    # RANGE and VOXEL: 32 x 32 x 16 voxels of 0.25 m; column 0 of a point is its sample
+    pts = torch.zeros((4, 10))
+    pts[:, 1:4] = torch.tensor([[1.1, -3.9, -1.9], [1.2, -3.8, -1.8], [6.3, 2.6, 0.6], [0.1, 0.1, 1.9]])
+    pts[:, 4] = torch.tensor([1.0, 3.0, 5.0, 7.0])  # rcs
+    pts[3, 0] = 1  # the last point in sample 1
+    feats, coords = voxelize(pts, RANGE, VOXEL, max_points=4, max_voxels=100, radar_priority=True, columns=(0, 3))
+    # x index floor((x - 0) / 0.25), y floor((y + 4) / 0.25), z floor((z + 2) / 0.25)
+    assert coords.tolist() == [[0, 0, 0, 4], [0, 10, 26, 25], [1, 15, 16, 0]]
+    torch.testing.assert_close(feats, torch.tensor([[1.15, 2.0], [6.3, 5.0], [0.1, 7.0]]))
+
+
+def test_height_compression_stacks_z_into_channel_c_times_depth_plus_z():
+    from lerojd.models.voxel_rcnn.backbone3d import height_compression
+    from lerojd.ops.sparse_conv import SparseVolume
+
+    coords = torch.tensor([[0, 0, 1, 2], [0, 1, 1, 2], [1, 1, 0, 0]])
+    feats = torch.tensor([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])  # C = 2 channels, D = 2 layers
+    bev = height_compression(SparseVolume(feats, coords, (2, 3, 4), 2))
+    assert bev.shape == (2, 4, 3, 4)
+    assert bev[0, :, 1, 2].tolist() == [1.0, 3.0, 2.0, 4.0]  # channel c * D + z
+    assert bev[1, :, 0, 0].tolist() == [0.0, 5.0, 0.0, 6.0]
+    assert float(bev.abs().sum()) == 21.0
+
+
+# --- the second stage's rules by hand ------------------------------------------------------------------------
+
+def test_foreground_rois_start_at_the_regression_threshold():
+    # OpenPCDet's ProposalTargetLayer: foreground is IoU >= min(reg_fg 0.55, cls_fg 0.75), so 0.6 is foreground
+    iou = torch.cat([torch.full((10,), 0.6), torch.full((100,), 0.05)])
+    rows = subsample(iou, 16, 0.5, 0.55, 0.75, 0.1, 0.8, torch.Generator().manual_seed(0))
+    assert int((iou[rows] == 0.6).sum()) == 8 and rows[:8].unique().numel() == 8
+
+
+def test_the_corner_loss_takes_the_nearer_of_a_box_and_its_half_turn():
+    from lerojd.models.voxel_rcnn.proposals import corner_loss
+
+    gt = torch.tensor([[10.0, 2.0, -0.5, 4.0, 2.0, 1.5, 0.3], [10.0, 2.0, -0.5, 4.0, 2.0, 1.5, 0.3]])
+    pred = gt.clone()
+    pred[0, 6] += math.pi  # the same box heading the other way: no corner error
+    pred[1, 0] += 0.5  # moved 0.5 m along x: every corner 0.5 m off, smooth-L1 0.5 * 0.5^2
+    torch.testing.assert_close(corner_loss(pred, gt), torch.tensor([0.0, 0.125]), atol=1e-5, rtol=0)
+
+
+def test_a_roi_on_its_ground_truth_has_zero_residuals_and_losses():
+    from lerojd.models.voxel_rcnn.roi_head import rcnn_loss
+
+    cfg = load_model_config(YAML, "small")
+    rois = torch.tensor([[10.0, 2.0, -0.5, 4.0, 2.0, 1.5, 0.7], [20.0, -3.0, -0.4, 0.8, 0.6, 1.7, -2.0],
+                         [30.0, 5.0, -0.5, 1.8, 0.6, 1.7, 1.0], [40.0, 0.0, -0.5, 4.0, 2.0, 1.5, 0.0]])
+    gt = torch.zeros((1, 4, 8))
+    gt[0, :3, :7], gt[0, :3, 7] = rois[:3], torch.tensor([1.0, 2.0, 3.0])
+    gt[0, 1, 0] += 0.1  # the pedestrian's RoI is 0.1 m off: IoU 0.75 / 0.85 (> 0.55, regressed)
+    targets = roi_targets(rois, torch.tensor([0, 1, 2, 0]), torch.zeros(4, dtype=torch.long), gt,
+                          reg_fg_thresh=0.55, cls_fg_thresh=0.75, cls_bg_thresh=0.25)
+    assert targets["reg_mask"].tolist() == [True, True, True, False]
+    residual = encode_boxes(targets["gt_canonical"], local_anchors(rois))
+    torch.testing.assert_close(residual[[0, 2]], torch.zeros(2, 7), atol=1e-5, rtol=0)
+    # its offset (0.1, 0) turned by -yaw = +2.0 rad into the RoI's frame, over the RoI's BEV diagonal 1.0
+    torch.testing.assert_close(residual[1], torch.tensor([0.1 / math.hypot(0.8, 0.6) * math.cos(2.0),
+                                                          0.1 / math.hypot(0.8, 0.6) * math.sin(2.0), 0, 0, 0, 0, 0]),
+                               atol=1e-5, rtol=0)
+    weights = torch.ones(7)
+    loss = rcnn_loss(torch.zeros(4), residual, rois, targets, cfg, weights)
+    assert float(loss["rcnn_reg"]) == pytest.approx(0.0, abs=1e-9) and float(loss["rcnn_corner"]) < 1e-9
+    off = residual.clone()
+    off[:, 0] += 1.0  # every residual 1 off in x: smooth-L1 1 - 0.5 / 9 on each of the 3 regressed RoIs
+    expected = 3 * (1.0 - 0.5 * cfg.smooth_l1_beta) / 3 * cfg.rcnn_reg_weight
+    assert float(rcnn_loss(torch.zeros(4), off, rois, targets, cfg, weights)["rcnn_reg"]) == pytest.approx(expected)
+
+
+def test_bounded_nms_suppresses_cars_end_to_end():
+    # two cars 2.5 m apart along their length: IoU 1.4 * 1.6 / (2 * 6.24 - 2.24) = 0.22 > 0.1
+    boxes = torch.tensor([[0.0, 0.0, 0.0, 3.9, 1.6, 1.5, 0.0], [2.5, 0.0, 0.0, 3.9, 1.6, 1.5, 0.0],
+                          [0.0, 2.5, 0.0, 3.9, 1.6, 1.5, math.pi / 2], [0.0, 5.0, 0.0, 3.9, 1.6, 1.5, math.pi / 2]])
+    scores = torch.tensor([0.9, 0.8, 0.7, 0.6])
+    assert rotated_nms(boxes, scores, 0.1).tolist() == [0, 2]
+    assert bounded_rotated_nms(boxes, scores, 0.1, 10).tolist() == [0, 2]
+
+
+def test_decoding_keeps_each_frames_refined_boxes_in_that_frame():
+    model = small_model().eval()
+    rois = torch.tensor([[10.0, 2.0, -0.5, 3.9, 1.6, 1.5, 0.3], [20.0, -5.0, -0.5, 0.8, 0.6, 1.7, 1.0],
+                         [30.0, 4.0, -0.5, 1.8, 0.6, 1.7, -1.0]])
+    preds = {"cls": torch.zeros(2, 1, 1, 1), "rois": rois, "roi_batch": torch.tensor([0, 1, 1]),
+             "roi_labels": torch.tensor([0, 1, 2]), "rcnn_cls": torch.tensor([2.0, 1.0, 0.5]),
+             "rcnn_reg": torch.zeros(3, 7)}
+    dets = model.decode(preds)  # zero residuals: the refined boxes are the RoIs
+    torch.testing.assert_close(dets[0]["boxes"], rois[:1])
+    torch.testing.assert_close(dets[1]["boxes"], rois[1:])
+    assert dets[1]["labels"].tolist() == [1, 2]
+    torch.testing.assert_close(dets[1]["scores"], torch.sigmoid(torch.tensor([1.0, 0.5])))
+
+
+def test_evaluation_keeps_the_eval_proposal_and_voxel_limits():
+    import dataclasses
+
+    torch.manual_seed(0)
+    cfg = dataclasses.replace(load_model_config(YAML, "small"), proposal_post_eval=3, proposal_pre_eval=64)
+    model = build_detector(cfg)
+    batch = tiny_batch()
+    with torch.no_grad():
+        preds = model.eval()(batch)
+    assert torch.bincount(preds["roi_batch"]).tolist() == [3, 3]
+    model.vfe.max_voxels_train, model.vfe.max_voxels_eval = 50, 70
+    assert model.train().vfe(batch["points"])[0].shape[0] == 100  # 50 per frame
+    assert model.eval().vfe(batch["points"])[0].shape[0] == 140
+
+
+def test_the_roi_heads_losses_follow_the_kd_lambdas():
+    model, batch = small_model(), tiny_batch()
+    torch.manual_seed(0)
+    preds = model.train()(batch)
+    _, ones = model.weighted_loss(preds, batch["gt_boxes"], 1.0, 1.0)
+    _, scaled = model.weighted_loss(preds, batch["gt_boxes"], 0.5, 3.0)
+    for key, factor in (("cls", 0.5), ("rcnn_cls", 0.5), ("loc", 3.0), ("dir", 3.0), ("rcnn_reg", 3.0),
+                        ("rcnn_corner", 3.0)):
+        assert float(scaled[key].detach()) == pytest.approx(factor * float(ones[key].detach()), rel=1e-5), key
+
+
+def test_a_score_target_band_must_rise():
+    d = {**load_model_config(YAML, "small").to_dict(), "cls_bg_thresh": 0.8}
+    with pytest.raises(ConfigError, match="cls_bg_thresh < cls_fg_thresh"):
+        model_config_from_dict(d)
