@@ -311,7 +311,7 @@ M("augmentation-draw-ignores-the-epoch", "lerojd/datasets.py",
   (DS,), "a sample gets the same flip, scale and shuffle every epoch")
 M("epoch-order-ignores-the-epoch", "lerojd/datasets.py",
   "np.random.default_rng([seed, epoch, 2**31 - 1])", "np.random.default_rng([seed, 2**31 - 1])",
-  (f"{DS}::test_epoch_batches_are_a_seeded_permutation",), "every epoch visits the frames in the same order")
+  (DS,), "every epoch visits the frames in the same order")
 M("lidar-rows-before-radar", "lerojd/datasets.py",
   "cloud = np.concatenate(parts, axis=0)", "cloud = np.concatenate(parts[::-1], axis=0)",
   (DS,), "RL clouds stack lidar first")
@@ -737,7 +737,7 @@ M("local-anchors-keep-the-yaw", "lerojd/models/voxel_rcnn/roi_head.py",
 M("nms-bound-extents-swapped", "lerojd/models/voxel_rcnn/proposals.py",
   "half = torch.stack([boxes[:, 3] * c + boxes[:, 4] * s, boxes[:, 3] * s + boxes[:, 4] * c], dim=1) / 2",
   "half = torch.stack([boxes[:, 3] * s + boxes[:, 4] * c, boxes[:, 3] * c + boxes[:, 4] * s], dim=1) / 2",
-  (f"{VR}::test_bounded_nms_keeps_what_rotated_nms_keeps",), "the overlap bound's rectangle is turned 90 degrees")
+  (VR,), "the overlap bound's rectangle is turned 90 degrees")
 M("foreground-above-the-larger-threshold", "lerojd/models/voxel_rcnn/proposals.py",
   "fg = (max_iou >= min(reg_fg_thresh, cls_fg_thresh))", "fg = (max_iou >= max(reg_fg_thresh, cls_fg_thresh))",
   (VR,), "foreground RoIs need IoU >= 0.75 instead of 0.55")
@@ -869,7 +869,7 @@ M("threshold-step-of-41-points", "lerojd/evaluation/matching.py",
   "current += 1 / (num_sample_pts - 1.0)", "current += 1 / num_sample_pts", (EV, "tests/test_evaluate_devkit.py"),
   "score thresholds sampled at recall steps of 1/41 instead of 1/40")
 M("tp-takes-the-lowest-score", "lerojd/evaluation/matching.py",
-  "pick = s.argmax(axis=1)", "pick = np.where(free, -s, np.inf).argmin(axis=1)",
+  "pick = s.argmax(axis=1)", "pick = np.where(free, s, np.inf).argmin(axis=1)",
   (EV, "tests/test_evaluate_devkit.py"), "the threshold pass matches each box to its lowest-scoring candidate")
 
 # --- lerojd/evaluation/overlaps.py --------------------------------------------------------------------------
@@ -891,7 +891,7 @@ M("pairs-of-the-first-frame", "lerojd/evaluation/overlaps.py",
 
 # --- lerojd/evaluation/protocol.py (five more in the issue-7 block above) -----------------------------------
 M("iou-threshold-one-allowed", "lerojd/evaluation/protocol.py",
-  "not 0.0 <= value < 1.0", "not 0.0 <= value <= 1.0", (f"{EV}::test_iou_set_parsing",),
+  "not 0.0 <= value < 1.0", "not 0.0 <= value <= 1.0", (EV,),
   "an IoU threshold of 1 (no box can match) is accepted")
 
 # --- lerojd/predictions.py ----------------------------------------------------------------------------------
@@ -1080,16 +1080,17 @@ M("config-error-is-a-data-error", "lerojd/errors.py",
   "a bad config value is reported as a data (file) error")
 
 # --- lerojd/commands/anchor_heights.py ----------------------------------------------------------------------
-WR = "tests/test_workflow_report.py::test_anchor_heights_are_measured_in_the_radar_frame"
+WR = ("tests/test_workflow_report.py::test_anchor_heights_are_measured_in_the_radar_frame",
+      "tests/test_anchor_heights.py")
 M("anchor-heights-in-the-camera-frame", "lerojd/commands/anchor_heights.py",
-  "layout.calib(frame).T_radar_cam))", "np.eye(4)))", (WR,), "bottom heights measured on camera-frame boxes")
+  "layout.calib(frame).T_radar_cam))", "np.eye(4)))", WR, "bottom heights measured on camera-frame boxes")
 M("anchor-heights-rounding-step", "lerojd/commands/anchor_heights.py",
   'anchor["bottom_height"] = round(round(float(height) / STEP) * STEP, 2)',
   'anchor["bottom_height"] = round(float(height), 1)',
-  (WR,), "heights rounded to 0.1 m instead of 0.05 m")
+  WR, "heights rounded to 0.1 m instead of 0.05 m")
 M("anchor-heights-of-the-base-block-only", "lerojd/commands/anchor_heights.py",
   'blocks = [anchors] + [s["anchors"] for s in (doc.get("scales") or {}).values() if s and "anchors" in s]',
-  "blocks = [anchors]", (WR,), "a scale's own anchors keep their configured heights")
+  "blocks = [anchors]", WR, "a scale's own anchors keep their configured heights")
 
 # --- lerojd/commands/thin.py --------------------------------------------------------------------------------
 M("thin-parent-check-inverted", "lerojd/commands/thin.py",
@@ -1100,8 +1101,7 @@ M("thin-step-of-the-denominator", "lerojd/commands/thin.py",
   "the halving step is D / 2 instead of log2 D")
 M("thin-manifest-parent-is-base", "lerojd/commands/thin.py",
   'manifest["parent"] = str(args.parent) if args.parent else "base"', 'manifest["parent"] = "base"',
-  (f"{MAT}::test_thin_chain_nested_exact_counts_and_matches_thin",),
-  "every manifest says it was built from the base set")
+  (MAT,), "every manifest says it was built from the base set")
 
 # --- lerojd/commands/export.py ------------------------------------------------------------------------------
 EXP = "tests/test_export.py"

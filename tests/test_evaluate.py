@@ -336,3 +336,33 @@ def test_cuda_gives_the_same_numbers():
 
 def _cat(a: Labels, b: Labels) -> Labels:
     return Labels(**{k: np.concatenate([np.asarray(getattr(a, k)), np.asarray(getattr(b, k))]) for k in a.__dict__})
+
+
+def test_bev_and_3d_ap_use_their_own_overlaps():
+    # right footprint, wrong height: BEV IoU 1, 3D IoU 0 (camera y is down; the detection floats 3 m up)
+    gt = repeat([{"name": "Car", "x": 0.0, "z": 10.0}])
+    preds = {f: labels([{"name": "Car", "x": 0.0, "z": 10.0, "score": 0.9}]) for f in gt}
+    for det in preds.values():
+        det.loc[:, 1] -= 3.0
+    result = evaluate(gt, preds)
+    assert ap(result, metric="bev") == 100.0 and ap(result, metric="3d") == 0.0
+
+
+def test_an_overlap_equal_to_the_threshold_does_not_match():
+    # the devkit compares overlaps with a strict `>` (docs/evaluation.md, section 8)
+    gt = repeat([{"name": "Car", "x": 0.0, "z": 10.0}])
+    preds = {f: labels([{"name": "Car", "x": 0.9, "z": 10.0, "score": 0.9}]) for f in gt}
+    frame_set = prepare(gt, preds)
+    bev, d3 = float(frame_set.pairs.bev[0]), float(frame_set.pairs.d3[0])
+    assert 0.25 < bev < 1.0 and 0.25 < d3 < 1.0
+    at = {"Car": {"bev": bev, "3d": d3}, "Pedestrian": 0.25, "Cyclist": 0.25}
+    below = {"Car": {"bev": np.nextafter(bev, 0.0), "3d": np.nextafter(d3, 0.0)}, "Pedestrian": 0.25, "Cyclist": 0.25}
+    assert ap(score(frame_set, iou=at), metric="bev") == ap(score(frame_set, iou=at)) == 0.0
+    assert ap(score(frame_set, iou=below), metric="bev") == ap(score(frame_set, iou=below)) == 100.0
+
+
+def test_an_iou_threshold_of_one_is_refused():
+    for bad in ("Car=1.0,Pedestrian=0.5,Cyclist=0.5", {"Car": 0.7, "Pedestrian": {"bev": 1.0, "3d": 0.5},
+                                                        "Cyclist": 0.5}):
+        with pytest.raises(ConfigError, match="in \\[0, 1\\)"):
+            iou_set(bad)

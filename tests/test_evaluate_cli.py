@@ -90,3 +90,15 @@ def test_bad_input_stops_with_file_and_line(tmp_path, capsys):
     assert run("--gt-dir", gt_dir, "--pred-dir", dt_dir, "--out", out, "--iou", "Car=0.7") == 2
     assert "iou.Pedestrian" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_predictions_changed_after_they_were_written_are_refused(tmp_path, capsys):
+    from lerojd.io import write_folder_manifest
+
+    gt_dir, dt_dir = write_scene(tmp_path, 3, 12)
+    write_folder_manifest(dt_dir)  # as `lerojd predict` leaves the folder
+    assert run("--gt-dir", gt_dir, "--pred-dir", dt_dir, "--out", tmp_path / "m.json") == 0
+    first = sorted(dt_dir.glob("*.txt"))[0]
+    first.write_text(first.read_text().replace("0.", "1.", 1))
+    assert run("--gt-dir", gt_dir, "--pred-dir", dt_dir, "--out", tmp_path / "m.json") == 2
+    assert f"{first}: corrupt or changed" in capsys.readouterr().err

@@ -108,3 +108,18 @@ def test_vectorised_label_parsing_equals_the_line_by_line_reader(tmp_path):
         fast, ref = read_labels(path), _parse_labels_by_line(path.read_text(), str(path))
         for key, value in ref.__dict__.items():
             np.testing.assert_array_equal(getattr(fast, key), value, err_msg=f"{path.name} {key}")
+
+
+def test_a_box_reaching_behind_the_camera_is_boxed_by_its_front_corners():
+    from lerojd.predictions import project_boxes_2d
+    from tests.rig import AXES, P2
+
+    T = np.eye(4)
+    T[:3, :3] = AXES  # sensor (x forward, y left, z up) = camera (z, -x, -y), both at the same origin
+    box = np.array([[0.5, 0.0, 0.0, 4.0, 2.0, 1.5, 0.0]])  # spans x -1.5 .. 2.5 m: half of it behind
+    fx, cx, cy = P2[0, 0], P2[0, 2], P2[1, 2]
+    # the four corners at x = 2.5 m, y = +-1 m, z = +-0.75 m
+    expected = [cx - fx * 1.0 / 2.5, cy - fx * 0.75 / 2.5, cx + fx * 1.0 / 2.5, cy + fx * 0.75 / 2.5]
+    np.testing.assert_allclose(project_boxes_2d(box, T, P2)[0], expected, rtol=1e-9)
+    behind = np.array([[-5.0, 0.0, 0.0, 4.0, 2.0, 1.5, 0.0]])
+    np.testing.assert_array_equal(project_boxes_2d(behind, T, P2)[0], [0, 0, 0, 0])

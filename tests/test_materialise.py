@@ -135,3 +135,11 @@ def test_each_frame_draws_from_its_own_seed(vod_root, tmp_path):
         np.testing.assert_array_equal(half[frame], kept)
         np.testing.assert_array_equal(quarter[frame], kept[thinout.halve("random", lidar[kept], seed=(7, int(frame)),
                                                                           step=2)])
+
+
+def test_each_manifest_names_its_parent(vod_root, tmp_path):
+    run_dedup(vod_root, tmp_path)
+    assert run_thin(vod_root, tmp_path, "voxel", 2) == 0
+    assert run_thin(vod_root, tmp_path, "voxel", 4, 2) == 0
+    assert json.loads((tmp_path / "voxel2.json").read_text())["parent"] == "base"
+    assert json.loads((tmp_path / "voxel4.json").read_text())["parent"] == str(tmp_path / "voxel2.npz")
