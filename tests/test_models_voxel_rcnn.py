@@ -444,7 +444,14 @@ def test_the_roi_heads_losses_follow_the_kd_lambdas():
     model, batch = small_model(), tiny_batch()
     torch.manual_seed(0)
     preds = model.train()(batch)
+    # RoIs on the ground truth, 0.2 m off, with residuals 0.1 off: every RoI term is non-zero
+    gt = batch["gt_boxes"][batch["gt_boxes"][..., 7] > 0]
+    preds["rois"] = gt[:, :7] + torch.tensor([0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    preds["roi_batch"] = torch.arange(2).repeat_interleave(3)
+    preds["roi_labels"] = gt[:, 7].long() - 1
+    preds["rcnn_cls"], preds["rcnn_reg"] = torch.zeros(6), torch.full((6, 7), 0.1)
     _, ones = model.weighted_loss(preds, batch["gt_boxes"], 1.0, 1.0)
+    assert all(float(ones[k].detach()) > 0 for k in ("rcnn_cls", "rcnn_reg", "rcnn_corner"))
     _, scaled = model.weighted_loss(preds, batch["gt_boxes"], 0.5, 3.0)
     for key, factor in (("cls", 0.5), ("rcnn_cls", 0.5), ("loc", 3.0), ("dir", 3.0), ("rcnn_reg", 3.0),
                         ("rcnn_corner", 3.0)):
