@@ -1158,7 +1158,8 @@ M("points-in-boxes-height-of-the-length", "lerojd/boxes.py",
 # --- lerojd/data/vod.py -------------------------------------------------------------------------------------
 M("radar-folders-swapped", "lerojd/data/vod.py",
   'RADAR_DIRS = {1: "radar", 5: "radar_5frames"}', 'RADAR_DIRS = {1: "radar_5frames", 5: "radar"}',
-  (f"{DS}::test_single_scan_radar_is_configurable",), "radar_scans 1 reads the 5-scan folder and 5 the single scan")
+  (f"{DS}::test_single_scan_radar_is_configurable", "tests/test_vod_layout.py"),
+  "radar_scans 1 reads the 5-scan folder and 5 the single scan")
 M("label-location-off-by-one", "lerojd/data/vod.py",
   "loc=values[:, 10:13], ry=values[:, 13],", "loc=values[:, 9:12], ry=values[:, 13],", (IO,),
   "a label's location is read from the length and the first two coordinates")
@@ -1192,7 +1193,8 @@ M("label-corners-l-and-w-swapped", "lerojd/data/synth/labels.py",
   (f"{SYN}::test_2d_boxes_are_projected_3d_corners",), "2D boxes from corners spanning the width along the heading")
 M("label-range-along-x-only", "lerojd/data/synth/labels.py",
   "(np.hypot(centre_lidar[:, 0], centre_lidar[:, 1]) <= MAX_LABEL_RANGE)", "(centre_lidar[:, 0] <= MAX_LABEL_RANGE)",
-  (f"{SYN}::test_labels_are_vod_like",), "objects up to 50 m ahead are labelled however far to the side")
+  (f"{SYN}::test_labels_are_vod_like", "tests/test_synth_units.py"),
+  "objects up to 50 m ahead are labelled however far to the side")
 
 # --- lerojd/data/synth/frame.py -----------------------------------------------------------------------------
 M("lidar-written-once", "lerojd/data/synth/frame.py",
@@ -1204,7 +1206,8 @@ M("single-scan-holds-every-scan", "lerojd/data/synth/frame.py",
   "radar/ holds all five scans")
 M("pose-of-the-ego-not-inverted", "lerojd/data/synth/frame.py",
   "rig.T_cam_ego @ np.linalg.inv(T_world_ego))", "rig.T_cam_ego @ T_world_ego)",
-  (f"{SYN}::test_poses_follow_ego_motion_and_separate_sequences",), "pose files hold camera <- ego <- world inverted")
+  (f"{SYN}::test_poses_follow_ego_motion_and_separate_sequences", "tests/test_synth_units.py"),
+  "pose files hold camera <- ego <- world inverted")
 
 # --- lerojd/data/synth/radar.py -----------------------------------------------------------------------------
 M("compensation-subtracts-the-ego", "lerojd/data/synth/radar.py",
@@ -1230,7 +1233,8 @@ M("lidar-return-law-base-e", "lerojd/data/synth/lidar.py",
   (f"{PHY}::test_lidar_returns_thin_out_with_range_and_darkness",),
   "a reference surface at the reference range returns 63 % of its beams, not 50 %")
 M("lidar-hits-behind-the-origin", "lerojd/data/synth/lidar.py",
-  "hit = (t_far >= t_near) & (t_near > 0)", "hit = t_far >= t_near", (f"{SYN}::test_lidar_occlusion_by_hand",),
+  "hit = (t_far >= t_near) & (t_near > 0)", "hit = t_far >= t_near",
+  (f"{SYN}::test_lidar_occlusion_by_hand", "tests/test_synth_units.py"),
   "boxes behind the lidar block its rays")
 
 # --- lerojd/data/synth/scene.py -----------------------------------------------------------------------------
@@ -1268,7 +1272,7 @@ M("sequence-lengths-one-short", "lerojd/data/synth/__init__.py",
   (f"{SYN}::test_plan_keeps_whole_sequences_and_two_training_sequences",), "sequences can have no frame")
 M("plan-leaves-one-training-sequence", "lerojd/data/synth/__init__.py",
   "if n_seq - len(val) <= 2:", "if n_seq - len(val) <= 1:",
-  (f"{SYN}::test_plan_keeps_whole_sequences_and_two_training_sequences",),
+  (f"{SYN}::test_plan_keeps_whole_sequences_and_two_training_sequences", "tests/test_synth_units.py"),
   "the official val set may leave a single training sequence (the split stage needs two)")
 
 # --- lerojd/commands/split.py -------------------------------------------------------------------------------
@@ -1309,7 +1313,7 @@ M("fig-thinout-thin-arg-split-at-every-colon", "lerojd/commands/fig_thinout.py",
 
 # --- lerojd/kd/losses.py ------------------------------------------------------------------------------------
 M("kd-confident-threshold-strict", "lerojd/kd/losses.py",
-  ".max(dim=-1).values >= score_thresh", ".max(dim=-1).values > score_thresh", (KDL,),
+  ".max(dim=-1).values >= score_thresh", ".max(dim=-1).values > score_thresh", (KDL, "tests/test_kd_units.py"),
   "an anchor whose teacher probability equals the threshold is not distilled")
 M("kd-logit-reg-normalised-over-the-batch", "lerojd/kd/losses.py",
   "normaliser = mask.sum(dim=1).clamp(min=1).to(student_box.dtype)  # (B,)",
@@ -1333,7 +1337,7 @@ M("roi-samples-across-the-length", "lerojd/kd/roi_align.py",
   (KDR,), "samples across a box span its length")
 M("roi-y-normalised-by-the-x-range", "lerojd/kd/roi_align.py",
   "2 * (pts[..., 1] - ymin) / (ymax - ymin) - 1", "2 * (pts[..., 1] - ymin) / (xmax - xmin) - 1",
-  (KDR,), "sample y normalised by the x extent of the range")
+  (KDR, "tests/test_kd_units.py"), "sample y normalised by the x extent of the range")
 M("roi-align-corners", "lerojd/kd/roi_align.py",
   'padding_mode="zeros",\n                               align_corners=False)',
   'padding_mode="zeros",\n                               align_corners=True)',
@@ -1348,7 +1352,8 @@ M("student-epochs-to-the-refine-limit", "lerojd/kd/config.py",
   "return dataclasses.replace(train, max_epochs_refine=kd.epochs,",
   (KDL,), "the student's epoch limit lands on the refinement stage it never runs")
 M("student-keeps-the-train-lr", "lerojd/kd/config.py",
-  "schedule=dataclasses.replace(train.schedule, lr=kd.lr))", "schedule=train.schedule)", (KDL,),
+  "schedule=dataclasses.replace(train.schedule, lr=kd.lr))", "schedule=train.schedule)",
+  (KDL, "tests/test_kd_units.py"),
   "the student trains at the train config's peak LR, not the KD config's")
 M("kd-tau-range-unchecked", "lerojd/kd/config.py",
   "if not self.tau or not all(0.0 <= t <= 1.0 for t in self.tau):", "if not self.tau:", (KDL,),
@@ -1425,7 +1430,7 @@ M("notation-knn-abbreviated", "lerojd/report/notation.py",
   'SHORT = {"random": "rand", "knn": "kNN", "voxel": "vox"}',
   (REP,), "knn is written kNN, not as the paper's knn")
 M("notation-dataset-needs-no-f", "lerojd/report/notation.py",
-  'parts[2].startswith("f") and parts[2][1:].isdigit()', "parts[2][1:].isdigit()", (REP,),
+  'parts[2].startswith("f") and parts[2][1:].isdigit()', "parts[2][1:].isdigit()", (REP, "tests/test_report_units.py"),
   "a dataset id with x16 for f16 is accepted")
 
 # --- lerojd/report/paper.py ---------------------------------------------------------------------------------
@@ -1489,7 +1494,7 @@ M("differences-star-when-the-interval-holds-0", "lerojd/report/fig_mstm.py",
 FT = "tests/test_fig_thinout.py"
 M("fig-thinout-index-past-the-cloud", "lerojd/report/fig_thinout.py",
   "if index.size and (index.min() < 0 or index.max() >= n):", "if index.size and (index.min() < 0 or index.max() > n):",
-  (FT,), "an index equal to the cloud size passes the check")
+  (FT, "tests/test_report_units.py"), "an index equal to the cloud size passes the check")
 M("fig-thinout-float-indices", "lerojd/report/fig_thinout.py",
   "if index.ndim != 1 or (index.size and not np.issubdtype(index.dtype, np.integer)):", "if index.ndim != 1:",
   (FT,), "float kept-index arrays are accepted")
