@@ -52,9 +52,11 @@ def test_the_pose_file_maps_the_world_into_the_camera_frame():
     np.testing.assert_allclose(frame.T_cam_odom @ ahead, [0, 0, 10, 1], atol=1e-9)
 
 
-def test_a_wall_behind_the_lidar_takes_no_ray_from_the_front():
-    def wall(x):
-        return [x, 0.0, 5.0, 1.0, 40.0, 10.0]
+def test_no_ray_hits_behind_the_lidar():
+    # slab entries at t <= 0 are no hits: a wall behind the lidar, and a box the lidar stands inside (its
+    # housing), take no ray from the scene in front
+    def box(x, z, size):
+        return [x, 0.0, z, *size]
 
     def sweep(rows):
         rows = np.asarray(rows, dtype=np.float64)
@@ -63,6 +65,8 @@ def test_a_wall_behind_the_lidar_takes_no_ray_from_the_front():
         return scan(pose([0.0, 0.0, 1.8]), world, empty_boxes(), np.zeros(0, dtype=np.int64), np.zeros((0, 7)),
                     np.random.default_rng(0), LidarSpec())
 
-    front, both = sweep([wall(30.0)]), sweep([wall(30.0), wall(-10.0)])
+    wall = box(30.0, 5.0, (1.0, 40.0, 10.0))
+    front = sweep([wall])
     assert (front.world[:, 0] > 29.0).sum() > 500
-    np.testing.assert_array_equal(both.world, front.world)
+    for extra in (box(-10.0, 5.0, (1.0, 40.0, 10.0)), box(0.0, 1.8, (0.4, 0.4, 0.4))):
+        np.testing.assert_array_equal(sweep([wall, extra]).world, front.world)
