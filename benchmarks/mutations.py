@@ -1658,7 +1658,7 @@ def baseline_tests(chosen: list[Mutant]) -> tuple[str, ...]:
     return tuple(t for t in every if t.split("::")[0] not in files or "::" not in t)
 
 
-def table(rows: list[tuple], whole_suite: bool) -> str:
+def table(rows: list[tuple]) -> str:
     head = "| mutant | module | bug | tests | result | first failing test | s |\n|---|---|---|---|---|---|---|\n"
     lines = []
     for m, result, caught_by, seconds in rows:
@@ -1726,13 +1726,17 @@ def main(argv: list[str] | None = None) -> int:
                          ("Mutants in modules other branches change (re-anchor after a merge)",
                           [r for r in rows if r[0].moving])):
         if group:
-            out.append(f"\n### {title}\n\n" + table(group, args.whole_suite))
+            out.append(f"\n### {title}\n\n" + table(group))
     caught = [r for r in rows if r[1].startswith("caught")]
+    by_suite = [r for r in caught if r[1] == "caught by the suite"]
     survived = [r[0].name for r in rows if r[1] == "SURVIVED"]
     errors = [r[0].name for r in rows if not r[1].startswith(("caught", "SURVIVED"))]
-    summary = (f"\n{len(caught)} of {len(rows)} caught ({100 * len(caught) / max(len(rows), 1):.1f} %)"
-               + (" by their own tests and, for their survivors, the whole suite" if args.whole_suite else
-                  " by their own tests")
+    groups = ", ".join(f"{name} {sum(r[1].startswith('caught') for r in group)} of {len(group)}"
+                       for name, group in (("own", [r for r in rows if not r[0].moving]),
+                                           ("moving", [r for r in rows if r[0].moving])) if group)
+    summary = (f"\n{len(caught)} of {len(rows)} caught ({100 * len(caught) / max(len(rows), 1):.1f} %; {groups})"
+               + (f", {len(by_suite)} of them by the whole suite after surviving their own tests"
+                  if args.whole_suite else " by their own tests")
                + (f"; survived: {', '.join(survived)}" if survived else "")
                + (f"; errors / timeouts: {', '.join(errors)}" if errors else ""))
     out.append(summary + "\n")
