@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from lerojd.kd import KDConfig, student_train_config
-from lerojd.kd.losses import logit_reg_loss
+from lerojd.kd.losses import confident_anchors, logit_reg_loss
 from lerojd.train_config import TrainConfig
 from tests.test_kd_roi_align import align, slow_roi_align
 
@@ -28,10 +28,11 @@ def test_an_anchor_whose_teacher_probability_equals_the_threshold_is_distilled()
     t = torch.zeros(1, 1, 1, 7)
     logit = torch.full((1, 1, 1, 1), 0.3)
     thresh = float(torch.sigmoid(logit))  # ">= threshold", the threshold being this float32 probability
-    kw = {"num_classes": 1, "beta": 1 / 9, "code_weights": torch.ones(7)}
-    assert float(logit_reg_loss(s, t, logit, score_thresh=thresh, **kw)) == pytest.approx(0.5 - 0.5 / 9)
+    kw = {"beta": 1 / 9, "code_weights": torch.ones(7)}
+    at = confident_anchors(logit, num_classes=1, score_thresh=thresh)
+    assert float(logit_reg_loss(s, t, at, **kw)) == pytest.approx(0.5 - 0.5 / 9)
     above = float(np.nextafter(np.float32(thresh), np.float32(1)))  # the next float32 up
-    assert float(logit_reg_loss(s, t, logit, score_thresh=above, **kw)) == 0.0
+    assert float(logit_reg_loss(s, t, confident_anchors(logit, num_classes=1, score_thresh=above), **kw)) == 0.0
 
 
 def test_a_student_trains_with_the_kd_configs_epochs_and_peak_lr_only():

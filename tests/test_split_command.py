@@ -18,13 +18,14 @@ def ids(a, b):
 
 def write_layout(root):
     """Official train 00000-00029 in three drives (the camera jumps 200 m at 00010 and 00020), val 00030-00034.
-    The camera turns as it drives: odomToCamera's translation is not the camera's position."""
+    odomToCamera maps the camera frame into the odometry frame, as VoD's (docs/vod.md, section 5): its
+    translation is the camera's position, while the camera turns as it drives."""
     layout = VodLayout(root)
     for i, frame in enumerate(ids(0, 35)):
         T_odom_cam = np.eye(4)
         T_odom_cam[:3, :3] = rot_z(0.3 * i)
         T_odom_cam[:3, 3] = [1.0 * i + 200.0 * (i // 10), 50.0, 0.0]
-        write_pose(layout.pose(frame), {"odomToCamera": np.linalg.inv(T_odom_cam)})
+        write_pose(layout.pose(frame), {"odomToCamera": T_odom_cam})
     write_frame_ids(layout.image_set("train"), ids(0, 30))
     write_frame_ids(layout.image_set("val"), ids(30, 35))
     return layout

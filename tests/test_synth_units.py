@@ -38,7 +38,7 @@ def test_labels_reach_50_m_from_the_lidar_in_the_plane():
     assert keep.tolist() == [0] and len(labels) == 1
 
 
-def test_the_pose_file_maps_the_world_into_the_camera_frame():
+def test_the_pose_file_maps_the_camera_frame_into_the_world():
     t = np.arange(0.0, 2.0, 0.01)
     ego = EgoTrack(t, np.column_stack([100.0 + 5.0 * t, 50.0 + 2.0 * t]), 0.4 + 0.3 * t)  # driving and turning
     building = BoxSet(np.array([[130.0, 80.0, 5.0]]), np.array([[5.0, 5.0, 5.0]]), np.zeros(1), np.full(1, 0.3),
@@ -46,10 +46,11 @@ def test_the_pose_file_maps_the_world_into_the_camera_frame():
     scene = Scene(building, no_actors(), ego, "drive", 10)
     rig = Rig()
     frame = simulate_frame(scene, 5, np.random.default_rng(0), rig, LidarSpec(azimuth_step_deg=3.0), RadarSpec())
+    # VoD's odomToCamera (docs/vod.md, section 5): camera -> odometry, its translation the camera's position
     camera_in_world = (ego.pose(scene.frame_time(5)) @ rig.T_ego_cam)[:, 3]
-    np.testing.assert_allclose(frame.T_cam_odom @ camera_in_world, [0, 0, 0, 1], atol=1e-9)
+    np.testing.assert_allclose(frame.T_odom_cam @ [0, 0, 0, 1], camera_in_world, atol=1e-9)
     ahead = ego.pose(scene.frame_time(5)) @ rig.T_ego_cam @ np.array([0.0, 0.0, 10.0, 1.0])  # camera z: forward
-    np.testing.assert_allclose(frame.T_cam_odom @ ahead, [0, 0, 10, 1], atol=1e-9)
+    np.testing.assert_allclose(frame.T_odom_cam @ [0, 0, 10, 1], ahead, atol=1e-9)
 
 
 def test_no_ray_hits_behind_the_lidar():
