@@ -41,8 +41,9 @@ ON_THE_TEST_NODE = (
 def test_environment_md_shows_the_command_this_test_runs():
     blocks = re.findall(r"```bash\n(.*?)```", (REPO / "environment.md").read_text(), flags=re.S)
     shown = [" ".join(b.replace("\\\n", " ").split()) for b in blocks if "--set-threads" in b]
-    assert shown == [" ".join([".venv/bin/snakemake", "--workflow-profile", "workflow/profiles/slurm", "--configfile",
-                               "config.yaml", TARGET, *ON_THE_TEST_NODE])]
+    # targets first: --configfile takes every word after it (README, "Running parts of it")
+    assert shown == [" ".join([".venv/bin/snakemake", TARGET, "--workflow-profile", "workflow/profiles/slurm",
+                               "--configfile", "config.yaml", *ON_THE_TEST_NODE])]
 
 
 def tiny_study(directory: Path) -> None:
