@@ -55,7 +55,7 @@ def test_detections_are_drawn_from_the_score_threshold_up(tmp_path, captured):
                    "--score-threshold", "0.3", "--out-png", str(tmp_path / "q.png"),
                    "--out-pdf", str(tmp_path / "q.pdf")]) == 0
     (panels, row_titles, column_titles, *_), = captured
-    assert row_titles == [f"frame {frame}"] and column_titles == ["R^SSTM"]
+    assert row_titles == [f"frame {frame}"] and column_titles == ["R$^{\\mathrm{SSTM}}$"]  # typeset as Fig. 3 does
     drawn = panels[0][0]
     assert drawn["names"] == ["Car", "Pedestrian"]
     np.testing.assert_allclose(drawn["boxes"][:, :2], boxes[[0, 2], :2], atol=0.01)
