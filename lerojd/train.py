@@ -253,11 +253,14 @@ def selection_score(metrics: dict, cfg: TrainConfig) -> float:
 
 
 def keep_training(epochs_done: int, best_epoch: int, max_epochs: int, cfg: TrainConfig) -> bool:
-    """The stopping rule: below max_epochs, and either below min_epochs or fewer than `patience` epochs
-    since the best one (epochs counted from 1; best_epoch 0 = none yet)."""
+    """The stopping rule: below max_epochs, and either below min_epochs, before the first validated epoch
+    (`val_from`), or fewer than `patience` epochs since the best one (epochs counted from 1; best_epoch 0 =
+    none yet)."""
     if epochs_done >= max_epochs:
         return False
-    return epochs_done < cfg.min_epochs or epochs_done - best_epoch < cfg.patience
+    if epochs_done < max(cfg.min_epochs, cfg.first_val_epoch(max_epochs)):
+        return True
+    return epochs_done - best_epoch < cfg.patience
 
 
 def new_trainer_state() -> dict:
@@ -408,12 +411,13 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         batches = epoch_batches(n_train, cfg.batch_size, spec.seed, epoch, drop_last=cfg.drop_last)
         step, loss = train_epoch(model, make_loader(data["train"], batches, cfg.num_workers), optimizer, spec,
                                  step, total_steps, device, epoch + 1, max_epochs, distiller, ema)
-        val = evaluate_split(evaluated, data["val"], val_gt, device, cfg.eval_batch_size, spec.regions,
-                             spec.recall_points)
-        score = selection_score(val, cfg)
         epoch += 1
+        validated = epoch >= cfg.first_val_epoch(max_epochs)  # earlier epochs are never selected (val_from)
+        val = evaluate_split(evaluated, data["val"], val_gt, device, cfg.eval_batch_size, spec.regions,
+                             spec.recall_points) if validated else None
+        score = selection_score(val, cfg) if validated else None
         state["history"].append({"epoch": epoch, "loss": loss, "val_selection": score})
-        improved = score > state["best_score"]
+        improved = validated and score > state["best_score"]
         if improved:
             state.update(best_score=score, best_epoch=epoch, best_val=val)
         state["elapsed_s"] += time.perf_counter() - t_epoch
@@ -421,8 +425,9 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         if improved:
             checkpoint.save(best_path, make_checkpoint(epoch))
         checkpoint.save(last_path, make_checkpoint(epoch))
-        log.info("epoch %d/%d: loss %.4f, val %s %s mAP %.2f%s (%.1f s)", epoch, max_epochs, loss,
-                 cfg.select_region, cfg.select_kind, score, " (best)" if improved else "",
+        val_text = (f"val {cfg.select_region} {cfg.select_kind} mAP {score:.2f}{' (best)' if improved else ''}"
+                    if validated else f"no val before epoch {cfg.first_val_epoch(max_epochs)}")
+        log.info("epoch %d/%d: loss %.4f, %s (%.1f s)", epoch, max_epochs, loss, val_text,
                  time.perf_counter() - t_epoch)
 
     # 5. the selected model on test; outputs

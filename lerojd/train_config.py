@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 import types
 import typing
 from dataclasses import dataclass, field
@@ -40,6 +41,9 @@ class TrainConfig:
     max_epochs_refine: int = 30  # epoch limit of each MSTM refinement stage (paper Sec. 4.1: 30)
     patience: int = 25  # early stopping: stop after this many epochs without a better val metric ...
     min_epochs: int = 50  # ... but never before this many epochs (past the one-cycle warm-up); our choice
+    # Val (epoch selection) from this share of a stage's epoch limit on: first validated epoch
+    # max(1, ceil(val_from * max_epochs)). 0: every epoch (paper scale); earlier epochs cannot be selected.
+    val_from: float = 0.0
     select_region: str = "entire"  # evaluator region of the selection metric: entire, corridor, sr, mr
     select_kind: str = "3d"  # "3d" or "bev" mAP of that region (VoD IoU set 0.5 / 0.25 / 0.25)
     weight_decay: float = 0.01  # decoupled (AdamW-style) weight decay, as OpenPCDet's OptimWrapper; 0.01
@@ -67,6 +71,8 @@ class TrainConfig:
             raise ValueError(f"key 'select_kind': {self.select_kind!r} is not 3d or bev")
         if self.precision not in PRECISIONS:
             raise ValueError(f"key 'precision': {self.precision!r} is not one of {', '.join(PRECISIONS)}")
+        if not 0.0 <= self.val_from <= 1.0:
+            raise ValueError(f"key 'val_from' must be in [0, 1], got {self.val_from}")
         if not 0.0 <= self.ema_decay < 1.0:
             raise ValueError(f"key 'ema_decay' must be in [0, 1), got {self.ema_decay}")
         if self.num_workers < 0 or self.grad_clip <= 0 or self.weight_decay < 0:
@@ -76,6 +82,11 @@ class TrainConfig:
         if stage not in STAGES:
             raise ConfigError(f"unknown stage {stage!r}; expected one of {', '.join(STAGES)}")
         return self.max_epochs_first if stage == "first" else self.max_epochs_refine
+
+    def first_val_epoch(self, max_epochs: int) -> int:
+        """The first epoch (counted from 1) that is validated, and so can be selected, in a stage of
+        `max_epochs` epochs."""
+        return min(max_epochs, max(1, math.ceil(self.val_from * max_epochs)))
 
     def to_dict(self) -> dict[str, Any]:
         return plain(dataclasses.asdict(self))
