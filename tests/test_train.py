@@ -250,6 +250,20 @@ def test_ties_keep_the_first_epoch(setup):
 
 
 @pytest.mark.slow
+def test_epochs_before_val_from_are_neither_validated_nor_selected(setup):
+    """val_from 0.5 of 3 epochs: epoch 1 is not validated, so epoch 2 is the first that can be selected,
+    and the patience counts from there (a stop after epoch 1 would leave no selected model)."""
+    cfg = load_train_config(setup["train_yaml"])
+    frozen = dataclasses.replace(cfg, min_epochs=1, patience=1, max_epochs_first=3, val_from=0.5,
+                                 schedule=dataclasses.replace(cfg.schedule, lr=1e-12))
+    metrics = train(spec(setup, setup["root"] / "val_from", train_config=frozen))
+    assert metrics["val_selection"] == [None, 0.0, 0.0]
+    assert metrics["best_epoch"] == 2 and metrics["epochs_run"] == 3
+    assert "epoch 1/3: loss" in (log := (setup["root"] / "val_from" / "train.log").read_text())
+    assert "no val before epoch 2" in log
+
+
+@pytest.mark.slow
 def test_init_starts_a_fresh_schedule_from_the_given_weights(setup, reference):
     ref_out, _ = reference
     still = dataclasses.replace(TrainConfig().schedule, lr=1e-12)
@@ -299,6 +313,24 @@ def test_stopping_rule():
     assert not keep_training(6, 1, 20, cfg)
     assert keep_training(9, 7, 20, cfg) and not keep_training(10, 7, 20, cfg)
     assert not keep_training(20, 20, 20, cfg)
+
+
+@pytest.mark.parametrize(("val_from", "max_epochs", "first"),
+                         [(0.0, 10, 1), (0.5, 10, 5), (0.5, 3, 2), (0.5, 5, 3), (1.0, 10, 10), (0.01, 4, 1)])
+def test_first_validated_epoch_is_the_ceiling_of_the_share(val_from, max_epochs, first):
+    assert TrainConfig(val_from=val_from).first_val_epoch(max_epochs) == first
+
+
+def test_no_stop_before_the_first_validated_epoch():
+    """Without a validated epoch there is no selected model: the patience starts at the first val."""
+    cfg = TrainConfig(max_epochs_first=10, patience=1, min_epochs=1, val_from=0.5)
+    assert all(keep_training(done, 0, 10, cfg) for done in range(5))
+    assert keep_training(5, 5, 10, cfg) and not keep_training(6, 5, 10, cfg)
+
+
+def test_val_from_outside_0_to_1_is_refused():
+    with pytest.raises(ConfigError, match="'val_from' must be in"):
+        TrainConfig.from_dict({"val_from": 1.5})
 
 
 @pytest.mark.parametrize(

@@ -16,5 +16,5 @@ roi_grid: 7                  # feature-KD: 7 x 7 rotated RoI-align bins per GT b
 teacher_bn_eval: true        # the release ran its teacher's BatchNorm in train mode
 # The student's schedule. It starts from its teacher's weights, so it is a fine-tuning run: as long as an
 # MSTM radar refinement at this scale would be... twice that, as the students have no further stage.
-epochs: 5                    # paper-scale 125 (config/kd/paper.yaml)
+epochs: 8                    # paper-scale 125 (config/kd/paper.yaml)
 lr: 0.003                    # peak one-cycle LR, as every training here

@@ -4,11 +4,11 @@
 # training logs). Every key is a field of lerojd.train_config.TrainConfig; unknown keys are errors.
 batch_size: 4
 eval_batch_size: 8
-max_epochs_first: 10         # paper 125
-max_epochs_refine: 3         # paper 30 (about the paper's 30 / 125 ratio)
-patience: 3                  # paper-scale choice 25
-min_epochs: 8                # paper-scale choice 50
-val_from: 0.5                # val from half of a stage's epochs on (epochs 5-10, 2-3); paper scale 0: every epoch
+max_epochs_first: 16         # paper 125
+max_epochs_refine: 4         # paper 30 (about the paper's 30 / 125 ratio)
+patience: 4                  # paper-scale choice 25
+min_epochs: 10               # paper-scale choice 50
+val_from: 0.5                # val from half of a stage's epochs on (epochs 8-16, 2-4, KD 4-8); paper 0: every epoch
 select_region: entire
 select_kind: 3d
 weight_decay: 0.01
