@@ -16,14 +16,17 @@ files, the re-export `lerojd/evaluate.py` and the commands that only parse argum
 function (`MODULES_WITHOUT_LOGIC`) have none.
 
 The working tree (not the last commit: uncommitted work is what is being checked) is copied with
-`shutil.copytree` into a temporary folder, leaving out .venv, results, .git and caches. First the
+`shutil.copytree` into a temporary folder, leaving out results, .git and caches, with a link to this
+repository's .venv in place of a copy (the tests run the checkout's `.venv/bin/...`). First the
 tests of every chosen mutant run there unchanged and must pass; then, for each mutant, one snippet of
 one file is replaced (it must occur exactly once), that mutant's tests run with this repository's
 .venv python (stopping at the first failure), and the file is restored. A mutant is caught when pytest
 fails; it survives its tests when every one passes. `--whole-suite` then runs the whole suite (`tests/`,
 as `make test`) on each survivor, so that a survivor is a gap of the suite and not of its test list: it is
-"caught by the suite" or SURVIVED. The scratch copy comes first on PYTHONPATH, and the runner checks that
-`lerojd` is imported from it (not from the editable install's tree). `--jobs N` runs N mutants at a time,
+"caught by the suite" or SURVIVED; the test that caught it runs once more without the mutant, and one that
+fails there too (a broken copy, a flaky test) makes the result an error, not a catch. The scratch copy
+comes first on PYTHONPATH, and the runner checks that `lerojd` is imported from it (not from the editable
+install's tree). `--jobs N` runs N mutants at a time,
 each in its own copy. Prints Markdown tables (mutant, module, tests, result, the first failing test,
 seconds) and the share caught; `--markdown FILE` also writes them there. The surviving mutants the suite
 cannot catch (equivalent ones) are listed, with the reason, in docs/conventions.md, section 11.
@@ -101,8 +104,8 @@ ISSUE7 = (
            "+ dir_offset + period * dir_labels", "+ dir_offset + period * (1 - dir_labels)",
            (OVERFIT,), "decoding takes the other direction bin: every heading off by pi"),
     Mutant("ry-sign-flipped", "lerojd/boxes.py",
-           "heading_cam = np.stack([np.cos(ry), np.zeros_like(ry), -np.sin(ry)], axis=1)",
-           "heading_cam = np.stack([np.cos(ry), np.zeros_like(ry), np.sin(ry)], axis=1)",
+           "yaw_lidar = -(np.asarray(ry, dtype=np.float64).reshape(-1) + np.pi / 2)",
+           "yaw_lidar = np.asarray(ry, dtype=np.float64).reshape(-1) - np.pi / 2",
            (OVERFIT,), "labels -> sensor boxes with the sign of ry flipped"),
     Mutant("sensor-yaw-ignored", "lerojd/boxes.py",
            "yaw = np.arctan2(heading[:, 1], heading[:, 0])", "yaw = -ry - np.pi / 2",
@@ -163,8 +166,9 @@ ISSUE7 = (
            "offset_rot = limit_period(yaw + dir_offset, 0.0, 2 * math.pi)",
            ("tests/test_models_losses.py", OVERFIT), "direction targets binned about the wrong offset"),
     Mutant("sensor-yaw-ignored-on-output", "lerojd/boxes.py",
-           "ry = np.arctan2(-heading[:, 2], heading[:, 0])", "ry = -yaw - np.pi / 2",
-           (OVERFIT,), "sensor boxes -> camera labels ignoring the sensor's yaw"),
+           "return loc, np.column_stack([h, w, l]), _wrap(-yaw_lidar - np.pi / 2)",
+           "return loc, np.column_stack([h, w, l]), _wrap(-yaw - np.pi / 2)",
+           (OVERFIT,), "sensor boxes -> camera labels ignoring the sensor's yaw against the lidar"),
 )
 
 
@@ -903,8 +907,8 @@ M("image-box-clipped-at-the-size", "lerojd/predictions.py",
   "limit = np.array([width - 1, height - 1], dtype=np.float64)", "limit = np.array([width, height], dtype=np.float64)",
   (PRED,), "2D boxes clipped at 1936 x 1216 instead of 1935 x 1215")
 M("predictions-through-the-lidar-calibration", "lerojd/predictions.py",
-  "loc, dims_hwl, ry = sensor_to_camera(boxes, calib.T_cam_radar)",
-  "loc, dims_hwl, ry = sensor_to_camera(boxes, calib.T_cam_lidar)",
+  "loc, dims_hwl, ry = radar_boxes_to_camera(boxes, calib)",
+  "loc, dims_hwl, ry = radar_boxes_to_camera(boxes, FrameCalib(calib.lidar, calib.lidar))",
   (PRED,), "radar-frame detections converted with the lidar's calibration")
 M("corners-behind-the-camera-kept", "lerojd/predictions.py",
   "uv, front = uv.reshape(-1, 8, 2), (depth > 0).reshape(-1, 8)",
@@ -1031,7 +1035,7 @@ M("offered-variants-inverted", "lerojd/kd_terms.py",
 
 # --- lerojd/cli.py ------------------------------------------------------------------------------------------
 M("cli-error-status-1", "lerojd/cli.py",
-  "        return 2\n    return 0", "        return 1\n    return 0",
+  "        return 2\n    return status or 0", "        return 1\n    return status or 0",
   (f"{TR}::test_cli_reports_a_bad_key_without_a_traceback",),
   "a LerojdError exits with status 1 instead of 2")
 M("cli-pins-gpus-for-cpu-stages", "lerojd/cli.py",
@@ -1040,6 +1044,71 @@ M("cli-pins-gpus-for-cpu-stages", "lerojd/cli.py",
 M("cli-error-as-a-traceback", "lerojd/cli.py",
   "    except LerojdError as err:\n", "    except NotImplementedError as err:\n",
   (f"{TR}::test_cli_reports_a_bad_key_without_a_traceback",), "a bad input ends in a traceback")
+
+M("cli-drops-the-commands-exit-status", "lerojd/cli.py",
+  "        return 2\n    return status or 0", "        return 2\n    return 0",
+  ("tests/test_verify.py::test_every_corrupt_file_is_named_with_the_command_that_rebuilds_it",),
+  "a command's own exit status (lerojd verify: 1 = files fail) is lost: the CLI exits 0")
+
+# --- lerojd/verify.py ---------------------------------------------------------------------------------------
+VERIFY = tuple(f"tests/test_verify.py::{name}" for name in (
+    "test_the_documented_verify_commands_run_as_typed", "test_a_sound_tree_passes",
+    "test_every_corrupt_file_is_named_with_the_command_that_rebuilds_it", "test_an_output_deleted_by_hand_is_found",
+    "test_a_corrupt_zip_whose_manifest_records_no_digest_is_found",
+    "test_rebuild_removes_epoch_checkpoints_and_runs_the_command"))  # the slow end-to-end test left out
+M("verify-checked-counts-only-the-sound-files", "lerojd/verify.py",
+  "checked[kind] = sum(1 for o in outcomes if o is None or o.path.exists())",
+  "checked[kind] = sum(1 for o in outcomes if o is None)", VERIFY,
+  "the counts of files checked leave out the files that were read and failed")
+M("verify-epoch-checkpoint-forced", "lerojd/verify.py",
+  "yield Finding(path, problem_of(err), None if is_epoch_checkpoint(path) else path)",
+  "yield Finding(path, problem_of(err), path)", VERIFY,
+  "a corrupt epoch checkpoint (no output) is given to --forcerun instead of being removed")
+M("verify-any-metrics-json-wants-weights", "lerojd/verify.py",
+  'if (metrics.parent / "train.log").exists() and not weights.exists():', "if not weights.exists():", VERIFY,
+  "a metrics.json of a folder that is no training's run (no train.log) reports its weights.pt as missing")
+M("verify-a-missing-results-folder-passes", "lerojd/verify.py",
+  "    if not results.is_dir():\n", "    if results.is_file():\n", VERIFY,
+  "a results path that does not exist is checked as an empty tree: every digest 'matches'")
+M("verify-forcerun-in-discovery-order", "lerojd/verify.py",
+  "return sorted({f.rebuild for f in self.findings if f.rebuild is not None})",
+  "return [f.rebuild for f in self.findings if f.rebuild is not None]", VERIFY,
+  "the outputs to force are neither sorted nor deduplicated")
+
+# --- lerojd/commands/verify.py ------------------------------------------------------------------------------
+M("verify-cores-option-with-a-value-missed", "lerojd/commands/verify.py",
+  'cores = [] if any(a.split("=")[0] in CORES_OPTIONS for a in extra) else ["--cores", "all"]',
+  'cores = [] if any(a in CORES_OPTIONS for a in extra) else ["--cores", "all"]', VERIFY,
+  "after `-- --jobs=8` (or --cores=4) the command adds --cores all as well")
+M("verify-passes-the-double-dash-on", "lerojd/commands/verify.py",
+  'extra = args.snakemake_args[1:] if args.snakemake_args[:1] == ["--"] else args.snakemake_args',
+  "extra = args.snakemake_args", VERIFY, "the `--` before snakemake's options goes into the printed command")
+M("verify-failures-exit-0", "lerojd/commands/verify.py",
+  "    if not args.rebuild:\n        return 1\n", "    if not args.rebuild:\n        return 0\n", VERIFY,
+  "lerojd verify exits 0 although files fail their check")
+M("verify-rebuild-deletes-the-outputs", "lerojd/commands/verify.py",
+  "    for path in report.removals:\n", "    for path in report.forcerun:\n", VERIFY,
+  "--rebuild deletes the outputs to force and keeps the corrupt epoch checkpoints")
+M("verify-program-path-relative-from-anywhere", "lerojd/commands/verify.py",
+  'return relative if not relative.startswith("..") else str(program)', "return relative", VERIFY,
+  "the printed snakemake is a ../../ path outside the folder when .venv does not lie below it")
+
+# --- lerojd/commands/check_config.py ------------------------------------------------------------------------
+CC = "tests/test_check_config.py"
+M("check-config-path-split-at-the-last-equals", "lerojd/commands/check_config.py",
+  'key, sep, path = text.partition("=")', 'key, sep, path = text.rpartition("=")', (CC,),
+  "KEY=PATH is split at the last '=': a path that holds one is cut")
+M("check-config-empty-key-or-path-accepted", "lerojd/commands/check_config.py",
+  "if not sep or not key or not path:", "if not sep:", (CC,), "'=PATH' and 'KEY=' are accepted")
+M("check-config-model-scale-ignored", "lerojd/commands/check_config.py",
+  "check(key, load_model_config, path, args.scale)", 'check(key, load_model_config, path, "small")', (CC,),
+  "model configs are read at the small scale whatever --scale says")
+M("check-config-kd-read-as-training-config", "lerojd/commands/check_config.py",
+  "check(key, load_kd_config, path)", "check(key, load_train_config, path)", (CC,),
+  "KD config files are read with the training config's loader")
+M("check-config-error-without-its-key", "lerojd/commands/check_config.py",
+  'raise ConfigError(f"config {key}: {err}") from None', "raise ConfigError(str(err)) from None", (CC,),
+  "a bad file's message does not name the workflow config key that names the file")
 
 # --- lerojd/parallel.py -------------------------------------------------------------------------------------
 M("map-frames-pool-out-of-order", "lerojd/parallel.py",
@@ -1082,8 +1151,12 @@ M("config-error-is-a-data-error", "lerojd/errors.py",
 # --- lerojd/commands/anchor_heights.py ----------------------------------------------------------------------
 WR = ("tests/test_workflow_report.py::test_anchor_heights_are_measured_in_the_radar_frame",
       "tests/test_anchor_heights.py")
-M("anchor-heights-in-the-camera-frame", "lerojd/commands/anchor_heights.py",
-  "layout.calib(frame).T_radar_cam))", "np.eye(4)))", WR, "bottom heights measured on camera-frame boxes")
+M("anchor-heights-in-the-lidar-frame", "lerojd/commands/anchor_heights.py",
+  "boxes.append(label_boxes_in_radar(gt.select(keep), layout.calib(frame)))",
+  "from lerojd.boxes import camera_to_sensor\n"
+  "            boxes.append(camera_to_sensor(gt.loc[keep], gt.dims_hwl[keep], gt.ry[keep],\n"
+  "                                          layout.calib(frame).T_cam_lidar))",
+  WR, "bottom heights measured on lidar-frame boxes (camera_to_sensor without the lidar -> radar transform)")
 M("anchor-heights-rounding-step", "lerojd/commands/anchor_heights.py",
   'anchor["bottom_height"] = round(round(float(height) / STEP) * STEP, 2)',
   'anchor["bottom_height"] = round(float(height), 1)',
@@ -1109,8 +1182,9 @@ M("export-edges-of-the-first-box", "lerojd/commands/export.py",
   "edges = (BOX_EDGES[None] + 8 * np.arange(len(boxes))[:, None, None]).reshape(-1, 2)",
   "edges = np.tile(BOX_EDGES, (len(boxes), 1))", (EXP,), "every box's edges join the first box's corners")
 M("export-boxes-in-the-lidar-frame", "lerojd/commands/export.py",
-  "boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, layout.calib(frame).T_radar_cam)",
-  "boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, np.linalg.inv(layout.calib(frame).T_cam_lidar))",
+  "boxes = label_boxes_in_radar(labels, layout.calib(frame))",
+  "from lerojd.boxes import camera_to_sensor\n"
+  "    boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, layout.calib(frame).T_cam_lidar)",
   (EXP,), "exported boxes are in the lidar frame, the clouds in the radar frame")
 M("export-thin-without-the-base", "lerojd/commands/export.py",
   'assembler = FrameAssembler(layout, "L", base=base_set, thin=_load_for(spec.path, frame), config=config)',
@@ -1179,17 +1253,21 @@ M("principal-point-swapped", "lerojd/data/synth/sensors.py",
   "return np.array([[FX, 0.0, CY, 0.0], [0.0, FY, CX, 0.0], [0.0, 0.0, 1.0, 0.0]])",
   (f"{SYN}::test_layout_reads_back",), "P2 holds the principal point (cy, cx)")
 M("camera-axes-not-transposed", "lerojd/data/synth/sensors.py",
-  "T[:3, :3] = SENSOR_TO_CAMERA_AXES.T", "T[:3, :3] = SENSOR_TO_CAMERA_AXES",
+  "T[:3, :3] = rotation(yaw, pitch, roll) @ SENSOR_TO_CAMERA_AXES.T",
+  "T[:3, :3] = rotation(yaw, pitch, roll) @ SENSOR_TO_CAMERA_AXES",
   (f"{SYN}::test_layout_reads_back", f"{SYN}::test_labels_are_vod_like"),
   "the camera is mounted with the inverse axis rotation (it looks backwards and sideways)")
 
 # --- lerojd/data/synth/labels.py ----------------------------------------------------------------------------
 M("label-corners-below-the-ground", "lerojd/data/synth/labels.py",
-  "y = np.array([0, 0, 0, 0, -1, -1, -1, -1]) * h[:, None]", "y = np.array([0, 0, 0, 0, 1, 1, 1, 1]) * h[:, None]",
-  (f"{SYN}::test_2d_boxes_are_projected_3d_corners",), "2D boxes from 3D boxes hanging below their bottom")
+  "image_boxes(camera_to_sensor(loc, dims, ry, T_cam_lidar), T_cam_lidar, P2)",
+  "image_boxes(np.column_stack([transform_points(np.linalg.inv(T_cam_lidar), loc), dims[:, ::-1], -(ry + np.pi / 2)]),"
+  " T_cam_lidar, P2)",
+  (f"{SYN}::test_2d_boxes_are_projected_3d_corners",),
+  "2D boxes from 3D boxes centred on the label's bottom centre (half of each below the ground)")
 M("label-corners-l-and-w-swapped", "lerojd/data/synth/labels.py",
-  "x = np.array([1, 1, -1, -1, 1, 1, -1, -1]) / 2 * l[:, None]",
-  "x = np.array([1, 1, -1, -1, 1, 1, -1, -1]) / 2 * w[:, None]",
+  "image_boxes(camera_to_sensor(loc, dims, ry, T_cam_lidar), T_cam_lidar, P2)",
+  "image_boxes(camera_to_sensor(loc, dims[:, [0, 2, 1]], ry, T_cam_lidar), T_cam_lidar, P2)",
   (f"{SYN}::test_2d_boxes_are_projected_3d_corners",), "2D boxes from corners spanning the width along the heading")
 M("label-range-along-x-only", "lerojd/data/synth/labels.py",
   "(np.hypot(centre_lidar[:, 0], centre_lidar[:, 1]) <= MAX_LABEL_RANGE)", "(centre_lidar[:, 0] <= MAX_LABEL_RANGE)",
@@ -1204,10 +1282,11 @@ M("lidar-written-once", "lerojd/data/synth/frame.py",
 M("single-scan-holds-every-scan", "lerojd/data/synth/frame.py",
   "data.radar[data.radar[:, 6] == 0]", "data.radar[data.radar[:, 6] <= 0]", (f"{SYN}::test_radar_time_columns",),
   "radar/ holds all five scans")
-M("pose-of-the-ego-not-inverted", "lerojd/data/synth/frame.py",
-  "rig.T_cam_ego @ np.linalg.inv(T_world_ego))", "rig.T_cam_ego @ T_world_ego)",
+M("pose-files-hold-world-to-camera", "lerojd/data/synth/frame.py",
+  "return Frame(sweep.points, radar, labels, T_world_ego @ rig.T_ego_cam)",
+  "return Frame(sweep.points, radar, labels, rig.T_cam_ego @ np.linalg.inv(T_world_ego))",
   (f"{SYN}::test_poses_follow_ego_motion_and_separate_sequences", "tests/test_synth_units.py"),
-  "pose files hold camera <- ego <- world inverted")
+  "pose files hold world -> camera, the inverse of the camera's pose that VoD's odomToCamera is")
 
 # --- lerojd/data/synth/radar.py -----------------------------------------------------------------------------
 M("compensation-subtracts-the-ego", "lerojd/data/synth/radar.py",
@@ -1280,9 +1359,11 @@ SPL = "tests/test_split_command.py"
 M("split-test-is-the-official-train", "lerojd/commands/split.py",
   'test = sorted(read_frame_ids(layout.image_set("val")))', 'test = sorted(read_frame_ids(layout.image_set("train")))',
   (SPL,), "the test split is VoD's official training set")
-M("split-ego-position-not-inverted", "lerojd/commands/split.py",
-  'positions.append(np.linalg.inv(pose["odomToCamera"])[:3, 3])', 'positions.append(pose["odomToCamera"][:3, 3])',
-  (SPL,), "sequences are cut on the odometry origin seen from the camera, not the camera's position")
+M("split-ego-position-inverted", "lerojd/commands/split.py",
+  "positions = [camera_position(read_pose(layout.pose(f)), layout.pose(f)) for f in frames]",
+  'positions = [np.linalg.inv(read_pose(layout.pose(f))["odomToCamera"])[:3, 3] for f in frames]',
+  (SPL,), "sequences are cut on the odometry origin seen from the camera (odomToCamera read as odometry -> "
+  "camera), not on the camera's position")
 M("split-ranges-overlap-allowed", "lerojd/commands/split.py",
   "if set(train) & set(val):", "if set(train) & set(val) and not val:", (SPL,),
   "overlapping train and val ranges are accepted")
@@ -1305,7 +1386,8 @@ M("fig-thinout-radar-in-the-radar-frame", "lerojd/commands/fig_thinout.py",
   "transform_points(layout.calib(frame).T_lidar_radar,", "transform_points(layout.calib(frame).T_radar_lidar,",
   ("tests/test_fig_thinout_command.py",), "the figure's radar points are moved by the inverse transform")
 M("fig-thinout-frame-of-the-last", "lerojd/commands/fig_thinout.py",
-  "frame = args.frame or base.frames[0]", "frame = args.frame or base.frames[-1]",
+  "frame = chosen_frame(args.frame, args.test) if args.frame or args.test else base.frames[0]",
+  "frame = chosen_frame(args.frame, args.test) if args.frame or args.test else base.frames[-1]",
   ("tests/test_fig_thinout_command.py",), "without --frame, the last frame is drawn instead of the first")
 M("fig-thinout-thin-arg-split-at-every-colon", "lerojd/commands/fig_thinout.py",
   'parts = text.split(":", 2)', 'parts = text.split(":")', ("tests/test_fig_thinout_command.py",),
@@ -1316,13 +1398,20 @@ M("kd-confident-threshold-strict", "lerojd/kd/losses.py",
   ".max(dim=-1).values >= score_thresh", ".max(dim=-1).values > score_thresh", (KDL, "tests/test_kd_units.py"),
   "an anchor whose teacher probability equals the threshold is not distilled")
 M("kd-logit-reg-normalised-over-the-batch", "lerojd/kd/losses.py",
-  "normaliser = mask.sum(dim=1).clamp(min=1).to(student_box.dtype)  # (B,)",
-  "normaliser = mask.sum().clamp(min=1).to(student_box.dtype).expand(b)  # (B,)", (KDL,),
-  "logit-KD regression normalised by the batch's confident anchors, not each sample's")
+  "normaliser = anchors.sum(dim=1).clamp(min=1).to(student_box.dtype)  # (B,)",
+  "normaliser = anchors.sum().clamp(min=1).to(student_box.dtype).expand(b)  # (B,)", (KDL,),
+  "logit-KD regression normalised by the batch's distilled anchors, not each sample's")
 M("kd-logit-cls-on-teacher-logits", "lerojd/kd/losses.py",
-  "return F.mse_loss(p_s, torch.sigmoid(teacher_cls).to(p_s.dtype))",
-  "return F.mse_loss(p_s, teacher_cls.to(p_s.dtype))",
+  "squared = (p_s - torch.sigmoid(teacher_cls).to(p_s.dtype)) ** 2",
+  "squared = (p_s - teacher_cls.to(p_s.dtype)) ** 2",
   (KDL,), "student probabilities compared with teacher logits")
+M("kd-logit-cls-mean-over-every-channel", "lerojd/kd/losses.py",
+  "return squared.sum(dim=-1).mean()", "return squared.mean()", (KDL,),
+  "logit-KD classification averaged over every anchor-class channel too, not summed over them per location "
+  "(an A*K-th of the release's term)")
+M("kd-positive-anchors-include-background", "lerojd/kd/losses.py",
+  "    return labels > 0\n", "    return labels >= 0\n", (KDL, "tests/test_kd_units.py"),
+  "logit-KD regression on the student's positive set regresses its background anchors too")
 M("kd-label-duplicates-kept", "lerojd/kd/losses.py",
   "keep &= (iou <= duplicate_iou).all(dim=1)", "keep &= (iou <= duplicate_iou).any(dim=1)", (KDL,),
   "a teacher box duplicating one GT box is kept when another GT box is far")
@@ -1453,13 +1542,48 @@ M("table-cells-of-bev-ap", "lerojd/report/tables.py",
   (REP,), "table cells hold BEV AP instead of 3D AP")
 M("table-std-of-the-population", "lerojd/report/tables.py",
   '"std": grouped.std(ddof=1)', '"std": grouped.std(ddof=0)', (REP,), "the std over seeds divides by n, not n - 1")
-M("ranks-lowest-first", "lerojd/report/tables.py",
-  "distinct = sorted({v for v in values if np.isfinite(v)}, reverse=True)",
-  "distinct = sorted({v for v in values if np.isfinite(v)})", (REP,), "the lowest AP of a column is marked best")
 M("table-deltas-of-the-bev", "lerojd/report/tables.py",
   'sel = bootstrap[(bootstrap["baseline"] == table.baseline) & (bootstrap["kind"] == "3d")',
   'sel = bootstrap[(bootstrap["baseline"] == table.baseline) & (bootstrap["kind"] == "bev")', (REP,),
   "Table 2's differences are taken from the BEV bootstrap")
+
+# --- lerojd/report/cells.py ---------------------------------------------------------------------------------
+CELLS = ("tests/test_workflow_report.py::test_ranks_mark_best_and_second_distinct_values",
+         "tests/test_workflow_report.py::test_ranks_are_on_the_printed_values_and_ties_share_the_mark",
+         "tests/test_workflow_report.py::test_table_cells_are_seed_means_with_std",
+         "tests/test_workflow_report.py::test_cells_that_print_alike_share_the_mark_and_one_seed_prints_no_std")
+M("ranks-lowest-first", "lerojd/report/cells.py",
+  "distinct = sorted({v for v in shown if v is not None}, reverse=True)",
+  "distinct = sorted({v for v in shown if v is not None})", CELLS, "the lowest AP of a column is marked best")
+M("ranks-on-the-unrounded-values", "lerojd/report/cells.py",
+  "shown = [float(printed(v)) if np.isfinite(v) else None for v in values]",
+  "shown = [float(v) if np.isfinite(v) else None for v in values]", CELLS,
+  "cells ranked on their unrounded means: cells that print alike get different marks")
+M("ranks-a-column-that-prints-alike-is-marked", "lerojd/report/cells.py",
+  "    if len(distinct) < 2:\n", "    if len(distinct) < 1:\n", CELLS,
+  "a column whose cells all print alike marks every one of them best")
+M("ranks-every-lower-cell-second", "lerojd/report/cells.py",
+  "min(distinct.index(v), 2) for v in shown]", "min(distinct.index(v), 1) for v in shown]", CELLS,
+  "every cell below the best is underlined as second best")
+M("tables-say-the-fewest-seeds", "lerojd/report/cells.py",
+  "return max(counts, default=1)", "return min(counts, default=1)", CELLS + ("tests/test_report_captions.py",),
+  "a table whose cells have different seed counts says the fewest ('one seed' beside a 3-seed mean ± std)")
+
+# --- lerojd/report/html.py ----------------------------------------------------------------------------------
+HTML = ("tests/test_report_html.py", "tests/test_workflow_report.py::test_table_cells_are_seed_means_with_std")
+M("html-rule-one-row-late", "lerojd/report/html.py",
+  "css = ' class=\"break\"' if i in table.breaks and i > 0 else",
+  "css = ' class=\"break\"' if i - 1 in table.breaks and i > 0 else", HTML,
+  "the rule between groups of rows is drawn one row below the group's first row")
+M("html-unnamed-group-spans-one-column", "lerojd/report/html.py",
+  """else f'<th colspan="{span}"></th>'""", """else '<th></th>'""", HTML,
+  "an unnamed header group (over the row labels) spans one column: every named group sits too far left")
+M("html-title-tag-keeps-markup", "lerojd/report/html.py",
+  "f\"<title>{re.sub('<[^>]+>', '', table.title)}</title>", "f\"<title>{table.title}</title>", HTML,
+  "the page's <title> (the browser tab) shows the title's <sup>/<sub> tags as text")
+M("html-code-unescaped", "lerojd/report/html.py",
+  'return f"<code>{escape(text)}</code>"', 'return f"<code>{text}</code>"', HTML,
+  "an id with <, > or & is written into the page unescaped")
 
 # --- lerojd/report/table_kd.py ------------------------------------------------------------------------------
 M("kd-table-references-fill-every-column", "lerojd/report/table_kd.py",
@@ -1486,9 +1610,28 @@ M("curves-of-val", "lerojd/report/fig_mstm.py",
   'sel = metrics[(metrics["split"] == "val") & (metrics["kind"] == "3d") & (metrics["class"] == "mAP")', (FM,),
   "Fig. 3 plots the val mAP")
 M("differences-star-when-the-interval-holds-0", "lerojd/report/fig_mstm.py",
-  'star = " *" if r["ci_low"] > 0 or r["ci_high"] < 0 else ""',
-  'star = " *" if r["ci_low"] > 0 and r["ci_high"] < 0 else ""',
+  'r["ci_low"] > 0 or r["ci_high"] < 0)\n',
+  'r["ci_low"] > 0 and r["ci_high"] < 0)\n',
   (FM,), "no difference is ever starred")
+
+# --- lerojd/report/figures.py -------------------------------------------------------------------------------
+FIGS = "tests/test_figures.py"
+M("figure-without-the-pdf", "lerojd/report/figures.py",
+  "tmp_pdf = stack.enter_context(atomic_path(out_pdf)) if out_pdf is not None else None", "tmp_pdf = None",
+  (FIGS, f"{SYN}::test_render_frame_writes_png_and_pdf"), "save_figure never writes the PDF asked for")
+M("chosen-frame-of-the-last-test-frame", "lerojd/report/figures.py",
+  "    return frames[0]\n", "    return frames[-1]\n", (FIGS,),
+  "without --frame, the example figures show the last test frame, not the first")
+M("dataset-name-drops-seed-0", "lerojd/report/figures.py",
+  'f" (seed {seed})" if seed is not None else ""', 'f" (seed {seed})" if seed else ""', (FIGS,),
+  "a mini-VoD generated with seed 0 is titled without its seed")
+M("legend-never-in-one-row", "lerojd/report/figures.py",
+  "for ncol in range(len(labels), 0, -1):", "for ncol in range(len(labels) - 1, 0, -1):", (FIGS,),
+  "a legend that fits in one row is broken into two")
+M("title-wider-than-the-figure-kept", "lerojd/report/figures.py",
+  "if extent.width <= fig.bbox.width * 0.98 or width <= 20:",
+  "if extent.width <= fig.bbox.width * 1.98 or width <= 20:", (FIGS,),
+  "a title up to twice the figure's width is not broken (cut at both sides)")
 
 # --- lerojd/report/fig_thinout.py ---------------------------------------------------------------------------
 FT = "tests/test_fig_thinout.py"
@@ -1510,7 +1653,7 @@ M("frame-figure-names-unchecked", "lerojd/report/fig_frame.py",
   "    if len(names) != len(boxes):\n        raise ValueError(f\"{len(boxes)} boxes but {len(names)} names\")\n", "",
   (f"{SYN}::test_render_frame_writes_png_and_pdf",), "boxes and names of different lengths are not named as such")
 M("frame-figure-without-the-pdf", "lerojd/report/fig_frame.py",
-  "tmp_pdf = stack.enter_context(atomic_path(out_pdf)) if out_pdf is not None else None", "tmp_pdf = None",
+  "**view), out_png, out_pdf, tight=True)", "**view), out_png, None, tight=True)",
   (f"{SYN}::test_render_frame_writes_png_and_pdf",), "the PDF asked for is never written")
 
 # --- lerojd/report/fig_qualitative.py -----------------------------------------------------------------------
@@ -1534,6 +1677,9 @@ MUTANTS: tuple[Mutant, ...] = (*ISSUE7, *_ADDED)
 def copy_tree(dst: Path) -> Path:
     root = dst / "repo"
     shutil.copytree(REPO, root, ignore=IGNORE, symlinks=True)
+    # the copy's .venv is this repository's (not copied): tests run `.venv/bin/lerojd` and `.venv/bin/snakemake`
+    # of the checkout, and link it into checkout-like folders; without it they fail whatever the mutant
+    (root / ".venv").symlink_to((REPO / ".venv").resolve(), target_is_directory=True)
     return root
 
 
@@ -1717,6 +1863,13 @@ def main(argv: list[str] | None = None) -> int:
             suite = run_all(roots, survivors, lambda m: WHOLE_SUITE, SUITE_TIMEOUT_S, "whole suite")
             for m in survivors:
                 result, caught_by, seconds = suite[m.name]
+                if result == "caught" and caught_by:
+                    # the test that failed, again without the mutant: one that fails anyway (a broken scratch
+                    # copy, contention, a flaky test) catches nothing
+                    status, more, _ = run_tests(roots[0], (f"tests/{caught_by.split('[')[0]}",), TIMEOUT_S)
+                    seconds += more
+                    if status != 0:
+                        result = f"error ({caught_by.split('[')[0]} fails without the mutant too)"
                 result = "caught by the suite" if result == "caught" else result
                 results[m.name] = (result, caught_by, results[m.name][2] + seconds)
 
