@@ -109,7 +109,7 @@ ISSUE7 = (
            (OVERFIT,), "labels -> sensor boxes with the sign of ry flipped"),
     Mutant("sensor-yaw-ignored", "lerojd/boxes.py",
            "yaw = np.arctan2(heading[:, 1], heading[:, 0])", "yaw = -ry - np.pi / 2",
-           (OVERFIT,), "labels -> sensor boxes by the axis permutation alone, ignoring the sensor's yaw"),
+           (OVERFIT,), "labels -> sensor boxes keep the lidar-frame yaw, ignoring the sensor's yaw against the lidar"),
     Mutant("anchor-z-offset", "lerojd/models/anchors.py",
            "out[..., 2] = (bottom_heights + sizes[:, 2] / 2).view(1, 1, k, 1).float()",
            "out[..., 2] = bottom_heights.view(1, 1, k, 1).float()",
@@ -1055,7 +1055,11 @@ VERIFY = tuple(f"tests/test_verify.py::{name}" for name in (
     "test_the_documented_verify_commands_run_as_typed", "test_a_sound_tree_passes",
     "test_every_corrupt_file_is_named_with_the_command_that_rebuilds_it", "test_an_output_deleted_by_hand_is_found",
     "test_a_corrupt_zip_whose_manifest_records_no_digest_is_found",
-    "test_rebuild_removes_epoch_checkpoints_and_runs_the_command"))  # the slow end-to-end test left out
+    "test_rebuild_removes_epoch_checkpoints_and_runs_the_command",
+    "test_the_counts_are_of_the_files_read_failing_or_not",
+    "test_a_metrics_file_outside_a_training_run_wants_no_weights",
+    "test_a_results_folder_that_does_not_exist_is_an_error_not_a_pass",
+    "test_the_runs_own_cores_option_replaces_cores_all"))  # the slow end-to-end test left out
 M("verify-checked-counts-only-the-sound-files", "lerojd/verify.py",
   "checked[kind] = sum(1 for o in outcomes if o is None or o.path.exists())",
   "checked[kind] = sum(1 for o in outcomes if o is None)", VERIFY,
@@ -1551,7 +1555,8 @@ M("table-deltas-of-the-bev", "lerojd/report/tables.py",
 CELLS = ("tests/test_workflow_report.py::test_ranks_mark_best_and_second_distinct_values",
          "tests/test_workflow_report.py::test_ranks_are_on_the_printed_values_and_ties_share_the_mark",
          "tests/test_workflow_report.py::test_table_cells_are_seed_means_with_std",
-         "tests/test_workflow_report.py::test_cells_that_print_alike_share_the_mark_and_one_seed_prints_no_std")
+         "tests/test_workflow_report.py::test_cells_that_print_alike_share_the_mark_and_one_seed_prints_no_std",
+         "tests/test_workflow_report.py::test_a_table_says_the_most_seeds_behind_its_cells")
 M("ranks-lowest-first", "lerojd/report/cells.py",
   "distinct = sorted({v for v in shown if v is not None}, reverse=True)",
   "distinct = sorted({v for v in shown if v is not None})", CELLS, "the lowest AP of a column is marked best")

@@ -9,11 +9,12 @@ import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.colors import to_rgba
+from matplotlib.figure import Figure
 from matplotlib.image import imread
 
 from lerojd.errors import LerojdError
 from lerojd.report import fig_frame, fig_mstm, fig_qualitative, fig_thinout
-from lerojd.report.figures import CLASS_COLOURS, chosen_frame, dataset_name
+from lerojd.report.figures import CLASS_COLOURS, chosen_frame, dataset_name, fit_legend
 from lerojd.report.notation import notation
 
 
@@ -40,6 +41,18 @@ def test_fig3_legend_holds_every_entry_inside_the_figure(strategies):
     labels = [t.get_text() for t in legend.get_texts()]
     assert labels == ["L$^{MSTM}$", "L$^{SSTM}$", "RL$^{MSTM}$", "RL$^{SSTM}$", "paper L", "paper RL"]
     assert _inside(fig, legend)  # one panel column is narrow: the legend wraps instead of being cut
+
+
+def test_a_legend_that_fits_in_one_row_takes_one_row_and_a_wide_one_wraps():
+    for width, rows in ((8.0, 1), (1.5, 3)):
+        fig = Figure(figsize=(width, 3), layout="constrained")
+        ax = fig.add_subplot()
+        handles = [ax.plot([0, 1], [i, i])[0] for i in range(3)]
+        fit_legend(fig, handles, ["first", "second", "third"])
+        (legend,) = fig.legends
+        fig.draw_without_rendering()
+        assert len({round(t.get_window_extent().y0) for t in legend.get_texts()}) == rows, width
+        assert _inside(fig, legend)
 
 
 def _scene(rng, n=3000):
@@ -104,6 +117,8 @@ def test_a_figure_names_its_data_and_frame(tmp_path):
     (tmp_path / "synth/synth.json").write_text(json.dumps({"generator": "lerojd.data.synth", "seed": 3}))
     (tmp_path / "vod").mkdir()
     assert dataset_name(tmp_path / "synth") == "generated mini-VoD (seed 3)"
+    (tmp_path / "synth/synth.json").write_text(json.dumps({"generator": "lerojd.data.synth", "seed": 0}))
+    assert dataset_name(tmp_path / "synth") == "generated mini-VoD (seed 0)"
     assert dataset_name(tmp_path / "vod") == "View-of-Delft"
     test = tmp_path / "test.txt"
     test.write_text("00007\n00003\n")

@@ -120,6 +120,38 @@ def test_a_corrupt_zip_whose_manifest_records_no_digest_is_found(tree, capsys):
     assert f"{folder}/indices.npz: not an index set (" in capsys.readouterr().out
 
 
+def test_the_counts_are_of_the_files_read_failing_or_not(tree, capsys):
+    flip_a_byte(Path("results/data/thin/voxel/f2/indices.npz"))
+    flip_a_byte(Path(RUN) / "weights.pt")
+    Path("results/data/base/indices.npz").unlink()  # missing: not read, so not counted
+    assert lerojd(["verify"]) == 1
+    assert "3 file(s) fail their check (1 index sets, 2 checkpoints, 1 prediction folders checked)" in (
+        capsys.readouterr().out)
+
+
+def test_a_metrics_file_outside_a_training_run_wants_no_weights(tree, capsys):
+    # only a training's run folder (its train.log) holds weights.pt beside its metrics.json
+    (Path("results/eval").mkdir(parents=True))
+    (Path("results/eval/metrics.json")).write_text("{}\n")
+    assert lerojd(["verify"]) == 0
+    assert "every recorded digest matches" in capsys.readouterr().out
+
+
+def test_a_results_folder_that_does_not_exist_is_an_error_not_a_pass(tree, capsys):
+    assert lerojd(["verify", "--results", "nothere"]) == 2
+    captured = capsys.readouterr()
+    assert "nothere: no such folder" in captured.err and "matches" not in captured.out
+
+
+@pytest.mark.parametrize("cores", ["--jobs=8", "--cores=4", "-j", "--cores"])
+def test_the_runs_own_cores_option_replaces_cores_all(tree, capsys, cores):
+    flip_a_byte(Path(RUN) / "weights.pt")
+    extra = [cores, "4"] if cores in ("-j", "--cores") else [cores]
+    assert lerojd(["verify", "--", *extra]) == 1
+    out = capsys.readouterr().out
+    assert f" {' '.join(extra)} --forcerun {RUN}/weights.pt\n" in out and "--cores all" not in out
+
+
 FAKE_SNAKEMAKE = """import json, sys
 with open(sys.argv[1], "w") as fh:
     json.dump(sys.argv[2:], fh)

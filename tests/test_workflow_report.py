@@ -179,6 +179,12 @@ def test_cells_that_print_alike_share_the_mark_and_one_seed_prints_no_std():
     assert alike.count("| 0.0 |") == 3 and "**" not in alike.split("\n", 1)[1]  # all print 0.0: no mark
 
 
+def test_a_table_says_the_most_seeds_behind_its_cells():
+    # a 3-seed mean ± std beside a one-seed cell: the note says what the std is over
+    md = to_markdown(_teachers_table({"sstm-L-f1": [50.0, 52.0, 54.0], "sstm-RL-f1": [60.0]}))
+    assert "52.0 ± 2.0" in md and "mean ± std over 3 seeds" in md and "one seed" not in md
+
+
 def _kd_manifest(teachers, variants):
     exps = [{"id": "sstm-R", "method": "sstm", "chain": ["R"], "families": ["sstm"], "strategy": None,
              "modality": "R", "fraction": None}]
