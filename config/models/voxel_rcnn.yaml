@@ -81,7 +81,9 @@ scales:
   paper: {}
   # `small`: the embedded default on a 2-core CPU (docs/voxel_rcnn.md, section 7, with the measured cost).
   small:
-    voxel_size: [0.2, 0.2, 0.2]
+    # 0.1 m voxels in x / y: a 64 x 64 BEV at stride 8 (0.8 m cells, as PointPillars `small`); 0.2 m cells of
+    # 1.6 m found almost no radar pedestrians or cyclists (docs/voxel_rcnn.md, section 7, with the measurement)
+    voxel_size: [0.1, 0.1, 0.2]
     max_points_per_voxel: 16
     max_voxels_train: 8000
     max_voxels_eval: 12000
