@@ -148,6 +148,11 @@ ISSUE7 = (
            "if epochs_done < max(cfg.min_epochs, cfg.first_val_epoch(max_epochs)):",
            "if epochs_done < cfg.min_epochs:",
            TRAIN_TESTS, "a run may stop before its first validated epoch, with no selected model"),
+    Mutant("resume-before-the-first-val-starts-afresh", "lerojd/train.py",
+           "(best_path.is_file() or not validated_yet)", "best_path.is_file()",
+           ("tests/test_faults.py::test_sigkill_mid_training_then_the_same_command_resumes_and_matches_an_"
+            "uninterrupted_run",),
+           "a run killed before its first validated epoch (no best.pt yet) restarts from epoch 0"),
     Mutant("val-from-epoch-one-late", "lerojd/train.py",
            "validated = epoch >= cfg.first_val_epoch(max_epochs)",
            "validated = epoch > cfg.first_val_epoch(max_epochs)",

@@ -370,7 +370,9 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
     last_path, best_path = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
     if last_path.is_file():
         last = checkpoint.load(last_path)  # CPU, as torch.set_rng_state needs
-        if last["run"].get("resume_key") == resume_key and best_path.is_file():
+        # best.pt exists once an epoch was validated (before the first val_from epoch there is none yet)
+        validated_yet = last["trainer"]["best_epoch"] > 0
+        if last["run"].get("resume_key") == resume_key and (best_path.is_file() or not validated_yet):
             model.load_state_dict(last["model"] if ema is None else last["trained_model"])
             if ema is not None:
                 ema.averaged.load_state_dict(last["model"])
