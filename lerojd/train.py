@@ -7,10 +7,11 @@ One call of `train(spec)`:
    the previous stage's optimiser and one-cycle schedule (`continue_schedule`); or resume this run from
    `checkpoint_dir/last.pt` when an earlier, killed run of the same command left one;
 4. epochs: Adam (decoupled weight decay) under the adapted one-cycle schedule, gradient clipping,
-   x-flip + scaling augmentation; after each epoch predict val, evaluate, keep the best epoch's weights
-   (`best.pt`), write `last.pt`; stop early after `patience` epochs without a better selection metric
-   (val mAP of `select_region` / `select_kind`), though not before `min_epochs` (a model still in its
-   warm-up often scores 0 for a few epochs, which would otherwise end the run at once);
+   x-flip + scaling augmentation; after each epoch (from the `val_from` share of the epochs on) predict
+   val, evaluate, keep the best epoch's weights (`best.pt`), write `last.pt`; stop early after `patience`
+   epochs without a better selection metric (val mAP of `select_region` / `select_kind`), though not
+   before `min_epochs` (a model still in its warm-up often scores 0 for a few epochs, which would otherwise
+   end the run at once) nor before the first validated epoch;
 5. evaluate the selected (best) weights on test; write the weights, the metrics JSON and the log.
 
 Resumability: the loader order and every augmentation draw are pure functions of (seed, epoch, index)
