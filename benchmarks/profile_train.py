@@ -108,6 +108,9 @@ def profile(args) -> dict:
     torch.set_num_threads(args.threads)
     model_cfg = load_model_config(REPO / "config/models/pointpillars.yaml" if args.model_config is None
                                   else args.model_config, args.scale)
+    if model_cfg.DETECTOR != "pointpillars":  # the stages timed below are PointPillars' modules
+        raise SystemExit(f"error: {args.model_config}: profile_train.py times PointPillars' stages only; "
+                         f"this config is {model_cfg.DETECTOR!r}")
     train_cfg = load_train_config(args.train_config or REPO / f"config/train/{args.scale}.yaml")
     layout = VodLayout(args.data_root)
     base = IndexSet.load(args.base) if "L" in args.modality else None

@@ -54,3 +54,13 @@ def test_documented_benchmark_command_parses(monkeypatch, source, script, args):
     monkeypatch.syspath_prepend(str(REPO))
     with pytest.raises(Parsed):
         runpy.run_path(str(REPO / script), run_name="__main__")
+
+
+def test_profile_train_names_the_config_it_cannot_profile(monkeypatch, tmp_path):
+    """profile_train.py times PointPillars' own stages; another detector's config is one clear error."""
+    config = REPO / "config/models/voxel_rcnn.yaml"
+    monkeypatch.setattr(sys, "argv", ["profile_train.py", "--data-root", str(tmp_path), "--split-dir", str(tmp_path),
+                                      "--base", str(tmp_path / "indices.npz"), "--model-config", str(config)])
+    monkeypatch.syspath_prepend(str(REPO))
+    with pytest.raises(SystemExit, match=r"voxel_rcnn\.yaml: profile_train\.py times PointPillars' stages only"):
+        runpy.run_path(str(REPO / "benchmarks/profile_train.py"), run_name="__main__")
