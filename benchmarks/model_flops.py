@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections import defaultdict
 from pathlib import Path
 
 import torch
@@ -28,31 +27,41 @@ REPO = Path(__file__).resolve().parents[1]
 PARTS = ("blocks", "deblocks", "head")
 
 
-def part_of(module_name: str) -> str | None:
-    """The counter's module path ("BaseBEVBackbone.blocks.0", "AnchorHead") -> blocks / deblocks / head; None
-    for the paths above or below those (the counter lists every level, so each FLOP is counted once here)."""
-    if module_name == "AnchorHead":
-        return "head"
-    pieces = module_name.split(".")
-    if len(pieces) == 3 and pieces[0] == "BaseBEVBackbone" and pieces[1] in PARTS[:2]:
-        return pieces[1]
-    return None
+def counted_flops(step) -> float:
+    """FLOPs of everything `step()` runs, by torch's global count (module attribution is not used: it counts
+    a backward convolution under both the module that ran it and its consumer)."""
+    with FlopCounterMode(display=False) as counter:
+        step()
+    return float(counter.get_total_flops())
 
 
 def dense_step_flops(cfg, batch: int) -> dict[str, float]:
-    """FLOPs of one forward + backward of backbone and head on `batch` canvases, per part, per frame."""
+    """FLOPs of one forward + backward of backbone and head on `batch` canvases, per part, per frame. Each
+    part runs on its own, on inputs that want a gradient as they do inside the network (the canvas does not),
+    so every convolution is counted once; a convolution's FLOPs do not depend on the gradient's values."""
     model = build_detector(cfg).train()
     nx, ny, _ = cfg.grid_size
     canvas = torch.randn(batch, model.vfe.out_channels, ny, nx).contiguous(memory_format=torch.channels_last)
-    with FlopCounterMode(display=False, depth=3) as counter:
-        out = model.head(model.backbone(canvas))
-        sum(v.float().sum() for v in out.values()).backward()
-    flops: dict[str, float] = defaultdict(float)
-    for name, ops in counter.get_flop_counts().items():
-        part = part_of(name)
-        if part is not None:
-            flops[part] += sum(ops.values()) / batch
-    return {part: flops[part] for part in PARTS}
+    features: list[torch.Tensor] = []
+    maps: list[torch.Tensor] = []
+
+    def blocks():  # as BaseBEVBackbone.forward chains them: each block reads the previous one's output
+        x, outs = canvas, []
+        for block in model.backbone.blocks:
+            x = block(x)
+            outs.append(x)
+        sum(o.sum() for o in outs).backward()
+        features.extend(o.detach().requires_grad_() for o in outs)
+
+    def deblocks():
+        ups = torch.cat([deblock(f) for deblock, f in zip(model.backbone.deblocks, features, strict=True)], dim=1)
+        ups.sum().backward()
+        maps.append(ups.detach().requires_grad_())
+
+    def head():
+        sum(v.float().sum() for v in model.head(maps[0]).values()).backward()
+
+    return {name: counted_flops(step) / batch for name, step in zip(PARTS, (blocks, deblocks, head), strict=True)}
 
 
 def main() -> None:
