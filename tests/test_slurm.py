@@ -89,9 +89,10 @@ def test_tiny_study_on_slurm_equals_a_local_run(slurm_cluster, tmp_path, monkeyp
     log = out.stdout + out.stderr
     run_id = re.search(r"SLURM run ID: (\S+)", log).group(1)
 
-    # every job went through the scheduler and its accounting: one SLURM job per group or rule job
+    # every job went through the scheduler and its accounting: one SLURM job per group or rule job. sacct's
+    # window starts at today's midnight unless told: a run across midnight would list nothing
     accounted = slurm_cluster.run("sacct", "-X", "--parsable2", "--noheader", "--format=JobID,JobName,State,Partition,"
-                                  "AllocTRES", "--name", run_id).stdout.split()
+                                  "AllocTRES", "--starttime", "now-1days", "--name", run_id).stdout.split()
     assert accounted and all(line.split("|")[1:3] == [run_id, "COMPLETED"] for line in accounted)
     submitted = dict(re.findall(r"submitted with SLURM jobid (\d+) \(log: \S+/slurm_logs/(\w+)/", log))
     assert len(submitted) == len(accounted)
