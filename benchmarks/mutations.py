@@ -12,7 +12,7 @@ A mutant is the kind of bug a refactor makes (off by one, swapped operands or co
 or key that loses one of its inputs, a threshold on the wrong side or on the wrong quantity, a reduction over
 the wrong axis), named by the behaviour it breaks, with the tests that should catch it. Every module of
 `lerojd/` that holds logic has at least three (`--check` lists any that has fewer); the package `__init__`
-files, the re-export `lerojd/evaluate.py` and the commands that only parse arguments and call one core
+files and the commands that only parse arguments and call one core
 function (`MODULES_WITHOUT_LOGIC`) have none.
 
 The working tree (not the last commit: uncommitted work is what is being checked) is copied with
@@ -62,7 +62,7 @@ MOVING_MODULES = ("lerojd/boxes.py", "lerojd/data/vod.py", "lerojd/data/synth/",
                   "lerojd/kd/", "lerojd/report/", "lerojd/commands/fig_")
 # Modules without logic of their own: package __init__ files (imports), a re-export, and commands that parse
 # arguments and call one core function (which has the mutants).
-MODULES_WITHOUT_LOGIC = ("lerojd/evaluate.py", "lerojd/commands/aggregate.py", "lerojd/commands/bootstrap.py",
+MODULES_WITHOUT_LOGIC = ("lerojd/commands/aggregate.py", "lerojd/commands/bootstrap.py",
                          "lerojd/commands/dedup.py", "lerojd/commands/link_vod.py", "lerojd/commands/synth.py",
                          "lerojd/commands/tables.py", "lerojd/commands/train.py",
                          "lerojd/commands/fig_frame.py", "lerojd/commands/fig_mstm.py")
@@ -89,7 +89,7 @@ OVERFIT = "tests/test_models_overfit.py"
 
 ISSUE7 = (
     # --- the bugs of issue 7 ------------------------------------------------------------------------
-    Mutant("predict-writes-no-detections", "lerojd/commands/predict.py",
+    Mutant("predict-writes-no-detections", "lerojd/predictions.py",
            'write_prediction_file(tmp / f"{frame}.txt", labels[frame])',
            'write_prediction_file(tmp / f"{frame}.txt", labels[frame].select(labels[frame].score > 1.0))',
            TRAIN_TESTS, "`lerojd predict` writes empty prediction files"),
@@ -1217,18 +1217,59 @@ M("export-thin-without-the-base", "lerojd/commands/export.py",
   'assembler = FrameAssembler(layout, "L", base=None, thin=_load_for(spec.path, frame), config=config)',
   (EXP,), "thinned clouds index the raw rows instead of the base rows")
 
-# --- lerojd/commands/evaluate.py ----------------------------------------------------------------------------
+# --- lerojd/evaluate.py (the evaluation of a prediction folder) ---------------------------------------------
 EVC = "tests/test_evaluate_cli.py"
-M("evaluate-cli-frames-of-the-ground-truth", "lerojd/commands/evaluate.py",
+M("evaluate-cli-frames-of-the-ground-truth", "lerojd/evaluate.py",
   "frames = read_frame_ids(frames_file) if frames_file is not None else list(pred_files)",
   "frames = read_frame_ids(frames_file) if frames_file is not None else list(gt_files)", (EVC,),
   "without --frames, every ground-truth frame is scored")
-M("evaluate-cli-skips-the-manifest", "lerojd/commands/evaluate.py",
+M("evaluate-cli-skips-the-manifest", "lerojd/evaluate.py",
   "    verify_folder_manifest(pred_dir)", "    pass", (EVC, "tests/test_io.py"),
   "a prediction folder changed after `lerojd predict` is scored")
-M("evaluate-cli-missing-gt-tolerated", "lerojd/commands/evaluate.py",
+M("evaluate-cli-missing-gt-tolerated", "lerojd/evaluate.py",
   "        if frame not in gt_files:\n", "        if frame not in gt_files and frame not in pred_files:\n", (EVC,),
   "a prediction without a ground-truth file is not named")
+
+# --- lerojd/handoff.py and the commands that take a hand-over over -----------------------------------------
+HANDOFF = "tests/test_handoff.py"
+M("handoff-digest-of-the-module-names-only", "lerojd/handoff.py",
+  '        h.update(path.read_bytes() + b"\\0")', "        pass",
+  (f"{HANDOFF}::test_package_digest_covers_every_module",),
+  "an edited module (a post-processing change) still takes the old predictions over")
+M("handoff-stored-file-not-checked", "lerojd/handoff.py",
+  "        elif sha256_file(source) != checksum:", "        elif False:", (HANDOFF,),
+  "a stored metrics file changed after its key is copied")
+M("handoff-folder-not-checked", "lerojd/handoff.py",
+  "            verify_folder_manifest(source)", "            pass", (HANDOFF,),
+  "stored prediction files that fail their manifest are copied")
+M("handoff-clear-keeps-the-keys", "lerojd/handoff.py",
+  "        _key_path(folder, name).unlink(missing_ok=True)", "        pass", (HANDOFF,),
+  "a training that fails after clearing leaves the old keys, which then vouch for other files")
+M("handoff-key-ignores-the-ground-truth", "lerojd/handoff.py",
+  "            gt.update(f\"{frame} {sha256_file(Path(gt_dir) / f'{frame}.txt')}\\n\".encode())",
+  "            gt.update(frame.encode())", (HANDOFF,), "metrics are taken over for changed ground truth")
+M("handoff-train-keys-another-modality", "lerojd/train.py",
+  "base=spec.base, thin=spec.thin, modality=spec.modality, batch_size=None,",
+  "base=spec.base, thin=spec.thin, modality=None, batch_size=None,", (HANDOFF,),
+  "the training keys its predictions for a call the workflow never makes: nothing is taken over")
+M("handoff-predict-key-ignores-the-batch", "lerojd/commands/predict.py",
+  "modality=args.modality, batch_size=args.batch_size, device=args.device)",
+  "modality=args.modality, batch_size=None, device=args.device)", (HANDOFF,),
+  "a call with another batch size takes the stored predictions over")
+M("handoff-evaluate-key-ignores-the-recall-points", "lerojd/commands/evaluate.py",
+  "regions_file=args.regions_file, recall_points=args.recall_points, iou=args.iou)\n        why_not",
+  "regions_file=args.regions_file, recall_points=11, iou=args.iou)\n        why_not", (HANDOFF,),
+  "a 40-point evaluation takes the stored 11-point metrics over")
+M("handoff-evaluate-key-of-unchecked-files", "lerojd/handoff.py",
+  "        verify_folder_manifest(pred_dir)\n", "", ("tests/test_faults.py", HANDOFF),
+  "prediction files changed after `lerojd predict` get the metrics of the unchanged ones")
+M("handoff-evaluate-key-of-the-stored-files", "lerojd/commands/evaluate.py",
+  "key = handoff.evaluate_key(pred_dir=args.pred_dir,",
+  "key = handoff.evaluate_key(pred_dir=args.handoff / handoff.PREDICTIONS,", (HANDOFF,),
+  "other prediction files get the metrics of the handed-over ones")
+M("handoff-evaluate-ignores-the-answer", "lerojd/commands/evaluate.py",
+  "        if why_not is None:\n            print(f\"evaluate:", "        if True:\n            print(f\"evaluate:",
+  (HANDOFF,), "a call that was not taken over writes no metrics")
 
 # --- lerojd/commands/predict.py (one more mutant in the issue-7 block above) --------------------------------
 M("predict-modality-of-the-checkpoint-always", "lerojd/commands/predict.py",

@@ -28,12 +28,11 @@ import torch
 from lerojd import augment
 from lerojd.boxes import box_corners, label_boxes_in_radar
 from lerojd.data.calib import fov_mask, transform_points
-from lerojd.data.features import lidar_features, radar_features
+from lerojd.data.features import MODALITIES, lidar_features, radar_features
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import DETECTION_CLASSES, Labels, VodLayout, read_labels, read_lidar, read_radar
 from lerojd.errors import ConfigError, DataError
 
-MODALITIES = ("L", "RL", "R")  # lidar only, radar + lidar, radar only
 POINT_COLUMNS = 9  # x y z rcs v_r v_r_comp time intensity is_radar (lerojd/data/features.py)
 
 

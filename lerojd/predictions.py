@@ -7,7 +7,10 @@ projected through P2, their min / max, clipped to the image as OpenPCDet does ([
 
 from __future__ import annotations
 
+import os
 import re
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +19,7 @@ from lerojd.boxes import box_corners, radar_boxes_to_camera
 from lerojd.data.calib import IMAGE_SIZE, FrameCalib, project_to_image, transform_points
 from lerojd.data.vod import DETECTION_CLASSES, Labels, format_labels, read_labels
 from lerojd.errors import DataError
-from lerojd.io import write_text
+from lerojd.io import write_folder_manifest, write_text
 
 FRAME_FILE = re.compile(r"^\d{5}\.txt$")  # the devkit's frame file names
 
@@ -77,6 +80,24 @@ def write_prediction_file(path: str | Path, labels: Labels) -> None:
     if len(labels) and not np.all(np.isfinite(score)):
         raise DataError(f"{path}: every prediction needs a finite score")
     write_text(path, format_labels(labels, with_score=True))
+
+
+def write_prediction_folder(out_dir: str | Path, frames, labels: dict[str, Labels]) -> None:
+    """One prediction file per frame (empty when nothing was detected) and the folder's manifest, which
+    `lerojd evaluate` checks the files against; `out_dir` appears whole or not at all."""
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        for frame in frames:
+            write_prediction_file(tmp / f"{frame}.txt", labels[frame])
+        write_folder_manifest(tmp)
+        if out_dir.exists():
+            shutil.rmtree(out_dir)
+        os.replace(tmp, out_dir)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
 
 
 def frame_files(folder: str | Path) -> dict[str, Path]:

@@ -12,7 +12,9 @@ One call of `train(spec)`:
    epochs without a better selection metric (val mAP of `select_region` / `select_kind`), though not
    before `min_epochs` (a model still in its warm-up often scores 0 for a few epochs, which would otherwise
    end the run at once) nor before the first validated epoch;
-5. evaluate the selected (best) weights on test; write the weights, the metrics JSON and the log.
+5. evaluate the selected (best) weights on test; write the weights, the metrics JSON and the log; with
+   `handoff`, also the test prediction files and their evaluation for `lerojd predict` / `lerojd evaluate`
+   to take over (lerojd.handoff).
 
 Resumability: the loader order and every augmentation draw are pure functions of (seed, epoch, index)
 (lerojd.datasets), and `last.pt` holds the model, optimiser, step, RNG states and trainer history at an
@@ -33,17 +35,17 @@ from pathlib import Path
 import torch
 from tqdm import tqdm
 
-from lerojd import checkpoint, devices
+from lerojd import checkpoint, devices, handoff
 from lerojd.data.vod import Labels, VodLayout, read_frame_ids
 from lerojd.datasets import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
 from lerojd.errors import ConfigError, LerojdError
-from lerojd.evaluate import DEFAULT_REGIONS, Region, evaluate
+from lerojd.evaluate import DEFAULT_REGIONS, Region, evaluate, evaluate_folder
 from lerojd.io import write_json
 from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, teacher_assembler
 from lerojd.models import batch_to, build_detector, collate
 from lerojd.models.config import ModelConfig
 from lerojd.precision import resolve_precision
-from lerojd.predictions import detections_to_labels
+from lerojd.predictions import detections_to_labels, write_prediction_folder
 from lerojd.schedule import one_cycle
 from lerojd.train_config import TrainConfig, digest
 from lerojd.weight_average import WeightAverage
@@ -77,6 +79,8 @@ class RunSpec:
     # The evaluation of val (epoch selection) and test: the same regions and recall points as `lerojd evaluate`.
     regions: dict[str, Region] = field(default_factory=lambda: dict(DEFAULT_REGIONS))  # name -> camera-frame region
     recall_points: int = 11  # 11 (VoD) or 40
+    regions_file: Path | None = None  # the file `regions` was read from (None: the defaults), for the hand-over key
+    handoff: Path | None = None  # folder of the test predictions and metrics handed over (lerojd.handoff); None: none
 
 
 def resolved_config(spec: RunSpec) -> dict:
@@ -247,6 +251,26 @@ def evaluate_split(model, dataset: DetectionDataset, gt: dict[str, Labels], devi
     """Evaluator metrics {region: {class: {"3d", "bev"}, "mAP": ...}} (every region of `regions`) of a split."""
     return evaluate(gt, predict_labels(model, dataset, device, batch_size), regions=regions,
                     recall_points=recall_points)
+
+
+def hand_over_test(spec: RunSpec, frames: list[str], labels: dict[str, Labels]) -> None:
+    """Write the test prediction files and their evaluation into `spec.handoff` as `lerojd predict` and
+    `lerojd evaluate` write them, each under the key of the call the workflow makes (lerojd.handoff)."""
+    folder, split_file = Path(spec.handoff), Path(spec.split_dir) / "test.txt"
+    handoff.clear(folder)
+    predictions = folder / handoff.PREDICTIONS
+    write_prediction_folder(predictions, frames, labels)
+    predict_key = handoff.predict_key(weights=spec.weights_out, data_root=spec.data_root, split_file=split_file,
+                                      base=spec.base, thin=spec.thin, modality=spec.modality, batch_size=None,
+                                      device=spec.device)
+    gt_dir = VodLayout(spec.data_root).label(frames[0]).parent
+    evaluate_folder(gt_dir=gt_dir, pred_dir=predictions, out=folder / handoff.METRICS,
+                    regions_file=spec.regions_file, recall_points=spec.recall_points, frames_file=split_file)
+    evaluate_key = handoff.evaluate_key(pred_dir=predictions, gt_dir=gt_dir, frames_file=split_file,
+                                        regions_file=spec.regions_file, recall_points=spec.recall_points, iou="vod")
+    for name, key in ((handoff.PREDICTIONS, predict_key), (handoff.METRICS, evaluate_key)):
+        if key is not None:  # None: an input file vanished meanwhile; the commands then compute afresh
+            handoff.store_key(folder, name, key)
 
 
 def selection_score(metrics: dict, cfg: TrainConfig) -> float:
@@ -436,8 +460,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
     # 5. the selected model on test; outputs
     best = checkpoint.load(best_path)
     evaluated.load_state_dict(best["model"])
-    test = evaluate_split(evaluated, data["test"], ground_truth(data["test"]), device, cfg.eval_batch_size,
-                          spec.regions, spec.recall_points)
+    test_labels = predict_labels(evaluated, data["test"], device, cfg.eval_batch_size)
+    test = evaluate(ground_truth(data["test"]), test_labels, regions=spec.regions, recall_points=spec.recall_points)
     # wall time: the epochs of every process that worked on this run, plus this one's set-up and test
     wall_time_s = state["elapsed_s"] + (time.perf_counter() - t_start - session_epochs_s)
     metrics = summary(spec, run, run_config, state, test, epochs_run=epoch, max_epochs=max_epochs,
@@ -446,6 +470,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
     checkpoint.save(spec.weights_out, {k: v for k, v in best.items()
                                        if k not in ("format", "code_version", "trained_model", "ema_updates")})
     write_json(spec.metrics_out, metrics)
+    if spec.handoff is not None:
+        hand_over_test(spec, data["test"].frames, test_labels)
     log.info("done: best epoch %d (val %.2f), test %s %s mAP %.2f, %.1f s",
              state["best_epoch"], state["best_score"], cfg.select_region, cfg.select_kind,
              selection_score(test, cfg), metrics["wall_time_s"])

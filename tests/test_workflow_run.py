@@ -70,6 +70,17 @@ def test_every_experiment_ran_once(study):
 
 
 @pytest.mark.slow
+def test_every_prediction_and_evaluation_was_handed_over_by_its_training(study):
+    """Rules predict and evaluate copied each training's own test files and metrics (lerojd.handoff), which are
+    the files and metrics of the run (the commands' equality with the hand-over: tests/test_handoff.py)."""
+    for experiment in EXPERIMENTS:
+        run = study / RUNS / experiment / "seed0"
+        assert "copied to" in (run / "predict.log").read_text(), experiment
+        assert "copied to" in (run / "evaluate.log").read_text(), experiment
+        assert (run / "test_metrics.json").read_bytes() == (run / "handoff/metrics.json").read_bytes()
+
+
+@pytest.mark.slow
 def test_study_time_counts_every_job_of_the_run(study, capsys):
     spec = importlib.util.spec_from_file_location("study_time", REPO / "benchmarks/study_time.py")
     study_time = importlib.util.module_from_spec(spec)

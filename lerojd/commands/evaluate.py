@@ -4,19 +4,19 @@ Frames are the prediction files (`<5 digits>.txt`, 16 columns, the score last), 
 given by --frames; each needs a ground-truth file in --gt-dir (a prediction without one is an error).
 A frame of the --frames set without a prediction file counts as no detections (said once on stderr).
 The metrics JSON {region: {class: {"3d": AP, "bev": AP}, "mAP": {...}}} (percent) is written atomically.
+
+`--handoff DIR` (a training's `lerojd train --handoff DIR`) copies the metrics that training computed for
+these very prediction files when its key is this call's (lerojd.handoff), without loading the evaluator.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
-from lerojd.data.vod import read_frame_ids, read_labels
-from lerojd.errors import DataError
-from lerojd.evaluate import DEFAULT_REGIONS, evaluate, load_regions_file
-from lerojd.io import verify_folder_manifest, write_json
-from lerojd.predictions import frame_files, read_prediction_file
+from lerojd import handoff
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -32,42 +32,29 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="vod (0.5/0.25/0.25, default), kitti (0.7/0.5/0.5) or Car=..,Pedestrian=..,Cyclist=..")
     parser.add_argument("--frames", type=Path,
                         help="image set of the frames to evaluate (default: the prediction files)")
-
-
-def load_frames(gt_dir: Path, pred_dir: Path, frames_file: Path | None = None):
-    """(frames, ground truth, predictions, frames without a prediction file) of a CLI call."""
-    verify_folder_manifest(pred_dir)  # written by lerojd predict: no file changed, missing or added since
-    pred_files = frame_files(pred_dir)
-    frames = read_frame_ids(frames_file) if frames_file is not None else list(pred_files)
-    gt_files = frame_files(gt_dir)
-    for frame in frames:
-        if frame not in gt_files:
-            source = pred_files.get(frame, frames_file)
-            raise DataError(f"{source}: frame {frame} has no ground-truth file {Path(gt_dir) / (frame + '.txt')}")
-    no_prediction = [f for f in frames if f not in pred_files]
-    gt = {f: read_labels(gt_files[f]) for f in frames}
-    predictions = {f: read_prediction_file(pred_files[f]) for f in frames if f in pred_files}
-    return frames, gt, predictions, no_prediction
-
-
-def run(*, gt_dir: Path, pred_dir: Path, out: Path, regions_file: Path | None = None, recall_points: int = 11,
-        iou: str = "vod", frames_file: Path | None = None) -> dict:
-    """Evaluate and write `out`; returns the metrics."""
-    regions = load_regions_file(regions_file) if regions_file is not None else DEFAULT_REGIONS
-    frames, gt, predictions, no_prediction = load_frames(gt_dir, pred_dir, frames_file)
-    if not frames:
-        raise DataError(f"{pred_dir}: no frames to evaluate (no <frame>.txt prediction files)")
-    if no_prediction:
-        print(f"lerojd evaluate: {len(no_prediction)} of {len(frames)} frames have no prediction file in "
-              f"{pred_dir} (first: {no_prediction[0]}); counted as no detections", file=sys.stderr)
-    metrics = evaluate(gt, predictions, regions=regions, recall_points=recall_points, iou=iou, frames=frames)
-    write_json(out, metrics)
-    return metrics
+    parser.add_argument("--handoff", type=Path,
+                        help="folder of a training's --handoff: take its metrics when they are this call's")
 
 
 def main(args: argparse.Namespace) -> None:
-    metrics = run(gt_dir=args.gt_dir, pred_dir=args.pred_dir, out=args.out, regions_file=args.regions_file,
-                  recall_points=args.recall_points, iou=args.iou, frames_file=args.frames)
+    if args.handoff is not None:
+        key = handoff.evaluate_key(pred_dir=args.pred_dir, gt_dir=args.gt_dir, frames_file=args.frames,
+                                   regions_file=args.regions_file, recall_points=args.recall_points, iou=args.iou)
+        why_not = handoff.take(args.handoff, handoff.METRICS, key, args.out)
+        if why_not is None:
+            print(f"evaluate: the metrics of {args.handoff} (these prediction files, same ground truth, options "
+                  f"and code) copied to {args.out}")
+            print_metrics(json.loads(Path(args.out).read_text()))
+            return
+        print(f"lerojd evaluate: not taken over from {args.handoff}: {why_not}; evaluating", file=sys.stderr)
+    from lerojd.evaluate import evaluate_folder  # here: a hand-over needs no evaluator (torch, ~1.5 s to import)
+
+    print_metrics(evaluate_folder(gt_dir=args.gt_dir, pred_dir=args.pred_dir, out=args.out,
+                                  regions_file=args.regions_file, recall_points=args.recall_points, iou=args.iou,
+                                  frames_file=args.frames))
+
+
+def print_metrics(metrics: dict) -> None:
     for region, per_class in metrics.items():
         cells = "  ".join(f"{cls} {v['3d']:.2f}/{v['bev']:.2f}" for cls, v in per_class.items())
         print(f"{region:>10}  3D/BEV AP  {cells}")

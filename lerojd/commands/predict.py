@@ -3,28 +3,20 @@
 The model, its config and the data assembly (radar scans, FOV filter) come from the checkpoint; the
 modality defaults to the one it was trained on. One `<frame>.txt` per frame of the split (empty when
 nothing was detected) is written into `--out-dir`, which appears whole or not at all.
+
+`--handoff DIR` (a training's `lerojd train --handoff DIR`) copies the files that training wrote for this
+split when its key is this call's (lerojd.handoff): the same files, without loading torch, the model or the
+frames. Otherwise, or when the stored files fail their checksums, it predicts as without the option.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import shutil
-import tempfile
+import sys
 from pathlib import Path
 
-import torch
-
-from lerojd import checkpoint
-from lerojd.data.vod import VodLayout, read_frame_ids
-from lerojd.datasets import MODALITIES, DetectionDataset, FrameAssembler, load_index_set, modality_sensors
-from lerojd.errors import ConfigError
-from lerojd.io import write_folder_manifest
-from lerojd.models import build_detector, model_config_from_dict
-from lerojd.precision import resolve_precision
-from lerojd.predictions import write_prediction_file
-from lerojd.train import predict_labels
-from lerojd.train_config import TrainConfig
+from lerojd import handoff
+from lerojd.data.features import MODALITIES
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -38,12 +30,27 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out-dir", type=Path, required=True, help="folder of KITTI prediction files")
     parser.add_argument("--batch-size", type=int, help="frames per forward pass (default: train config)")
     parser.add_argument("--device", help="torch device (default: cuda when available, else cpu)")
+    parser.add_argument("--handoff", type=Path,
+                        help="folder of a training's --handoff: take its files when they are this call's")
 
 
 def predict(*, weights: Path, data_root: Path, split_dir: Path, split: str, out_dir: Path,
             base: Path | None = None, thin: Path | None = None, modality: str | None = None,
             batch_size: int | None = None, device: str | None = None) -> int:
     """Write the prediction files; returns the number of detections written."""
+    # imported here: a hand-over needs none of them (torch and the detectors take about 1.5 s to import)
+    import torch
+
+    from lerojd import checkpoint
+    from lerojd.data.vod import VodLayout, read_frame_ids
+    from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set, modality_sensors
+    from lerojd.errors import ConfigError
+    from lerojd.models import build_detector, model_config_from_dict
+    from lerojd.precision import resolve_precision
+    from lerojd.predictions import write_prediction_folder
+    from lerojd.train import predict_labels
+    from lerojd.train_config import TrainConfig
+
     dev = torch.device(device or ("cuda" if torch.cuda.is_available() else "cpu"))
     ckpt = checkpoint.load(weights, map_location=dev)
     model_cfg = model_config_from_dict(ckpt["model_config"], where=str(weights))
@@ -62,24 +69,21 @@ def predict(*, weights: Path, data_root: Path, split_dir: Path, split: str, out_
     # the training's own precision, so that these detections are the ones its test evaluation scored
     model.precision = ckpt["run"].get("precision") or resolve_precision(train_cfg.precision, dev)
     labels = predict_labels(model, dataset, dev, batch_size or train_cfg.eval_batch_size)
-
-    out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
-        for frame in frames:
-            write_prediction_file(tmp / f"{frame}.txt", labels[frame])
-        write_folder_manifest(tmp)  # `lerojd evaluate` checks the files against it
-        if out_dir.exists():
-            shutil.rmtree(out_dir)
-        os.replace(tmp, out_dir)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
+    write_prediction_folder(out_dir, frames, labels)
     return sum(len(v) for v in labels.values())
 
 
 def main(args: argparse.Namespace) -> None:
+    if args.handoff is not None:
+        key = handoff.predict_key(weights=args.weights, data_root=args.data_root,
+                                  split_file=args.split_dir / f"{args.split}.txt", base=args.base, thin=args.thin,
+                                  modality=args.modality, batch_size=args.batch_size, device=args.device)
+        why_not = handoff.take(args.handoff, handoff.PREDICTIONS, key, args.out_dir)
+        if why_not is None:
+            print(f"predict {args.split}: the files of {args.handoff} (this model's training, same inputs and "
+                  f"code) copied to {args.out_dir}")
+            return
+        print(f"lerojd predict: not taken over from {args.handoff}: {why_not}; predicting", file=sys.stderr)
     n = predict(weights=args.weights, data_root=args.data_root, split_dir=args.split_dir, split=args.split,
                 out_dir=args.out_dir, base=args.base, thin=args.thin, modality=args.modality,
                 batch_size=args.batch_size, device=args.device)

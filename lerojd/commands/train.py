@@ -57,6 +57,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                              "corridor, sr, mr)")
     parser.add_argument("--recall-points", type=int, choices=(11, 40), default=11,
                         help="AP over 11 (VoD, default) or 40 recall points, val and test")
+    parser.add_argument("--handoff", type=Path,
+                        help="also write the test prediction files and their evaluation here, for lerojd predict / "
+                             "evaluate --handoff to take over (lerojd.handoff)")
     kd = parser.add_argument_group("knowledge distillation (a student of a frozen teacher)")
     kd.add_argument("--kd-config", type=Path, help="e.g. config/kd/small.yaml: variant, weights, schedule")
     kd.add_argument("--kd-variant", choices=VARIANTS, help="override the KD config's variant")
@@ -81,7 +84,7 @@ def main(args: argparse.Namespace) -> None:
         seed=args.seed,
         progress=not args.no_progress, keep_checkpoints=args.keep_checkpoints, device=args.device, kd=kd,
         regions=load_regions_file(args.regions_file) if args.regions_file is not None else dict(DEFAULT_REGIONS),
-        recall_points=args.recall_points,
+        recall_points=args.recall_points, regions_file=args.regions_file, handoff=args.handoff,
     )
     metrics = train(spec)
     select = metrics["selection"]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+MODALITIES = ("L", "RL", "R")  # the clouds a model is trained on: lidar only, radar + lidar, radar only
 FEATURES = ("x", "y", "z", "rcs", "v_r", "v_r_comp", "time", "intensity", "is_radar")
 COLUMN = {name: i for i, name in enumerate(FEATURES)}
 

@@ -45,7 +45,7 @@ READER_CODE = code("lerojd/data/vod.py", "lerojd/data/calib.py", "lerojd/data/fe
 # the evaluator, and the dataset assembly whose config it shares with training
 EVAL_CODE = BASE_CODE + READER_CODE + code_dirs("lerojd/evaluation", "lerojd/ops") + code(
     "lerojd/predictions.py", "lerojd/evaluate.py", "lerojd/datasets.py", "lerojd/augment.py", "lerojd/train_config.py",
-    "lerojd/schedule.py", "lerojd/precision.py", "lerojd/torch_threads.py")
+    "lerojd/schedule.py", "lerojd/precision.py", "lerojd/torch_threads.py", "lerojd/handoff.py")
 MODEL_CODE = code_dirs("lerojd/models") + code("lerojd/checkpoint.py")
 # the engine (training and `lerojd predict` share it), with every detector and knowledge distillation
 TRAIN_CODE = EVAL_CODE + MODEL_CODE + code_dirs("lerojd/kd") + code("lerojd/kd_terms.py", "lerojd/train.py",
@@ -603,6 +603,15 @@ def kd_inputs(wildcards):
     if experiment_of(wildcards).teacher is None:
         return {}
     return {"kd_config": repo_path(detector_setting(wildcards.detector)["kd_config"])}
+
+
+# Scheduling priority of a detector's trainings, in train.smk: the costliest first (docs/protocol.md, 8.5).
+TRAIN_PRIORITY = {"voxel_rcnn": 2, "dsvt_p": 1}
+
+
+def handoff_dir(wildcards):
+    """A run's hand-over folder (lerojd.handoff): its training's test predictions and metrics, undeclared."""
+    return f"{run_dir(wildcards.detector, wildcards.experiment, wildcards.seed)}/handoff"
 
 
 def dataset_args(wildcards, input):

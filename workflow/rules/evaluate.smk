@@ -2,6 +2,8 @@
 # evaluation per region. These `test_metrics.json` files are the test AP of every table and figure (the
 # training's own test evaluation in metrics.json is not used: it scores unrounded boxes, while these score
 # the prediction files; both, and the training's epoch selection on val, use the same `evaluation.*`).
+# Both rules take over what the training wrote into its hand-over folder when their call is the one it was
+# written for (lerojd.handoff): the same files, without a second process that loads torch, model and frames.
 
 
 rule evaluation_regions:
@@ -32,6 +34,7 @@ rule predict:
         predictions=directory(f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/predictions/test"),
     params:
         dataset=dataset_args,
+        handoff=lambda wc: handoff_dir(wc),
     threads: 1
     resources:
         gpu=1,
@@ -43,7 +46,7 @@ rule predict:
     shell:
         "OMP_NUM_THREADS={threads} lerojd predict --weights {input.weights} --data-root {input.root}"
         " --split-dir $(dirname {input.train}) --split test --base {input.base} {params.dataset}"
-        " --out-dir {output.predictions} > {log} 2>&1"
+        " --out-dir {output.predictions} --handoff {params.handoff} > {log} 2>&1"
 
 
 rule evaluate:
@@ -57,6 +60,7 @@ rule evaluate:
         metrics=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/test_metrics.json",
     params:
         recall_points=config["evaluation"]["recall_points"],
+        handoff=lambda wc: handoff_dir(wc),
     threads: 1
     resources:
         mem_mb=2000,
@@ -67,4 +71,4 @@ rule evaluate:
     shell:
         "lerojd evaluate --gt-dir {input.root}/lidar/training/label_2 --pred-dir {input.predictions}"
         " --frames {input.test} --regions-file {input.regions} --recall-points {params.recall_points}"
-        " --out {output.metrics} > {log} 2>&1"
+        " --out {output.metrics} --handoff {params.handoff} > {log} 2>&1"

@@ -5,6 +5,8 @@
 # frozen teacher's weights and the teacher's thinned set; it starts from the teacher's weights. Only the
 # final weights and metrics are declared outputs: epoch checkpoints live in a sibling folder passed through
 # params, so a killed job resumes instead of starting over (Snakemake deletes declared outputs before a rerun).
+# Likewise the run's test predictions and their evaluation (`--handoff`, lerojd.handoff): rules predict and
+# evaluate copy them when their own call is the one they were made for, and compute afresh otherwise.
 # Each detector trains with its own model, training and KD configuration files (`per_detector`, common.smk).
 
 
@@ -53,6 +55,10 @@ rule train:
         scale=config["model"]["scale"],
         recall_points=config["evaluation"]["recall_points"],
         checkpoints=lambda wc: f"{run_dir(wc.detector, wc.experiment, wc.seed)}/checkpoints",
+        handoff=lambda wc: handoff_dir(wc),
+    # The slowest detectors' trainings first (Voxel R-CNN's chain is the study's longest path): started last,
+    # they would leave a core idle at the end while the other finishes them (docs/protocol.md, section 8.5).
+    priority: lambda wc: TRAIN_PRIORITY.get(wc.detector, 0)
     # One torch thread per training, trainings in parallel: measured faster on a 2-core CPU than two
     # threads per training (benchmarks/model_step.py). SLURM runs set more (workflow/profiles/slurm).
     threads: 1
@@ -71,4 +77,4 @@ rule train:
         " --seed {wildcards.seed} --no-progress"
         " --regions-file {input.regions} --recall-points {params.recall_points}"
         " --weights-out {output.weights} --metrics-out {output.metrics} --log {log.train}"
-        " --checkpoint-dir {params.checkpoints} > {log.progress} 2>&1"
+        " --checkpoint-dir {params.checkpoints} --handoff {params.handoff} > {log.progress} 2>&1"
