@@ -1260,6 +1260,9 @@ M("handoff-evaluate-key-ignores-the-recall-points", "lerojd/commands/evaluate.py
   "regions_file=args.regions_file, recall_points=args.recall_points, iou=args.iou)\n        why_not",
   "regions_file=args.regions_file, recall_points=11, iou=args.iou)\n        why_not", (HANDOFF,),
   "a 40-point evaluation takes the stored 11-point metrics over")
+M("verify-reports-the-hand-over", "lerojd/verify.py",
+  "        if sums.parent.parent.name == HANDOFF:\n            continue\n", "", ("tests/test_verify.py",),
+  "verify names a corrupt hand-over with a --forcerun that no rule can build")
 M("handoff-evaluate-key-of-unchecked-files", "lerojd/handoff.py",
   "        verify_folder_manifest(pred_dir)\n", "", ("tests/test_faults.py", HANDOFF),
   "prediction files changed after `lerojd predict` get the metrics of the unchanged ones")

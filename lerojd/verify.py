@@ -9,7 +9,9 @@ running anything, and says per file what rebuilds it:
   `snakemake --forcerun <that output>`, which re-runs its job and every job downstream of it. Deleting it is
   not enough: Snakemake sees the outputs made from it and plans nothing;
 - an epoch checkpoint (`checkpoints/last.pt`, `best.pt`) is no output, only what a killed training resumes
-  from: it is removed, and the training then starts its stage afresh.
+  from: it is removed, and the training then starts its stage afresh;
+- a run's hand-over folder (`handoff/`, lerojd.handoff) is not checked: the commands that use it check it and
+  compute afresh from a corrupt one.
 
 Also found: an output that is missing while what its job wrote beside it remains (a `weights.pt` deleted by
 hand beside its `metrics.json`, an index set beside its manifest), which Snakemake would likewise never rebuild.
@@ -29,6 +31,9 @@ from lerojd.io import FOLDER_MANIFEST, REBUILD_HINT, verify_folder_manifest
 
 INDEX_SET, INDEX_MANIFEST = "indices.npz", "manifest.json"  # lerojd dedup / thin: results/data/{base,thin/..}/
 WEIGHTS, TRAIN_METRICS, CHECKPOINTS = "weights.pt", "metrics.json", "checkpoints"  # a run folder, results/runs/
+# A run's hand-over folder (lerojd.handoff, workflow/rules/common.smk) is no output and is checked where it is
+# used: `lerojd predict` / `evaluate` compute afresh from a corrupt one. So it is not checked here.
+HANDOFF = "handoff"
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,8 @@ def check_checkpoints(results: Path) -> Iterator[Finding | None]:
 
 def check_prediction_folders(results: Path) -> Iterator[Finding | None]:
     for sums in sorted(results.rglob(FOLDER_MANIFEST)):
+        if sums.parent.parent.name == HANDOFF:
+            continue
         try:
             verify_folder_manifest(sums.parent)
         except DataError as err:

@@ -5,6 +5,7 @@ afresh whenever the call, the code or the stored files differ."""
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -85,9 +86,7 @@ def test_clear_removes_every_key_and_result(tmp_path):
 def test_package_digest_covers_every_module(tmp_path, monkeypatch):
     """A copy of the package digests as the original; one changed byte in any module changes it."""
     copy = tmp_path / "lerojd"
-    subprocess.run(["cp", "-r", str(REPO / "lerojd"), str(copy)], check=True)
-    for cache in copy.rglob("__pycache__"):
-        subprocess.run(["rm", "-rf", str(cache)], check=True)
+    shutil.copytree(REPO / "lerojd", copy, ignore=shutil.ignore_patterns("__pycache__"))
 
     def digest_of(package: Path) -> str:
         monkeypatch.setattr(handoff, "__file__", str(package / "handoff.py"))
@@ -211,7 +210,7 @@ def test_another_call_computes_afresh_and_says_why(trained, computed, tmp_path, 
 def test_changed_code_or_a_corrupt_hand_over_computes_afresh(trained, computed, tmp_path, monkeypatch, capsys):
     pred, _ = computed
     copy = tmp_path / "handoff"
-    subprocess.run(["cp", "-r", str(trained["out"] / "handoff"), str(copy)], check=True)
+    shutil.copytree(trained["out"] / "handoff", copy)
     monkeypatch.setattr(handoff, "package_digest", lambda: "0" * 64)  # as after an edit of any module
     with one_torch_thread():
         assert cli_main(predict_args(trained, tmp_path / "a", "--handoff", str(copy))) == 0
@@ -230,7 +229,7 @@ def test_other_prediction_files_are_evaluated_not_taken_over(trained, computed, 
     """The metrics belong to the handed-over files: another prediction folder is evaluated for itself."""
     pred, metrics = computed
     other = tmp_path / "other"
-    subprocess.run(["cp", "-r", str(pred), str(other)], check=True)
+    shutil.copytree(pred, other)
     first = sorted(other.glob("*.txt"))[0]
     first.write_text(first.read_text() + "Car 0 0 0 100 100 200 200 1.5 1.6 4.0 1.0 1.5 10.0 0.0 0.5\n")
     write_folder_manifest(other)

@@ -8,6 +8,7 @@ import json
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -135,6 +136,17 @@ def test_a_metrics_file_outside_a_training_run_wants_no_weights(tree, capsys):
     (Path("results/eval/metrics.json")).write_text("{}\n")
     assert lerojd(["verify"]) == 0
     assert "every recorded digest matches" in capsys.readouterr().out
+
+
+def test_a_corrupt_hand_over_is_left_to_the_commands_that_check_it(tree, capsys):
+    """A run's hand-over (lerojd.handoff) is no output: `lerojd predict` computes afresh from a corrupt one,
+    and no --forcerun could rebuild it, so verify neither counts nor reports it."""
+    handoff = Path(RUN) / "handoff"
+    shutil.copytree(Path(RUN) / "predictions/test", handoff / "predictions")
+    (handoff / "metrics.json").write_text("{}\n")
+    flip_a_byte(handoff / "predictions/00000.txt")
+    assert lerojd(["verify"]) == 0
+    assert "1 prediction folders checked" in capsys.readouterr().out
 
 
 def test_a_results_folder_that_does_not_exist_is_an_error_not_a_pass(tree, capsys):
