@@ -3,10 +3,10 @@
 A training ends with its selected model, the test frames and the evaluator in memory. `lerojd train
 --handoff DIR` writes that model's test prediction files and their evaluation into DIR, each beside a key:
 the digest of every input that fixes the result (the package's code, the weights, the split, the lidar index
-sets and the options). `lerojd predict --handoff DIR` and `lerojd evaluate --handoff DIR` compute the key of
-their own call and, when it is the stored one, copy the stored result instead of computing it again: the same
-files, without a second process that imports torch and reloads the model and the frames (about 4 s of the
-5 s the two jobs took per run on a 2-core CPU; docs/protocol.md, section 8.5).
+sets, the ground truth and the options). `lerojd predict --handoff DIR` and `lerojd evaluate --handoff DIR`
+compute the key of their own call and, when it is the stored one, copy the stored result instead of computing
+it again: the same files, without a second process that imports torch and reloads the model and the frames
+(the two jobs took 5.2 s a run in the study on a 2-core CPU, now about 0.2 s; docs/protocol.md, section 8.5).
 
 Any difference recomputes: another weights file, a changed module anywhere in the package (a post-processing
 change re-runs only prediction, and it predicts afresh), other options, a stored result that fails its
