@@ -129,14 +129,3 @@ def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str
     if recorded is not None and recorded != content_digest(ckpt):
         raise DataError(f"{path}: corrupt checkpoint (its content differs from its recorded SHA-256); {REBUILD_HINT}")
     return ckpt
-
-
-def file_digest(path: str | Path | None) -> str | None:
-    """SHA-256 of a file's bytes, or None for no file."""
-    if path is None:
-        return None
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()

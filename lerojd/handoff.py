@@ -29,7 +29,7 @@ from pathlib import Path
 
 from lerojd.data.vod import read_frame_ids
 from lerojd.errors import DataError
-from lerojd.io import FOLDER_MANIFEST, sha256_file, verify_folder_manifest, write_json
+from lerojd.io import FOLDER_MANIFEST, file_digest, sha256_file, verify_folder_manifest, write_json
 
 PREDICTIONS = "predictions"  # DIR/predictions/: the test prediction files (with their manifest)
 METRICS = "metrics.json"  # DIR/metrics.json: their evaluation, as `lerojd evaluate --out` writes it
@@ -47,10 +47,6 @@ def package_digest() -> str:
     return h.hexdigest()
 
 
-def _digest(path: str | os.PathLike | None) -> str | None:
-    return None if path is None else sha256_file(path)
-
-
 def predict_key(*, weights, data_root, split_file, base, thin, modality: str | None, batch_size: int | None,
                 device: str | None) -> dict:
     """What fixes `lerojd predict`'s files (None options: the model's own modality, batch size, device); None
@@ -58,7 +54,7 @@ def predict_key(*, weights, data_root, split_file, base, thin, modality: str | N
     try:
         return {"result": "predictions", "package": package_digest(), "weights": sha256_file(weights),
                 "data_root": str(Path(data_root).resolve()), "split": sha256_file(split_file),
-                "base": _digest(base), "thin": _digest(thin), "modality": modality, "batch_size": batch_size,
+                "base": file_digest(base), "thin": file_digest(thin), "modality": modality, "batch_size": batch_size,
                 "device": device}
     except OSError:
         return None
@@ -77,7 +73,7 @@ def evaluate_key(*, pred_dir, gt_dir, frames_file, regions_file, recall_points: 
             gt.update(f"{frame} {sha256_file(Path(gt_dir) / f'{frame}.txt')}\n".encode())
         return {"result": "metrics", "package": package_digest(),
                 "predictions": sha256_file(Path(pred_dir) / FOLDER_MANIFEST), "ground_truth": gt.hexdigest(),
-                "frames": sha256_file(frames_file), "regions": _digest(regions_file),
+                "frames": sha256_file(frames_file), "regions": file_digest(regions_file),
                 "recall_points": recall_points, "iou": iou}
     except (OSError, ValueError, DataError):
         return None

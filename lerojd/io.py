@@ -56,6 +56,11 @@ def sha256_file(path: str | os.PathLike) -> str:
     return h.hexdigest()
 
 
+def file_digest(path: str | os.PathLike | None) -> str | None:
+    """SHA-256 of a file's bytes, or None for no file (an optional input of a run)."""
+    return None if path is None else sha256_file(path)
+
+
 def verify_sha256(path: str | os.PathLike, expected: str, recorded_in: str | os.PathLike) -> None:
     """Refuse a file whose bytes are not the ones recorded when it was written."""
     if sha256_file(path) != expected:

@@ -40,7 +40,7 @@ from lerojd.data.vod import Labels, VodLayout, read_frame_ids
 from lerojd.datasets import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
 from lerojd.errors import ConfigError, LerojdError
 from lerojd.evaluate import DEFAULT_REGIONS, Region, evaluate, evaluate_folder
-from lerojd.io import write_json
+from lerojd.io import file_digest, write_json
 from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, teacher_assembler
 from lerojd.models import batch_to, build_detector, collate
 from lerojd.models.config import ModelConfig
@@ -344,11 +344,11 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
     precision = resolve_precision(cfg.precision, device)  # part of the run: a bf16 run never resumes an fp32 one
     run = {"modality": spec.modality, "stage": spec.stage, "seed": spec.seed,
            "config_digest": digest(run_config), "continue_schedule": spec.continue_schedule,
-           "init_digest": checkpoint.file_digest(spec.init), "precision": precision}
+           "init_digest": file_digest(spec.init), "precision": precision}
     # The resume key also covers the input files, so a checkpoint of other data is never continued.
     inputs = [spec.base, spec.thin] + [Path(spec.split_dir) / f"{s}.txt" for s in ("train", "val", "test")]
     inputs += [] if spec.kd is None else spec.kd.input_files()  # the teacher's weights and index sets
-    resume_key = digest({**run, "inputs": [checkpoint.file_digest(p) for p in inputs]})
+    resume_key = digest({**run, "inputs": [file_digest(p) for p in inputs]})
 
     # 1. determinism and seeds
     if cfg.deterministic:

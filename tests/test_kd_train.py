@@ -15,6 +15,7 @@ import lerojd.train as engine
 from lerojd import checkpoint
 from lerojd.cli import main as cli_main
 from lerojd.errors import ConfigError
+from lerojd.io import file_digest
 from lerojd.kd import KDConfig, KDSpec, student_train_config
 from lerojd.models import load_model_config
 from lerojd.torch_threads import one_torch_thread
@@ -94,7 +95,7 @@ def test_joint_student_trains_and_describes_itself(setup, joint):
     assert metrics["modality"] == "R" and metrics["epochs_run"] == 2
     assert metrics["config"]["kd"]["config"]["variant"] == "joint"
     assert metrics["config"]["kd"]["teacher_modality"] == "RL"
-    assert metrics["init_digest"] == checkpoint.file_digest(setup["teacher"])
+    assert metrics["init_digest"] == file_digest(setup["teacher"])
     assert all(torch.isfinite(torch.tensor(metrics["train_loss"])))
     weights = checkpoint.load(out / "weights.pt")
     assert {"adapter.0.weight", "adapter.1.running_mean"} <= set(weights["kd"])  # the adapter is saved
@@ -156,7 +157,7 @@ def test_cli_trains_a_feature_student_from_its_teacher(setup, capsys):
                              "--teacher-weights", str(setup["teacher"]), "--teacher-modality", "RL")) == 0
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["config"]["kd"]["config"]["variant"] == "feature"
-    assert metrics["init_digest"] == checkpoint.file_digest(setup["teacher"])  # --init defaults to the teacher
+    assert metrics["init_digest"] == file_digest(setup["teacher"])  # --init defaults to the teacher
     assert metrics["max_epochs"] == TINY_KD["epochs"]  # the KD config's student schedule
     assert metrics["config"]["train"]["schedule"]["lr"] == TINY_KD["lr"]
     assert "train R" in capsys.readouterr().out

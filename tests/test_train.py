@@ -26,6 +26,7 @@ from lerojd.commands.predict import predict
 from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import ConfigError, LerojdError
 from lerojd.evaluate import DEFAULT_REGIONS, evaluate, load_regions_file
+from lerojd.io import file_digest
 from lerojd.models import load_model_config
 from lerojd.predictions import read_prediction_dir
 from lerojd.torch_threads import one_torch_thread
@@ -272,7 +273,7 @@ def test_init_starts_a_fresh_schedule_from_the_given_weights(setup, reference):
     out = setup["root"] / "init"
     metrics = train(spec(setup, out, stage="refine", init=ref_out / "weights.pt", train_config=frozen,
                          modality="R"))
-    assert metrics["init_digest"] == checkpoint.file_digest(ref_out / "weights.pt")
+    assert metrics["init_digest"] == file_digest(ref_out / "weights.pt")
     init, result = checkpoint.load(ref_out / "weights.pt"), checkpoint.load(out / "weights.pt")
     for key, value in init["model"].items():  # LR ~ 0: the weights are the init's (BN statistics move)
         if value.is_floating_point() and "running" not in key:
