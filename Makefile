@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 CORES ?= all
 
-.PHONY: reproduce test lint venv clean-results slurm-packages
+.PHONY: reproduce quick test lint venv clean-results slurm-packages
 
 venv: $(STAMP)
 
@@ -32,6 +32,13 @@ $(STAMP): pyproject.toml
 
 reproduce: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES)
+
+# The quick try (config/quick.yaml): the whole study in miniature, in its own working directory quick/, so that
+# it never mixes with the default study's results/; then its report, quick/results/report.html.
+QUICK := quick
+quick: $(STAMP)
+	$(BIN)/snakemake --cores $(CORES) --directory $(QUICK) --configfile $(CURDIR)/config/quick.yaml
+	$(BIN)/snakemake --directory $(QUICK) --configfile $(CURDIR)/config/quick.yaml --report results/report.html
 
 # `snakemake --lint` runs inside the suite (tests/test_workflow_lint.py), which says which advice is declined.
 lint: $(STAMP)

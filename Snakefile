@@ -40,48 +40,57 @@ rule all:
 # (`--until thin` would stop after the first halving: thin depends on itself along the fraction chain.)
 rule thinned_datasets:
     input:
+        STUDY_RECORD,
         f"{DATA}/base/indices.npz",
         thinned_targets(),
 
 
 rule paper_figures:
     input:
+        STUDY_RECORD,
         paper_figures(),
         result_figures(),
 
 
 rule sstm_grid:
     input:
+        STUDY_RECORD,
         family_targets("sstm"),
 
 
 rule mstm_chains:
     input:
+        STUDY_RECORD,
         family_targets("mstm"),
 
 
 rule mstm_to_radar:
     input:
+        STUDY_RECORD,
         family_targets("mstm_to_radar"),
 
 
 rule teachers:
     input:
+        STUDY_RECORD,
         family_targets("teachers"),
 
 
 rule kd_students:
     input:
+        STUDY_RECORD,
         family_targets("kd"),
 
 
 rule paper_tables:
     input:
+        STUDY_RECORD,
         paper_tables(),
 
 
 rule metrics:
     input:
+        STUDY_RECORD,
         "results/metrics.csv",
         "results/runs.csv",
 

@@ -7,7 +7,9 @@ modules are imported only when their subcommand runs, so `lerojd --help` stays f
 from __future__ import annotations
 
 import argparse
+import copy
 import importlib
+import importlib.metadata
 import sys
 
 from lerojd.errors import LerojdError
@@ -33,14 +35,47 @@ STAGES: dict[str, tuple[str, str]] = {
     "fig-qualitative": ("fig_qualitative", "ground truth and radar-only detections in BEV for test frames"),
     "check-config": ("check_config", "read training, KD and model config files as a training would (planning)"),
     "verify": ("verify", "check every recorded digest of a results tree; print (or run) what rebuilds a failing file"),
+    "record-study": ("record_study", "write the study of record: the merged configuration that made a results tree"),
 }
 
 
 GPU_STAGES = ("train", "predict")  # stages that put their work on a GPU when there is one
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """Every option under its first long name (and its short one), with its default.
+
+    Later long names of an option are old spellings kept as aliases (one name per concept across the commands,
+    e.g. --data-root): accepted, not shown. A default that says something (not None, False or empty) is
+    appended as "(default: ...)"; a help text that explains its own default says "default" itself."""
+
+    def _format_action_invocation(self, action: argparse.Action) -> str:
+        if len(action.option_strings) > 1:
+            long = [o for o in action.option_strings if o.startswith("--")]
+            action = copy.copy(action)
+            action.option_strings = [o for o in action.option_strings if not o.startswith("--")] + long[:1]
+        return super()._format_action_invocation(action)
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        says_nothing = default is None or default is False or default == [] or default == argparse.SUPPRESS
+        if says_nothing or "default" in text or not action.option_strings:
+            return text
+        shown = " ".join(map(str, default)) if isinstance(default, list | tuple) else str(default)
+        return f"{text} (default: {shown.replace('%', '%%')})"
+
+
+def package_version() -> str:
+    try:
+        return importlib.metadata.version("lerojd")
+    except importlib.metadata.PackageNotFoundError:  # run from a source tree that is not installed
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lerojd", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"lerojd {package_version()}")
     sub = parser.add_subparsers(dest="stage", metavar="<stage>", required=True)
     for name, (module, help_text) in STAGES.items():
         stage_parser = sub.add_parser(name, help=help_text, description=help_text)
@@ -55,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
     # First pass: find the stage; second pass: parse that stage's own arguments.
     known, _ = parser.parse_known_args(argv[:1] if argv and not argv[0].startswith("-") else argv)
     module = importlib.import_module(f"lerojd.commands.{known._module}")
-    stage_parser = argparse.ArgumentParser(prog=f"lerojd {known.stage}", description=STAGES[known.stage][1])
+    stage_parser = argparse.ArgumentParser(prog=f"lerojd {known.stage}", description=STAGES[known.stage][1],
+                                           formatter_class=HelpFormatter)
     module.add_args(stage_parser)
     args = stage_parser.parse_args(argv[1:])
     if known.stage in GPU_STAGES:

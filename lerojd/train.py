@@ -24,6 +24,7 @@ epoch boundary, so a killed run restarted with the same command ends with the sa
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import os
@@ -35,12 +36,12 @@ from pathlib import Path
 import torch
 from tqdm import tqdm
 
-from lerojd import checkpoint, devices, handoff
+from lerojd import checkpoint, devices, handoff, runlock
 from lerojd.data.vod import Labels, VodLayout, read_frame_ids
 from lerojd.datasets import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
 from lerojd.errors import ConfigError, LerojdError
 from lerojd.evaluate import DEFAULT_REGIONS, Region, evaluate, evaluate_folder
-from lerojd.io import file_digest, write_json
+from lerojd.io import file_digest, write_json, write_text
 from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, teacher_assembler
 from lerojd.models import batch_to, build_detector, collate
 from lerojd.models.config import ModelConfig
@@ -145,6 +146,17 @@ def keep_log_history(spec: RunSpec, log: logging.Logger) -> None:
     handler = logging.FileHandler(history, mode="a")
     handler.setFormatter(logging.Formatter("%(asctime)s %(message)s", "%Y-%m-%d %H:%M:%S"))
     log.addHandler(handler)
+
+
+def restore_log(spec: RunSpec, log: logging.Logger) -> None:
+    """Write the whole history into `spec.log` again as the run ends: another Snakemake that planned this job
+    too (after the lock wipe, README "When something goes wrong") deletes the declared log as it prepares its
+    own job, before lerojd.runlock refuses it; the lines this process wrote went to the deleted file."""
+    history, declared = log_history_path(spec), Path(spec.log)
+    if history.is_file() and history.resolve() != declared.resolve():
+        for handler in log.handlers:
+            handler.flush()
+        write_text(declared, history.read_text())
 
 
 def build_datasets(spec: RunSpec) -> dict[str, DetectionDataset]:
@@ -273,6 +285,24 @@ def hand_over_test(spec: RunSpec, frames: list[str], labels: dict[str, Labels]) 
             handoff.store_key(folder, name, key)
 
 
+def run_record(spec: RunSpec, run_config: dict, precision: str) -> dict:
+    """What a checkpoint's "run" says of the training that wrote it (the resolved config by its digest)."""
+    return {"modality": spec.modality, "stage": spec.stage, "seed": spec.seed, "config_digest": digest(run_config),
+            "continue_schedule": spec.continue_schedule, "init_digest": file_digest(spec.init),
+            "precision": precision}
+
+
+def resume_key(spec: RunSpec, run: dict, device_type: str) -> str:
+    """The digest a `last.pt` must carry for this run to continue from it: the run record (config digest,
+    seed, stage, init weights, precision), the device type and the data it reads: the data root and the bytes
+    of every input file (split, index sets, a KD student's teacher weights and index sets). A checkpoint of
+    other data, other settings or another device is never continued."""
+    inputs = [spec.base, spec.thin] + [Path(spec.split_dir) / f"{s}.txt" for s in ("train", "val", "test")]
+    inputs += [] if spec.kd is None else spec.kd.input_files()  # the teacher's weights and index sets
+    return digest({**run, "device": device_type, "data_root": str(Path(spec.data_root).resolve()),
+                   "inputs": [file_digest(p) for p in inputs]})
+
+
 def selection_score(metrics: dict, cfg: TrainConfig) -> float:
     return float(metrics[cfg.select_region]["mAP"][cfg.select_kind])
 
@@ -318,6 +348,11 @@ def train(spec: RunSpec) -> dict:
     Torch's global determinism setting is restored and the log closed on return, so that the engine can
     be called in-process (tests, notebooks) without side effects.
     """
+    with runlock.hold(Path(spec.weights_out).parent, "lerojd train"):  # one writer per run folder
+        return _train_logged(spec)
+
+
+def _train_logged(spec: RunSpec) -> dict:
     previous = (torch.are_deterministic_algorithms_enabled(),
                 torch.is_deterministic_algorithms_warn_only_enabled())
     log = make_logger(Path(spec.log), echo=spec.progress)
@@ -342,13 +377,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
     run_config = resolved_config(spec)
     device = torch.device(spec.device or ("cuda" if torch.cuda.is_available() else "cpu"))
     precision = resolve_precision(cfg.precision, device)  # part of the run: a bf16 run never resumes an fp32 one
-    run = {"modality": spec.modality, "stage": spec.stage, "seed": spec.seed,
-           "config_digest": digest(run_config), "continue_schedule": spec.continue_schedule,
-           "init_digest": file_digest(spec.init), "precision": precision}
-    # The resume key also covers the input files, so a checkpoint of other data is never continued.
-    inputs = [spec.base, spec.thin] + [Path(spec.split_dir) / f"{s}.txt" for s in ("train", "val", "test")]
-    inputs += [] if spec.kd is None else spec.kd.input_files()  # the teacher's weights and index sets
-    resume_key = digest({**run, "inputs": [file_digest(p) for p in inputs]})
+    run = run_record(spec, run_config, precision)
+    key = resume_key(spec, run, device.type)
 
     # 1. determinism and seeds
     if cfg.deterministic:
@@ -397,7 +427,7 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
         last = checkpoint.load(last_path)  # CPU, as torch.set_rng_state needs
         # best.pt exists once an epoch was validated (before the first val_from epoch there is none yet)
         validated_yet = last["trainer"]["best_epoch"] > 0
-        if last["run"].get("resume_key") == resume_key and (best_path.is_file() or not validated_yet):
+        if last["run"].get("resume_key") == key and (best_path.is_file() or not validated_yet):
             model.load_state_dict(last["model"] if ema is None else last["trained_model"])
             if ema is not None:
                 ema.averaged.load_state_dict(last["model"])
@@ -424,7 +454,7 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
     def make_checkpoint(epoch: int) -> dict:
         trained = {} if ema is None else {"trained_model": model.state_dict(), "ema_updates": ema.updates}
         return {"model": evaluated.state_dict(), **trained, "model_config": spec.model_config.to_dict(),
-                "train_config": cfg.to_dict(), "run": {**run, "resume_key": resume_key},
+                "train_config": cfg.to_dict(), "run": {**run, "resume_key": key},
                 "optimizer": optimizer.state_dict(), "schedule": {"step": step, "total_steps": total_steps},
                 "epoch": epoch, "global_epoch": inherited_epoch + epoch, "max_epochs": max_epochs,
                 "rng": checkpoint.rng_state(), "trainer": state,
@@ -475,7 +505,10 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
     log.info("done: best epoch %d (val %.2f), test %s %s mAP %.2f, %.1f s",
              state["best_epoch"], state["best_score"], cfg.select_region, cfg.select_kind,
              selection_score(test, cfg), metrics["wall_time_s"])
+    restore_log(spec, log)
     if not spec.keep_checkpoints:
         for path in (last_path, best_path, log_history_path(spec)):
             path.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):  # a finished run keeps no empty checkpoint folder
+            ckpt_dir.rmdir()
     return metrics

@@ -1,6 +1,10 @@
-"""Shared fixtures: a VoD-like calibration built by hand (independent of the generator)."""
+"""Shared fixtures: a VoD-like calibration built by hand (independent of the generator); the quick study, as
+`make quick` runs it in a fresh checkout (tests/test_workflow_run.py, and the local run SLURM's is held
+against)."""
 
 from __future__ import annotations
+
+import subprocess
 
 import numpy as np
 import pytest
@@ -8,6 +12,7 @@ import pytest
 from lerojd import torch_threads
 from lerojd.data.calib import FrameCalib, SensorCalib
 from tests.rig import P2, sensor_pose
+from tests.workflow_helpers import clean_env, make_checkout
 
 
 @pytest.fixture
@@ -22,3 +27,12 @@ def one_torch_thread():
     """Run a test with one torch intra-op thread, restoring the previous count afterwards."""
     with torch_threads.one_torch_thread():
         yield
+
+
+@pytest.fixture(scope="session")
+def quick_study(tmp_path_factory):
+    """quick/ of a fresh checkout after `make quick`, as typed (config/quick.yaml); its checkout is the parent."""
+    checkout = make_checkout(tmp_path_factory.mktemp("quick_checkout"))
+    made = subprocess.run(["make", "quick"], cwd=checkout, capture_output=True, text=True, env=clean_env())
+    assert made.returncode == 0, made.stdout[-3000:] + made.stderr[-3000:]
+    return checkout / "quick"

@@ -108,7 +108,7 @@ def test_a_frame_without_radar_points_gets_no_radar_file(vod, tmp_path):
 
 def test_an_unknown_frame_is_one_clear_error_and_writes_nothing(vod, tmp_path, capsys):
     out = tmp_path / "out"
-    code = cli.main(["export", "--root", str(vod["root"]), "--frame", "00099", "--out-dir", str(out)])
+    code = cli.main(["export", "--data-root", str(vod["root"]), "--frame", "00099", "--out-dir", str(out)])
     err = capsys.readouterr().err
     assert code == 2
     assert "lerojd export: error: frame 00099: not in the VoD root" in err and "00099.bin" in err

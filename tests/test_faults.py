@@ -4,6 +4,7 @@ read-only disk, several GPUs on one machine, and untrusted files."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -18,7 +19,7 @@ import pytest
 import torch
 import yaml
 
-from lerojd import checkpoint, devices
+from lerojd import checkpoint, devices, runlock
 from lerojd.data.indexsets import IndexSet
 from lerojd.errors import DataError, LerojdError
 from lerojd.io import FOLDER_MANIFEST
@@ -170,13 +171,27 @@ def test_sigkill_mid_training_then_the_same_command_resumes_and_matches_an_unint
     assert not (directory / R / "checkpoints/train.log").exists()  # removed with the checkpoints
 
 
+@contextlib.contextmanager
+def paused_training(directory: Path, run: str, proc: subprocess.Popen):
+    """The `lerojd train` of `run` stopped (SIGSTOP) while the block runs, once it holds its run folder
+    (lerojd.runlock): whatever the block does happens while that training is in progress, however fast the
+    machine. Yields the training's pid; continued (SIGCONT) afterwards."""
+    folder = directory / run
+    wait_for(lambda: runlock.holder(folder) is not None, "the training's run folder lock", proc)
+    pid = int((folder / runlock.LOCK_FILE).read_text().split("pid=", 1)[1].split()[0])
+    os.kill(pid, signal.SIGSTOP)
+    try:
+        yield pid
+    finally:
+        os.kill(pid, signal.SIGCONT)
+
+
 @pytest.mark.slow
 def test_a_second_invocation_on_the_same_directory_is_refused(prepared, uninterrupted, tmp_path):
     directory = copy_of(prepared, tmp_path)
-    train_log = directory / R / "train.log"
     first = start_snakemake(directory, f"{R}/test_metrics.json")
-    wait_for(lambda: train_log.is_file() and "epoch 1/" in train_log.read_text(), "first epoch", first)
-    second = snakemake(directory, f"{R}/test_metrics.json", check=False)
+    with paused_training(directory, R, first):
+        second = snakemake(directory, f"{R}/test_metrics.json", check=False)
     assert second.returncode != 0 and "Directory cannot be locked" in second.stdout + second.stderr
     assert first.wait(timeout=300) == 0, first.stdout.read()[-3000:]
     assert outcome(directory, R) == outcome(uninterrupted, R)  # the refused run changed nothing
@@ -187,15 +202,48 @@ def test_a_second_run_with_other_targets_runs_alongside(prepared, uninterrupted,
     # what Snakemake's lock guarantees (README, "When something goes wrong"): only runs that would write a
     # file the other reads or writes are refused (the test above); a figure while a training runs is not
     directory = copy_of(prepared, tmp_path)
-    train_log = directory / R / "train.log"
     first = start_snakemake(directory, f"{R}/test_metrics.json")
-    wait_for(lambda: train_log.is_file() and "epoch 1/" in train_log.read_text(), "first epoch", first)
-    assert first.poll() is None
-    second = snakemake(directory, "results/paper/example_frame.png", check=False)
+    with paused_training(directory, R, first):
+        second = snakemake(directory, "results/paper/example_frame.png", check=False)
+        assert first.poll() is None
     assert second.returncode == 0, second.stderr[-3000:]
     assert (directory / "results/paper/example_frame.png").is_file()
     assert first.wait(timeout=300) == 0, first.stdout.read()[-3000:]
     assert outcome(directory, R) == outcome(uninterrupted, R)
+
+
+@pytest.mark.slow
+def test_after_snakemakes_lock_wipe_a_training_still_runs_once(prepared, uninterrupted, tmp_path):
+    """Snakemake removes every run's locks as any run ends (README, "What Snakemake's locks do not protect"):
+    run B ends while run A trains, so run C, A's command again, is let in and starts the same training. The
+    run folder's own lock (lerojd.runlock) refuses C's training, naming the folder and A's pid; A's training
+    ends as an uninterrupted one, its log whole though C's job deleted it as it prepared."""
+    directory = copy_of(prepared, tmp_path)
+    command = (f"{R}/test_metrics.json",)
+    first = start_snakemake(directory, *command)
+    with paused_training(directory, R, first) as pid:
+        figure = snakemake(directory, "results/paper/example_frame.png", check=False)
+        assert figure.returncode == 0, figure.stderr[-3000:]
+        assert not (directory / ".snakemake/locks").exists()  # the wipe: A's locks are gone with B's
+        again = snakemake(directory, *command, check=False)
+    assert again.returncode != 0
+    assert f"{R}: another process writes into this run folder (pid {pid} on host" in again.stdout + again.stderr
+    assert first.wait(timeout=300) == 0, first.stdout.read()[-3000:]
+    log = (directory / R / "train.log").read_text()
+    assert log.count(" done: ") == 1 and [log.count(f" epoch {e}/{EPOCHS}:") for e in range(1, EPOCHS + 1)] == (
+        [1] * EPOCHS), log
+    assert outcome(directory, R) == outcome(uninterrupted, R)
+
+
+@pytest.mark.slow
+def test_a_mistyped_vod_root_stops_the_planning_and_deletes_nothing(prepared, tmp_path):
+    directory = copy_of(prepared, tmp_path)
+    before = sorted(p.relative_to(directory) for p in (directory / "results").rglob("*"))
+    result = snakemake(directory, "thinned_datasets", "--config", "vod_root=/nonexistent", check=False)
+    assert result.returncode != 0
+    assert "config vod_root: /nonexistent: no such folder" in result.stderr + result.stdout
+    assert sorted(p.relative_to(directory) for p in (directory / "results").rglob("*")) == before
+    assert planned_jobs(directory, "thinned_datasets") == {}  # no stored params were poisoned
 
 
 def flip_a_byte(path: Path) -> None:

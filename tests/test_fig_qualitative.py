@@ -50,8 +50,8 @@ def test_detections_are_drawn_from_the_score_threshold_up(tmp_path, captured):
     manifest = {"runs_dir": "runs", "detectors": ["pointpillars"], "seeds": [0],
                 "experiments": [{"id": "sstm-R", "chain": ["R"], "method": "sstm"}]}
     (tmp_path / "manifest.json").write_text(json.dumps(manifest))
-    assert lerojd(["fig-qualitative", "--data-root", str(vod["root"]), "--test", str(vod["split_dir"] / "test.txt"),
-                   "--manifest", str(tmp_path / "manifest.json"), "--models", f"sstm-R={tmp_path / 'pred'}",
+    assert lerojd(["fig-qualitative", "--data-root", str(vod["root"]), "--frames", str(vod["split_dir"] / "test.txt"),
+                   "--experiments", str(tmp_path / "manifest.json"), "--models", f"sstm-R={tmp_path / 'pred'}",
                    "--score-threshold", "0.3", "--out-png", str(tmp_path / "q.png"),
                    "--out-pdf", str(tmp_path / "q.pdf")]) == 0
     (panels, row_titles, column_titles, *_), = captured

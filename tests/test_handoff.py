@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lerojd import handoff
@@ -17,6 +18,7 @@ from lerojd.cli import main as cli_main
 from lerojd.evaluate import load_regions_file
 from lerojd.io import FOLDER_MANIFEST, write_folder_manifest
 from lerojd.models import load_model_config
+from lerojd.predictions import read_prediction_dir
 from lerojd.torch_threads import one_torch_thread
 from lerojd.train import RunSpec, train
 from lerojd.train_config import load_train_config
@@ -160,6 +162,19 @@ def files(folder: Path) -> dict[str, bytes]:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if not p.name.startswith(".")}
 
 
+def assert_same_detections(a: Path, b: Path) -> None:
+    """The same frames, classes and detections, numbers equal to their printed precision: another batch size
+    may run other kernels (oneDNN picks them per shape), so the last float digit of a score or box may differ."""
+    ours, theirs = read_prediction_dir(a), read_prediction_dir(b)
+    assert sorted(ours) == sorted(theirs)
+    for frame, labels in ours.items():
+        other = theirs[frame]
+        assert list(labels.name) == list(other.name), frame
+        for column in ("alpha", "bbox", "dims_hwl", "loc", "ry", "score"):
+            np.testing.assert_allclose(getattr(labels, column), getattr(other, column), rtol=1e-4, atol=0.011,
+                                       err_msg=f"{frame}: {column}")
+
+
 def run_without_torch(argv: list[str]) -> subprocess.CompletedProcess:
     """`lerojd <argv>` in a fresh interpreter that fails if anything imported torch."""
     code = ("import sys; from lerojd.cli import main; status = main(sys.argv[1:]); "
@@ -198,7 +213,7 @@ def test_another_call_computes_afresh_and_says_why(trained, computed, tmp_path, 
     with one_torch_thread():
         assert cli_main(predict_args(trained, tmp_path / "test", "--handoff", handoff_dir, "--batch-size", "1")) == 0
     assert "differs from the stored one in: batch_size; predicting" in capsys.readouterr().err
-    assert files(tmp_path / "test") == files(pred)
+    assert_same_detections(tmp_path / "test", pred)  # predicted afresh: the same detections, not the same bytes
     assert cli_main(evaluate_args(trained, pred, tmp_path / "m40.json", "--handoff", handoff_dir,
                                   "--recall-points", "40")) == 0
     assert "differs from the stored one in: recall_points; evaluating" in capsys.readouterr().err

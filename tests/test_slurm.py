@@ -18,7 +18,7 @@ import torch
 import yaml
 
 from tests.slurm_cluster import GPU_PARTITION, listening_addresses, slurm_cluster  # noqa: F401 (the fixture)
-from tests.workflow_helpers import REPO, snakemake, write_config
+from tests.workflow_helpers import REPO, clean_env, make_checkout, snakemake, write_config
 
 PROFILE = REPO / "workflow/profiles/slurm"
 RUN = "results/runs/pointpillars/sstm-R/seed0"
@@ -27,9 +27,11 @@ TARGET = f"{RUN}/test_metrics.json"
 # The test node has two CPUs and one stand-in GPU (tests/slurm_cluster.py): trainings and predictions keep the
 # profile's GPU request (--gpus=1 on partition gpu) and are scheduled on it; only their CPUs per GPU, memory and
 # time limit shrink to the node, and the 8-thread jobs run on its two CPUs (a command-line value replaces the
-# profile's whole list of that key, so every entry kept is repeated). One thread per training, as locally, so
+# profile's whole list of that key, so every entry kept is repeated); `--cores 2` caps a group job's threads at the
+# node's two (the set-up group would ask for five CPUs and wait forever). One thread per training, as locally, so
 # that both runs compute bit for bit the same. The first status check comes after 2 s instead of 40 s.
 ON_THE_TEST_NODE = (
+    "--cores", "2",  # a group job claims the threads of the jobs it can run at once: at most the node's two
     "--set-threads", "dedup=2", "thin=2", "train=1", "predict=1",
     "--set-resources", "train:gpu=1", "train:slurm_partition=gpu", "train:cpus_per_gpu=1", "train:mem_mb=4000",
     "train:runtime=20", "predict:gpu=1", "predict:slurm_partition=gpu", "predict:cpus_per_gpu=1",
@@ -38,25 +40,25 @@ ON_THE_TEST_NODE = (
 )
 
 
+# environment.md's command, as typed in a checkout: the quick study's R^SSTM (config/quick.yaml)
+COMMAND = " ".join([".venv/bin/snakemake", TARGET, "--workflow-profile", "workflow/profiles/slurm",
+                    "--configfile", "config/quick.yaml", *ON_THE_TEST_NODE])
+
+
 def test_environment_md_shows_the_command_this_test_runs():
     blocks = re.findall(r"```bash\n(.*?)```", (REPO / "environment.md").read_text(), flags=re.S)
     shown = [" ".join(b.replace("\\\n", " ").split()) for b in blocks if "--set-threads" in b]
     # targets first: --configfile takes every word after it (README, "Running parts of it")
-    assert shown == [" ".join([".venv/bin/snakemake", TARGET, "--workflow-profile", "workflow/profiles/slurm",
-                               "--configfile", "config.yaml", *ON_THE_TEST_NODE])]
+    assert shown == [COMMAND]
 
 
-def tiny_study(directory: Path) -> None:
-    train = yaml.safe_load((REPO / "config/train/small.yaml").read_text())
-    train.update(max_epochs_first=2, min_epochs=1, patience=1)
-    (directory / "train.yaml").write_text(yaml.safe_dump(train))
-    write_config(directory, {
-        "data": {"synth": {"frames": 24, "seed": 1}},
-        "thinout": {"strategies": ["voxel"], "denominators": [1, 2]},
-        "figures": {"thinout_denominators": [1, 2]},
-        "experiments": {"families": ["sstm"], "sstm": {"modalities": []}},
-        "training": {"config": str(directory / "train.yaml")},
-    })
+def quick_config(directory: Path, **changes) -> None:
+    """config/quick.yaml with `changes` of its top-level keys, as the directory's config.yaml."""
+    config = yaml.safe_load((REPO / "config/quick.yaml").read_text())
+    for key in ("training",):
+        config[key]["config"] = str(REPO / config[key]["config"])
+    config["experiments"]["kd"]["config"] = str(REPO / config["experiments"]["kd"]["config"])
+    write_config(directory, {**config, **changes})
 
 
 def run_outputs(directory: Path) -> dict:
@@ -76,17 +78,13 @@ def run_outputs(directory: Path) -> dict:
 
 @pytest.mark.slurm
 @pytest.mark.slow
-def test_tiny_study_on_slurm_equals_a_local_run(slurm_cluster, tmp_path, monkeypatch):  # noqa: F811
-    local, cluster = tmp_path / "local", tmp_path / "cluster"
-    for directory in (local, cluster):
-        directory.mkdir()
-        tiny_study(directory)
-    snakemake(local, TARGET)
-
-    for name, value in slurm_cluster.env.items():
-        monkeypatch.setenv(name, value)  # SLURM_CONF: the client tools talk to the test cluster
-    out = snakemake(cluster, TARGET, "--workflow-profile", str(PROFILE), *ON_THE_TEST_NODE)
+def test_the_quick_studys_training_on_slurm_equals_the_local_run(slurm_cluster, quick_study, tmp_path):  # noqa: F811
+    """environment.md's command as typed in a fresh checkout; the local run is `make quick`'s (tests/conftest.py)."""
+    cluster = make_checkout(tmp_path / "cluster")
+    out = subprocess.run(["bash", "-c", COMMAND], cwd=cluster, capture_output=True, text=True,
+                         env={**clean_env(), **slurm_cluster.env})  # SLURM_CONF: the tools talk to the test cluster
     log = out.stdout + out.stderr
+    assert out.returncode == 0, log[-4000:]
     run_id = re.search(r"SLURM run ID: (\S+)", log).group(1)
 
     # every job went through the scheduler and its accounting: one SLURM job per group or rule job. sacct's
@@ -109,7 +107,7 @@ def test_tiny_study_on_slurm_equals_a_local_run(slurm_cluster, tmp_path, monkeyp
     # ... and the training saw its allocation (its log records the variables SLURM set for its job step)
     assert "GPUs given to this process: CUDA_VISIBLE_DEVICES=0, SLURM_STEP_GPUS=0" in (
         cluster / RUN / "train.log").read_text()
-    assert run_outputs(cluster) == run_outputs(local)
+    assert run_outputs(cluster) == run_outputs(quick_study)
 
 
 def dry_run_jobs(directory: Path) -> tuple[dict[str, dict[str, str]], dict[str, set[str]]]:
@@ -130,10 +128,7 @@ def dry_run_jobs(directory: Path) -> tuple[dict[str, dict[str, str]], dict[str, 
 
 @pytest.mark.slow
 def test_slurm_profile_gives_trainings_gpus_and_data_rules_cpu_jobs(tmp_path):
-    tiny_study(tmp_path)
-    config = yaml.safe_load((tmp_path / "config.yaml").read_text())
-    config["experiments"]["sstm"]["modalities"] = ["RL"]
-    write_config(tmp_path, config)
+    quick_config(tmp_path)
     jobs, groups = dry_run_jobs(tmp_path)
     assert {"train", "predict", "dedup", "thin", "synth", "evaluate"} <= set(jobs)
     for rule in ("train", "predict"):

@@ -291,7 +291,7 @@ def test_cli_synth_and_fig_frame(tmp_path, capsys):
     assert summary["frames"] == 3
     assert summary["lidar_rows_per_frame"] == pytest.approx(2 * summary["lidar_points_per_frame"], abs=0.1)
     assert cli.main(["synth", "--out", str(out), "--frames", "3"]) == 2  # exists, no --force
-    assert cli.main(["fig-frame", "--root", str(out), "--frame", "00001", "--out", str(png)]) == 0
+    assert cli.main(["fig-frame", "--data-root", str(out), "--frame", "00001", "--out-png", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

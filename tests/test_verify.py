@@ -18,10 +18,11 @@ import pytest
 import torch
 import yaml
 
-from lerojd import checkpoint
+from lerojd import checkpoint, runlock
 from lerojd.cli import main as lerojd
 from lerojd.data.indexsets import IndexSet
 from lerojd.io import write_folder_manifest, write_json
+from lerojd.study import record
 from tests.workflow_helpers import REPO, SNAKEMAKE, planned_jobs, snakemake, write_config
 
 RUN = "results/runs/pointpillars/sstm-R/seed0"
@@ -184,6 +185,51 @@ def test_rebuild_removes_epoch_checkpoints_and_runs_the_command(tree, tmp_path, 
     assert capsys.readouterr().out.count(f"{RUN}/weights.pt: corrupt checkpoint") == 2  # before and after
 
 
+def test_the_command_plans_the_study_of_record(tree, capsys):
+    record.write_record(Path("results") / record.RECORD, {"seeds": [0]})
+    flip_a_byte(Path(RUN) / "weights.pt")
+    assert lerojd(["verify"]) == 1
+    out = capsys.readouterr().out
+    assert f" --cores all --configfile results/study.yaml --forcerun {RUN}/weights.pt\n" in out
+    assert "no study of record" not in out
+    assert lerojd(["verify", "--", "--configfile", "my.yaml"]) == 1  # the user's own options replace the record
+    out = capsys.readouterr().out
+    assert f" --cores all --configfile my.yaml --forcerun {RUN}/weights.pt\n" in out and "study.yaml" not in out
+
+
+def test_without_a_record_the_command_says_it_plans_the_default_study(tree, capsys):
+    flip_a_byte(Path(RUN) / "weights.pt")
+    assert lerojd(["verify"]) == 1
+    out = capsys.readouterr().out
+    assert "note: the tree has no study of record (study.yaml" in out and "--configfile" not in out
+
+
+def test_a_removed_epoch_checkpoint_is_rebuilt_by_training_its_run_again(tree, tmp_path, capsys):
+    """verify --rebuild once removed a corrupt last.pt and ran nothing: the training it belonged to is the target."""
+    flip_a_byte(Path(UNFINISHED) / "checkpoints/last.pt")
+    (tmp_path / "fake.py").write_text(FAKE_SNAKEMAKE)
+    (tmp_path / "fake.sh").write_text(f"#!/bin/sh\nexec {sys.executable} {tmp_path / 'fake.py'} "
+                                      f"{tmp_path / 'called.json'} \"$@\"\n")
+    (tmp_path / "fake.sh").chmod(0o755)
+    assert lerojd(["verify", "--rebuild", "--snakemake", str(tmp_path / "fake.sh")]) == 0  # the checkpoint is gone
+    assert json.loads((tmp_path / "called.json").read_text()) == [f"{UNFINISHED}/weights.pt", "--cores", "all"]
+    assert not (Path(UNFINISHED) / "checkpoints/last.pt").exists()
+
+
+def test_a_run_folder_a_running_command_holds_is_not_read(tree, capsys):
+    """Its files are being written: a checkpoint mid-write, the temporary file of an atomic write."""
+    flip_a_byte(Path(UNFINISHED) / "checkpoints/last.pt")
+    (Path(UNFINISHED) / "checkpoints/.last.pt.x1y2.tmp.pt").write_bytes(b"half a checkpoint")
+    with runlock.hold(UNFINISHED, "lerojd train"):
+        assert lerojd(["verify"]) == 0
+        out = capsys.readouterr().out
+    assert f"verify: {UNFINISHED}: not checked, a running command writes into it (pid {os.getpid()}" in out
+    assert "1 checkpoints, " in out  # the finished run's weights
+    assert lerojd(["verify"]) == 1  # free again: the corrupt checkpoint is found, the temporary file is not read
+    out = capsys.readouterr().out
+    assert "last.pt: corrupt checkpoint" in out and ".tmp.pt" not in out
+
+
 # --- end to end ------------------------------------------------------------------------------------------------
 
 FIRST, SECOND = (f"results/runs/pointpillars/{e}/seed0" for e in ("sstm-RL-f1", "mstm-RL-voxel-f2"))
@@ -229,13 +275,14 @@ def test_a_corrupt_stage_is_rebuilt_with_everything_made_from_it(tiny_study):
     assert f"output: {FIRST}/weights.pt" not in plain
 
     env = dict(os.environ, PATH=f"{SNAKEMAKE.parent}{os.pathsep}{os.environ.get('PATH', '')}")
-    options = ["-s", str(REPO / "Snakefile"), "--configfile", "config.yaml"]
-    found = subprocess.run([str(SNAKEMAKE.with_name("lerojd")), "verify", "--", *options], cwd=directory, env=env,
-                           capture_output=True, text=True)
+    # the study's own options: the tree records its configuration (results/study.yaml); -s as the folder has no
+    # Snakefile of its own
+    found = subprocess.run([str(SNAKEMAKE.with_name("lerojd")), "verify", "--", "-s", str(REPO / "Snakefile")],
+                           cwd=directory, env=env, capture_output=True, text=True)
     assert found.returncode == 1, found.stdout + found.stderr
     assert f"{FIRST}/weights.pt: corrupt checkpoint" in found.stdout
     command = found.stdout.strip().splitlines()[-1].strip()
-    assert command.endswith(f"--forcerun {FIRST}/weights.pt")
+    assert command.endswith(f"--configfile results/study.yaml -s {REPO / 'Snakefile'} --forcerun {FIRST}/weights.pt")
 
     rebuilt = subprocess.run(shlex.split(command), cwd=directory, env=env, capture_output=True, text=True)
     assert rebuilt.returncode == 0, rebuilt.stderr[-3000:]

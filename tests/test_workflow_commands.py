@@ -1,28 +1,23 @@
 """Every `snakemake` command that README.md and environment.md show, run as typed from a checkout-like
 folder, none skipped: as a dry run (they would train the whole study, or need a VoD copy or a cluster),
-with the VoD path pointing at a generated root in the VoD layout (a 20-frame mini-VoD); the `config.yaml`
-that environment.md's SLURM test command names is that test's tiny config (tests/test_slurm.py); a
-`--report` after a finished tiny run of its own, given that run's options as README.md says; the
+with the VoD path pointing at a generated root in the VoD layout (a 20-frame mini-VoD); a `--report` after
+the quick study that `make quick` ran (tests/conftest.py), given that run's options as README.md says; the
 `--dag | dot` pipeline whole where Graphviz is installed; the real-VoD link as a tiny real run.
 """
 
 from __future__ import annotations
 
-import os
 import re
 import shlex
 import shutil
 import subprocess
 
 import pytest
-import yaml
 from snakemake.cli import get_argument_parser
 
-from tests.test_slurm import tiny_study
-from tests.workflow_helpers import REPO
+from tests.workflow_helpers import REPO, clean_env, make_checkout
 
 DOCS = ("README.md", "environment.md")
-CHECKOUT = ("Snakefile", "workflow", "config", "lerojd", ".venv", "profiles")
 VOD_PATHS = re.compile(r"/(?:data|path/to)/view_of_delft_PUBLIC")
 DRY = re.compile(r"(^| )(-n|--dry-run|--dag)( |$)")
 MANY_VALUED = {  # options that take several values, and what each of their values looks like
@@ -46,39 +41,18 @@ def documented_commands() -> list[tuple[str, str]]:
     return out
 
 
-def _checkout(folder):
-    """A folder that looks like a fresh checkout (links to the repository's files)."""
-    for name in CHECKOUT:
-        (folder / name).symlink_to(REPO / name)
-    tiny_study(folder)  # config.yaml and train.yaml: the SLURM test's tiny study (environment.md)
-    return folder
-
-
 @pytest.fixture(scope="module")
 def checkout(tmp_path_factory):
     """A checkout-like folder and a VoD-like root."""
-    folder = _checkout(tmp_path_factory.mktemp("checkout"))
+    folder = make_checkout(tmp_path_factory.mktemp("checkout"))
     root = folder / "vod" / "view_of_delft_PUBLIC"  # the mini-VoD generator writes the exact VoD layout
     subprocess.run([str(REPO / ".venv/bin/lerojd"), "synth", "--out", str(root), "--frames", "20"], check=True,
                    capture_output=True)
     return folder, root
 
 
-@pytest.fixture(scope="module")
-def finished(tmp_path_factory):
-    """A checkout-like folder with a finished run of a tiny config (config.yaml: the SLURM test's study,
-    PointPillars only: one training, the example figures, metrics.csv), run as README.md's commands are."""
-    folder = _checkout(tmp_path_factory.mktemp("finished"))
-    config = yaml.safe_load((folder / "config.yaml").read_text())
-    (folder / "config.yaml").write_text(yaml.safe_dump({**config, "detectors": ["pointpillars"]}))
-    result = run(folder, ".venv/bin/snakemake --cores 2 --configfile config.yaml")
-    assert result.returncode == 0, result.stderr[-3000:]
-    return folder
-
-
 def run(folder, command: str) -> subprocess.CompletedProcess:
-    return subprocess.run(["bash", "-c", command], cwd=folder, capture_output=True, text=True,
-                          env={k: v for k, v in os.environ.items() if not k.startswith("SNAKEMAKE")})
+    return subprocess.run(["bash", "-c", command], cwd=folder, capture_output=True, text=True, env=clean_env())
 
 
 def test_the_docs_show_the_commands_this_file_runs():
@@ -112,11 +86,12 @@ def _plan(command: str) -> str:
 def test_documented_command_runs_as_typed(request, checkout, document, command):
     folder, root = checkout
     if "--report" in command:
-        # after a run: that run's options (README.md: "give --report the same --configfile / --config")
-        folder = request.getfixturevalue("finished")
-        result = run(folder, f"{command} --configfile config.yaml")
+        # after a run: that run's options (README.md: "give --report the same --configfile / --config"), here
+        # those of `make quick` (Makefile)
+        study = request.getfixturevalue("quick_study")
+        result = run(study.parent, f"{command} --directory quick --configfile config/quick.yaml")
         assert result.returncode == 0, f"{document}: {command}\n{result.stderr[-3000:]}"
-        html = (folder / "results/report.html").read_text(errors="replace")
+        html = (study / "results/report.html").read_text(errors="replace")
         assert "example_frame.png" in html and "fig2_thinout_examples.png" in html and "metrics.csv" in html
         return
     command = VOD_PATHS.sub(str(root), command)

@@ -12,7 +12,7 @@ import subprocess
 import pytest
 import yaml
 
-from tests.workflow_helpers import REPO, SNAKEMAKE
+from tests.workflow_helpers import REPO, SNAKEMAKE, vod_like_root
 
 CHECKOUT = ("Snakefile", "workflow", "config", "lerojd", ".venv", "profiles")
 
@@ -99,7 +99,7 @@ def test_config_values_go_on_top_of_the_default_config(checkout):
 # --- a VoD root on the command line ------------------------------------------------------------------------
 
 def test_a_vod_root_on_the_command_line_is_used_with_the_default_config(tmp_path, checkout):
-    root = tmp_path / "view_of_delft_PUBLIC"
+    root = vod_like_root(tmp_path / "view_of_delft_PUBLIC")
     out = planned(run(checkout, "--config", f"vod_root={root}"))  # without --configfile config/paper.yaml
     assert "rule link_vod:" in out and f"--vod-root {root}" in out and "rule synth:" not in out
 

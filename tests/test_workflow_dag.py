@@ -13,7 +13,7 @@ import yaml
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
+from tests.workflow_helpers import REPO, planned_jobs, snakemake, vod_like_root, write_config
 
 SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
 STRATEGIES, FRACTIONS = 3, 9
@@ -112,6 +112,7 @@ def test_default_dag_plans_the_whole_study(tmp_path):
 def test_paper_config_plans_three_seeds(tmp_path):
     # the documented way to name a VoD root: the top-level `vod_root` key (dotted keys are refused)
     write_config(tmp_path, yaml.safe_load((REPO / "config/paper.yaml").read_text()))
+    vod_like_root(tmp_path / "view_of_delft_PUBLIC")
     jobs = planned_jobs(tmp_path, "--config", f"vod_root={tmp_path / 'view_of_delft_PUBLIC'}")
     assert jobs["link_vod"] == 1 and "synth" not in jobs
     trainings = TRAININGS_PER_SEED + len(OTHER_DETECTORS) * len(TABLE5_RUNS)

@@ -1,6 +1,7 @@
-"""The whole study run for real on a tiny configuration (24 frames, one strategy, fractions 1, 1/2, 1/4,
-one epoch, two KD students of one teacher): every artifact exists and holds the numbers of
-results/metrics.csv; re-run triggers."""
+"""The quick try for real, as a new user types it: `make quick` in a fresh checkout runs the whole study in
+miniature (config/quick.yaml: 160 frames, one strategy, fractions 1, 1/2, 1/4, two KD students of one teacher)
+into quick/. Every artifact exists, holds the numbers of results/metrics.csv and non-zero APs; the report
+gathers them; re-run triggers; a configuration other than the study of record says so."""
 
 from __future__ import annotations
 
@@ -20,53 +21,95 @@ import yaml
 from lerojd import checkpoint
 from lerojd.data.indexsets import IndexSet
 from lerojd.report.paper import paper_table
+from lerojd.study.record import read_record
 from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
 
 RUNS = "results/runs/pointpillars"
-EXPERIMENTS = {  # the tiny study: every family, shared stages once
+EXPERIMENTS = {  # the quick study: every family, shared stages once
     "sstm-R", "sstm-L-f1", "sstm-RL-f1", "sstm-L-voxel-f2", "sstm-L-voxel-f4", "sstm-RL-voxel-f2", "sstm-RL-voxel-f4",
     "mstm-L-voxel-f2", "mstm-L-voxel-f4", "mstm-RL-voxel-f2", "mstm-RL-voxel-f4",
     "mstm-L-voxel-f2-RL-f4", "mstm-L-voxel-f2-RL-f4-R", "mstm-RL-voxel-f4-R",
     "kd-RL-voxel-f4-init", "kd-RL-voxel-f4-feature",  # students of the teacher sstm-RL-voxel-f4
 }
 TABLES = ("table2_mstm_to_radar", "table3_teachers", "tableS_lidar_sstm_voxel", "tableS_kd_per_class")
-
-
-def tiny_config(directory):
-    train = yaml.safe_load((REPO / "config/train/small.yaml").read_text())
-    train.update(max_epochs_first=1, max_epochs_refine=1, min_epochs=1, patience=1)
-    (directory / "train.yaml").write_text(yaml.safe_dump(train))
-    kd = yaml.safe_load((REPO / "config/kd/small.yaml").read_text())
-    kd.update(epochs=1)
-    (directory / "kd.yaml").write_text(yaml.safe_dump(kd))
-    return {
-        "data": {"synth": {"frames": 24, "seed": 1}},
-        "thinout": {"strategies": ["voxel"], "denominators": [1, 2, 4]},
-        "figures": {"thinout_denominators": [1, 4]},
-        "experiments": {"mstm_to_radar": {"denominator": 4},
-                        "kd": {"teachers": ["RL-{strategy}-f4"], "variants": ["init", "feature"],
-                               "config": str(directory / "kd.yaml")}},
-        "report": {"bootstrap_resamples": 10},
-        "training": {"config": str(directory / "train.yaml")},
-    }
+QUICK = yaml.safe_load((REPO / "config/quick.yaml").read_text())
+EPOCHS = yaml.safe_load((REPO / "config/train/quick.yaml").read_text())
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    directory = tmp_path_factory.mktemp("study")
-    write_config(directory, tiny_config(directory))
-    snakemake(directory)  # rule all
-    return directory
+def study(quick_study):
+    """quick/ of a fresh checkout after `make quick`, as typed (tests/conftest.py)."""
+    return quick_study
+
+
+def quick(study: Path):
+    """The options `make quick` gives snakemake (Makefile), for snakemake() and planned_jobs()."""
+    return {"snakefile": study.parent / "Snakefile", "configfile": study.parent / "config/quick.yaml"}
+
+
+def quick_run(study: Path, *args: str, check: bool = True):
+    return snakemake(study, *args, check=check, **quick(study))
+
+
+def quick_plan(study: Path, *args: str) -> dict[str, int]:
+    return planned_jobs(study, *args, **quick(study))
 
 
 @pytest.mark.slow
 def test_every_experiment_ran_once(study):
     runs = pd.read_csv(study / "results/runs.csv")
     assert set(runs["experiment"]) == EXPERIMENTS and len(runs) == len(EXPERIMENTS)
-    assert (runs["epochs_run"] == 1).all() and runs["wall_time_s"].gt(0).all()
+    assert runs["wall_time_s"].gt(0).all()
+    stages = runs.set_index("experiment")["epochs_run"]
+    assert stages["sstm-R"] <= EPOCHS["max_epochs_first"] and stages["mstm-RL-voxel-f4"] <= EPOCHS["max_epochs_refine"]
     chain = json.loads((study / f"{RUNS}/mstm-RL-voxel-f4-R/seed0/metrics.json").read_text())
     assert chain["stage"] == "refine" and chain["init"].endswith("mstm-RL-voxel-f4/seed0/weights.pt")
-    assert planned_jobs(study) == {}  # a second run has nothing to do
+    assert quick_plan(study) == {}  # a second run has nothing to do
+
+
+@pytest.mark.slow
+def test_the_quick_study_learns_every_training_scores_above_zero(study):
+    """The quick try shows the study working: test APs that are not all zero, each training's own."""
+    for experiment in EXPERIMENTS:
+        evaluated = json.loads((study / RUNS / experiment / "seed0/test_metrics.json").read_text())
+        assert evaluated["entire"]["mAP"]["3d"] > 0, experiment
+
+
+@pytest.mark.slow
+def test_finished_runs_leave_no_empty_folder(study):
+    empty = [p for p in (study / "results/runs").rglob("*") if p.is_dir() and not any(p.iterdir())]
+    assert empty == []
+    assert not list((study / "results/runs").rglob(".lerojd.lock"))  # every run folder's lock went with its holder
+
+
+@pytest.mark.slow
+def test_the_tree_records_the_study_that_made_it(study):
+    """results/study.yaml is the merged configuration: config/quick.yaml with the schema's defaults (keys it
+    leaves out), and passed back as --configfile it plans nothing."""
+    recorded = read_record(study / "results/study.yaml")
+    for key in ("data", "thinout", "experiments", "seeds", "detectors"):
+        for sub, value in QUICK[key].items() if isinstance(QUICK[key], dict) else [(None, QUICK[key])]:
+            assert (recorded[key][sub] if sub else recorded[key]) == value, (key, sub)
+    assert recorded["dedup"] == {"crop": [0.0, -25.6, 51.2, 25.6], "crop_frame": "radar"}  # a default
+    assert planned_jobs(study, snakefile=study.parent / "Snakefile", configfile=study / "results/study.yaml") == {}
+
+
+@pytest.mark.slow
+def test_another_configuration_says_how_it_differs_from_the_record(study):
+    out = quick_run(study, "--dry-run", "--config", 'report={"bootstrap_seed": 1}', "seeds=[0]").stderr
+    assert ("lerojd: this run's configuration differs from the study of record results/study.yaml in 1 key(s):\n"
+            "  report.bootstrap_seed: 0 -> 1\n") in out
+    assert "differs from the study of record" not in quick_run(study, "--dry-run").stderr
+
+
+@pytest.mark.slow
+def test_a_run_of_another_configuration_counts_the_outputs_it_remakes(study, tmp_path):
+    copy = tmp_path / "checkout"
+    shutil.copytree(study.parent, copy, symlinks=True)  # copy2: time stamps kept, so nothing else re-runs
+    done = quick_run(copy / "quick", "results/study.yaml", "--config", 'report={"bootstrap_seed": 1}')
+    assert "report.bootstrap_seed: 0 -> 1" in done.stderr
+    assert "lerojd: against the study of record this run re-makes 1 output(s) in 1 job(s)" in done.stderr
+    assert read_record(copy / "quick/results/study.yaml")["report"]["bootstrap_seed"] == 1
 
 
 @pytest.mark.slow
@@ -127,7 +170,7 @@ def test_metrics_csv_holds_every_test_evaluation(study):
 def test_kd_students_start_from_their_teacher(study):
     for variant in ("init", "feature"):
         run = json.loads((study / f"{RUNS}/kd-RL-voxel-f4-{variant}/seed0/metrics.json").read_text())
-        assert run["init"].endswith("sstm-RL-voxel-f4/seed0/weights.pt") and run["epochs_run"] == 1
+        assert run["init"].endswith("sstm-RL-voxel-f4/seed0/weights.pt") and run["stage"] == "first"
 
 
 @pytest.mark.slow
@@ -220,7 +263,7 @@ def test_figures_exist(study):
 
 @pytest.mark.slow
 def test_forcerun_of_a_stage_plans_it_and_its_consumers(study):
-    out = snakemake(study, "--dry-run", "--forcerun", f"{RUNS}/mstm-RL-voxel-f2/seed0/weights.pt").stdout
+    out = quick_run(study, "--dry-run", "--forcerun", f"{RUNS}/mstm-RL-voxel-f2/seed0/weights.pt").stdout
     trained = set(_trained(out))
     assert trained == {"mstm-RL-voxel-f2", "mstm-RL-voxel-f4", "mstm-RL-voxel-f4-R"}
 
@@ -232,7 +275,7 @@ def test_changing_a_stage_input_reruns_that_stage_and_its_consumers(study):
     kept, stat = weights.read_bytes(), weights.stat()
     shutil.copyfile(study / f"{RUNS}/sstm-RL-voxel-f2/seed0/weights.pt", weights)
     try:
-        out = snakemake(study, "--dry-run").stdout
+        out = quick_run(study, "--dry-run").stdout
     finally:  # leave the shared study as it was, its time stamp too (Snakemake compares them)
         weights.write_bytes(kept)
         os.utime(weights, ns=(stat.st_atime_ns, stat.st_mtime_ns))
@@ -243,14 +286,9 @@ def test_changing_a_stage_input_reruns_that_stage_and_its_consumers(study):
 
 @pytest.mark.slow
 def test_changing_a_strategy_parameter_reruns_exactly_its_targets(study):
-    config = yaml.safe_load((study / "config.yaml").read_text())
-    config["thinout"]["voxel_size"] = 0.5
-    write_config(study, config)
-    try:
-        jobs = planned_jobs(study)
-        out = snakemake(study, "--dry-run").stdout
-    finally:
-        write_config(study, tiny_config(study))
+    change = ("--config", 'thinout={"voxel_size": 0.5}')
+    jobs = quick_plan(study, *change)
+    out = quick_run(study, "--dry-run", *change).stdout
     assert jobs["thin"] == 2 and jobs["fig_thinout"] == 1
     # every experiment that reads voxel data, or starts from one that does; not R, L-f1, RL-f1
     assert set(_trained(out)) == EXPERIMENTS - {"sstm-R", "sstm-L-f1", "sstm-RL-f1"}
@@ -259,14 +297,9 @@ def test_changing_a_strategy_parameter_reruns_exactly_its_targets(study):
 @pytest.mark.slow
 def test_changing_the_example_frame_reruns_both_example_figures(study):
     # figures.frame reaches the rules as a plain param, which Snakemake records (docs/snakemake.md, section 1)
-    config = yaml.safe_load((study / "config.yaml").read_text())
-    config["figures"]["frame"] = (study / "results/data/split/test.txt").read_text().split()[1]
-    write_config(study, config)
-    try:
-        jobs = planned_jobs(study)
-    finally:
-        write_config(study, tiny_config(study))
-    assert jobs == {"fig_frame": 1, "fig_thinout": 1, "all": 1}
+    frame = (study / "results/data/split/test.txt").read_text().split()[1]
+    jobs = quick_plan(study, "--config", f'figures={{"frame": "{frame}"}}')
+    assert jobs == {"fig_frame": 1, "fig_thinout": 1, "study_record": 1, "all": 1}  # the record holds the key too
 
 
 def _trained(dry_run: str) -> list[str]:
@@ -276,7 +309,6 @@ def _trained(dry_run: str) -> list[str]:
 
 @pytest.mark.slow
 def test_report_gathers_figures_and_tables(study):
-    snakemake(study, "--report", "results/report.html")
     html = (study / "results/report.html").read_text(errors="replace")
     results = json.loads(re.search(r"^\s*var results = (\{.*\});$", html, flags=re.M).group(1))
     shown = {Path(path).name: entry for path, entry in results.items()}
@@ -297,10 +329,18 @@ def test_report_gathers_figures_and_tables(study):
 
 @pytest.fixture(scope="module")
 def other_detectors_study(tmp_path_factory):
-    """DSVT-P and Voxel R-CNN for real through the DAG on the tiny data: R^SSTM and the feature-KD student of
-    RL^SSTM_{1/4 / vox} (with that teacher), each with its own model config; no PointPillars."""
+    """DSVT-P and Voxel R-CNN for real through the DAG: R^SSTM and the feature-KD student of RL^SSTM_{1/4 / vox}
+    (with that teacher), each with its own model config; no PointPillars. The quick study, on 24 frames and one
+    epoch a stage: these detectors cost 3 to 8 times PointPillars' step (docs/protocol.md, section 8)."""
     directory = tmp_path_factory.mktemp("other_detectors")
-    config = tiny_config(directory)
+    config = json.loads(json.dumps(QUICK))
+    config["data"]["synth"] = {"frames": 24, "seed": 1}
+    (directory / "train.yaml").write_text(yaml.safe_dump({**EPOCHS, "max_epochs_first": 1, "max_epochs_refine": 1,
+                                                          "min_epochs": 1, "patience": 1}))
+    kd = yaml.safe_load((REPO / config["experiments"]["kd"]["config"]).read_text())
+    (directory / "kd.yaml").write_text(yaml.safe_dump({**kd, "epochs": 1}))
+    config["training"]["config"] = str(directory / "train.yaml")
+    config["experiments"]["kd"]["config"] = str(directory / "kd.yaml")
     config["experiments"].update(families=["sstm"], sstm={"modalities": []})
     rows = ["sstm-R", "kd-RL-voxel-f4-feature"]
     config["detectors"] = ["dsvt_p", "voxel_rcnn"]
@@ -336,3 +376,8 @@ def test_other_detectors_rows_reach_metrics_csv_and_their_tables(other_detectors
                                        for r in companion.to_dict("records")]).all()
         assert (study / f"results/paper/{name}_vs_paper.md").stat().st_size > 0
     assert not list((study / "results/paper").glob("table2*"))  # no PointPillars, no family tables
+
+
+def test_the_readme_offers_the_command_the_quick_study_runs():
+    blocks = re.findall(r"```bash\n(.*?)```", (REPO / "README.md").read_text(), flags=re.S)
+    assert "make quick" in [line.split(" # ")[0].strip() for block in blocks for line in block.splitlines()]

@@ -10,13 +10,14 @@ from lerojd.report.aggregate import aggregate, load_manifest
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--manifest", type=Path, required=True, help="results/experiments.json")
+    parser.add_argument("--experiments", "--manifest", type=Path, required=True, dest="experiments",
+                        help="the experiment manifest, results/experiments.json")
     parser.add_argument("--metrics-out", type=Path, required=True, help="tidy AP table (CSV)")
     parser.add_argument("--runs-out", type=Path, required=True, help="wall time and epochs per run (CSV)")
 
 
 def main(args: argparse.Namespace) -> None:
-    metrics, runs = aggregate(load_manifest(args.manifest))
+    metrics, runs = aggregate(load_manifest(args.experiments))
     with atomic_path(args.metrics_out) as tmp_metrics, atomic_path(args.runs_out) as tmp_runs:
         metrics.to_csv(tmp_metrics, index=False)
         runs.to_csv(tmp_runs, index=False)

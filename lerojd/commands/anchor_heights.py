@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 
 from lerojd.boxes import label_boxes_in_radar
+from lerojd.commands import DATA_ROOT_HELP
 from lerojd.data.vod import VodLayout, read_frame_ids, read_labels
 from lerojd.errors import ConfigError, DataError
 from lerojd.io import write_text
@@ -25,7 +26,7 @@ STEP = 0.05  # m: the rounding of the shipped values
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
+    parser.add_argument("--data-root", type=Path, required=True, help=DATA_ROOT_HELP)
     parser.add_argument("--frames", type=Path, required=True, help="image set to measure on (the train split)")
     parser.add_argument("--model-config", type=Path, required=True, help="model config to copy")
     parser.add_argument("--out", type=Path, required=True, help="model config with measured anchor heights")

@@ -25,9 +25,10 @@ COLUMNS = ["comparison", "detector", "experiment", "baseline", "region", "class"
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--gather", nargs="+", type=Path, help="concatenate these comparison CSVs into --out")
-    parser.add_argument("--comparison", help="name of the comparison (table2, fig3, ...)")
-    parser.add_argument("--detector", default="pointpillars")
+    parser.add_argument("--gather", nargs="+", type=Path,
+                        help="concatenate these comparison CSVs into --out (instead of computing one)")
+    parser.add_argument("--comparison", help="name of the comparison (table2, fig3, ...); a column of the CSV")
+    parser.add_argument("--detector", default="pointpillars", help="detector of both experiments; a column of the CSV")
     parser.add_argument("--experiment", help="experiment id (A of A - B)")
     parser.add_argument("--baseline", help="baseline experiment id (B)")
     parser.add_argument("--runs", nargs="+", type=Path, help="A's test prediction folders, one per seed")
@@ -35,10 +36,12 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--gt-dir", type=Path, help="ground-truth KITTI label folder")
     parser.add_argument("--frames", type=Path, help="test image set")
     parser.add_argument("--regions-file", type=Path, help="evaluation regions (default: the evaluator's)")
-    parser.add_argument("--recall-points", type=int, choices=(11, 40), default=11)
-    parser.add_argument("--report-regions", nargs="+", default=["entire", "sr", "mr"])
-    parser.add_argument("--resamples", type=int, default=100)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--recall-points", type=int, choices=(11, 40), default=11,
+                        help="AP over 11 (VoD) or 40 recall points")
+    parser.add_argument("--report-regions", nargs="+", default=["entire", "sr", "mr"],
+                        help="regions of --regions-file whose differences the CSV reports")
+    parser.add_argument("--resamples", type=int, default=100, help="bootstrap resamples of the test frames")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the resampling")
     parser.add_argument("--out", type=Path, required=True, help="CSV to write")
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from lerojd.commands import DATA_ROOT_HELP
 from lerojd.data.dedup import CROP_FRAMES, DEFAULT_CROPS
 from lerojd.data.thinned import build_base
 from lerojd.data.vod import read_frame_ids
@@ -16,7 +17,7 @@ from lerojd.io import atomic_path, write_json
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
+    parser.add_argument("--data-root", type=Path, required=True, help=DATA_ROOT_HELP)
     parser.add_argument("--split-dir", type=Path, required=True, help="train.txt, val.txt, test.txt: frames to use")
     crop = parser.add_mutually_exclusive_group()
     crop.add_argument("--crop", type=float, nargs=4, metavar=("X_MIN", "Y_MIN", "X_MAX", "Y_MAX"),

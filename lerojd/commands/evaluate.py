@@ -16,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-from lerojd import handoff
+from lerojd import handoff, runlock
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -37,6 +37,11 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> None:
+    with runlock.hold(runlock.run_folder(args.out), "lerojd evaluate"):  # one writer per run folder
+        evaluate_or_take_over(args)
+
+
+def evaluate_or_take_over(args: argparse.Namespace) -> None:
     if args.handoff is not None:
         key = handoff.evaluate_key(pred_dir=args.pred_dir, gt_dir=args.gt_dir, frames_file=args.frames,
                                    regions_file=args.regions_file, recall_points=args.recall_points, iou=args.iou)

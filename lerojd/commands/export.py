@@ -162,7 +162,8 @@ def _write(path: Path, writer, geometry) -> None:
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--root", type=Path, required=True, help="VoD root (lidar/, radar*/ inside)")
+    parser.add_argument("--data-root", "--root", type=Path, required=True, dest="data_root",
+                        help="VoD root (lidar/, radar*/ inside)")
     parser.add_argument("--frame", required=True, help="5-digit frame id, e.g. 00042")
     parser.add_argument("--out-dir", type=Path, required=True, help="folder to write the files into")
     parser.add_argument("--base", type=Path, help="base lidar index set (lerojd dedup); default: every raw row")
@@ -174,7 +175,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> None:
-    record = export_frame(root=args.root, frame=args.frame, out_dir=args.out_dir, base=args.base,
+    record = export_frame(root=args.data_root, frame=args.frame, out_dir=args.out_dir, base=args.base,
                           thin=[parse_thin(t) for t in args.thin], radar_scans=args.radar_scans,
                           fov_only=args.fov_only, fmt=args.format)
     clouds = ", ".join(f"{name} {c['points']}" for name, c in record["clouds"].items())

@@ -15,18 +15,19 @@ from lerojd.report.fig_mstm import curves, differences_html, differences_markdow
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--manifest", type=Path, required=True, help="results/experiments.json")
+    parser.add_argument("--experiments", "--manifest", type=Path, required=True, dest="experiments",
+                        help="the experiment manifest, results/experiments.json")
     parser.add_argument("--metrics", type=Path, required=True, help="results/metrics.csv")
     parser.add_argument("--bootstrap", type=Path, required=True, help="results/bootstrap.csv")
-    parser.add_argument("--detector", default="pointpillars")
-    parser.add_argument("--out-png", type=Path, required=True)
-    parser.add_argument("--out-pdf", type=Path, required=True)
+    parser.add_argument("--detector", default="pointpillars", help="whose runs the figure shows")
+    parser.add_argument("--out-png", type=Path, required=True, help="the figure as PNG")
+    parser.add_argument("--out-pdf", type=Path, required=True, help="the figure as PDF")
     parser.add_argument("--out-differences", type=Path, required=True, help="markdown table of MSTM - SSTM")
-    parser.add_argument("--out-differences-html", type=Path, help="the same table as an HTML page")
+    parser.add_argument("--out-differences-html", type=Path, help="the same table as an HTML page (default: none)")
 
 
 def main(args: argparse.Namespace) -> None:
-    manifest = load_manifest(args.manifest)
+    manifest = load_manifest(args.experiments)
     strategies = sorted({e["strategy"] for e in manifest["experiments"] if e["strategy"]})
     dens = sorted({e["fraction"] for e in manifest["experiments"] if e["fraction"]})
     data = curves(read_metrics(args.metrics), strategies, dens, detector=args.detector)

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from lerojd.boxes import label_boxes_in_radar
+from lerojd.commands import DATA_ROOT_HELP
 from lerojd.data.vod import DETECTION_CLASSES, VodLayout, read_frame_ids, read_labels, read_radar
 from lerojd.errors import ConfigError, DataError
 from lerojd.predictions import read_prediction_dir
@@ -18,15 +19,18 @@ from lerojd.report.notation import notation
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
-    parser.add_argument("--test", type=Path, required=True, help="test image set")
-    parser.add_argument("--manifest", type=Path, required=True, help="results/experiments.json (model names)")
+    parser.add_argument("--data-root", type=Path, required=True, help=DATA_ROOT_HELP)
+    parser.add_argument("--frames", "--test", type=Path, required=True, dest="frames",
+                        help="image set (the test split) the frames are chosen from")
+    parser.add_argument("--experiments", "--manifest", type=Path, required=True, dest="experiments",
+                        help="the experiment manifest, results/experiments.json (model names)")
     parser.add_argument("--models", nargs="+", required=True, metavar="EXPERIMENT=PRED_DIR",
                         help="experiment id and its test prediction folder, one per column")
-    parser.add_argument("--frames", nargs="*", default=[], help="frame ids (default: two chosen from the test set)")
+    parser.add_argument("--frame", nargs="*", default=[], dest="frame",
+                        help="frame ids to show (default: two chosen from --frames)")
     parser.add_argument("--score-threshold", type=float, default=0.3, help="detections drawn from this score up")
-    parser.add_argument("--out-png", type=Path, required=True)
-    parser.add_argument("--out-pdf", type=Path, required=True)
+    parser.add_argument("--out-png", type=Path, required=True, help="the figure as PNG")
+    parser.add_argument("--out-pdf", type=Path, required=True, help="the figure as PDF")
 
 
 def busiest_frames(layout: VodLayout, frames: list[str], n: int = 2) -> list[str]:
@@ -45,11 +49,11 @@ def main(args: argparse.Namespace) -> None:
             raise ConfigError(f"--models expects EXPERIMENT=PRED_DIR, got {item!r}")
         models.append((name, Path(folder)))
     layout = VodLayout(args.data_root, radar_scans=5)
-    test = read_frame_ids(args.test)
-    frames = args.frames or busiest_frames(layout, test)
+    test = read_frame_ids(args.frames)
+    frames = args.frame or busiest_frames(layout, test)
     for frame in frames:
         if frame not in test:
-            raise DataError(f"{args.test}: frame {frame} is not a test frame")
+            raise DataError(f"{args.frames}: frame {frame} is not a test frame")
     predictions = [read_prediction_dir(folder, frames) for _, folder in models]
     panels = []
     for frame in frames:
@@ -69,10 +73,10 @@ def main(args: argparse.Namespace) -> None:
                 names = list(det.name)
             row.append({"radar": radar, "gt": gt, "boxes": boxes, "names": names})
         panels.append(row)
-    by_id = {e["id"]: e for e in load_manifest(args.manifest)["experiments"]}
+    by_id = {e["id"]: e for e in load_manifest(args.experiments)["experiments"]}
     missing = [n for n, _ in models if n not in by_id]
     if missing:
-        raise ConfigError(f"{args.manifest}: no experiment {missing[0]!r}")
+        raise ConfigError(f"{args.experiments}: no experiment {missing[0]!r}")
     titles = [notation(by_id[n]["chain"], by_id[n]["method"], "mathtext") for n, _ in models]
     render_detections(panels, [f"frame {f}" for f in frames], titles,
                       args.out_png, args.out_pdf)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from lerojd import thinout
+from lerojd.commands import DATA_ROOT_HELP
 from lerojd.data.calib import transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar
@@ -25,24 +26,26 @@ def parse_thin_arg(text: str) -> tuple[str, int, Path]:
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
+    parser.add_argument("--data-root", type=Path, required=True, help=DATA_ROOT_HELP)
     parser.add_argument("--base", type=Path, required=True, help="base index set")
     parser.add_argument("--thin", action="append", default=[], metavar="STRATEGY:D:PATH",
                         help="a thinned index set to show (repeat); D = 1 needs no file")
-    parser.add_argument("--strategies", nargs="+", default=["random", "knn", "voxel"])
+    parser.add_argument("--strategies", nargs="+", default=["random", "knn", "voxel"],
+                        help="strategies shown, one row each, in this order")
     parser.add_argument("--plugin", type=Path, action="append", default=[],
                         help="Python file registering thin-out strategies (lerojd.thinout.register); repeatable")
-    parser.add_argument("--frame", help="frame id to show (default: the first frame of --test, else of the base set)")
-    parser.add_argument("--test", type=Path, help="test image set whose first frame is shown without --frame")
-    parser.add_argument("--out-png", type=Path, required=True)
-    parser.add_argument("--out-pdf", type=Path, required=True)
+    parser.add_argument("--frame", help="frame id to show (default: the first frame of --frames, else of the base set)")
+    parser.add_argument("--frames", "--test", type=Path, dest="frames",
+                        help="image set (the test split) whose first frame is shown without --frame")
+    parser.add_argument("--out-png", type=Path, required=True, help="the figure as PNG")
+    parser.add_argument("--out-pdf", type=Path, required=True, help="the figure as PDF")
 
 
 def main(args: argparse.Namespace) -> None:
     for plugin in args.plugin:
         thinout.load_plugin(plugin)
     base = IndexSet.load(args.base)
-    frame = chosen_frame(args.frame, args.test) if args.frame or args.test else base.frames[0]
+    frame = chosen_frame(args.frame, args.frames) if args.frame or args.frames else base.frames[0]
     layout = VodLayout(args.data_root)
     lidar = read_lidar(layout.lidar_bin(frame))[base[frame], :3]
     radar = transform_points(layout.calib(frame).T_lidar_radar, read_radar(layout.radar_bin(frame))[:, :3])

@@ -6,22 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
-from lerojd.data.vod import VodLayout
-from lerojd.errors import DataError
-
-REQUIRED = (
-    "lidar/ImageSets/train.txt", "lidar/ImageSets/val.txt", "lidar/training/velodyne", "lidar/training/calib",
-    "lidar/training/label_2", "lidar/training/pose", "radar/training/velodyne", "radar/training/calib",
-    "radar_5frames/training/velodyne", "radar_5frames/training/calib",
-)
-
-
-def check_layout(root: Path) -> None:
-    """Raise DataError naming every missing part of the VoD layout under `root`."""
-    missing = [part for part in REQUIRED if not (root / part).exists()]
-    if missing:
-        raise DataError(f"{root}: not a View-of-Delft root, missing: {', '.join(missing)} "
-                        "(expected the view_of_delft_PUBLIC layout, see environment.md)")
+from lerojd.data.vod import VodLayout, check_layout
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:

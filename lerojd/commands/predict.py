@@ -15,13 +15,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from lerojd import handoff
+from lerojd import handoff, runlock
+from lerojd.commands import DATA_ROOT_HELP
 from lerojd.data.features import MODALITIES
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--weights", type=Path, required=True, help="weights written by lerojd train")
-    parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
+    parser.add_argument("--data-root", type=Path, required=True, help=DATA_ROOT_HELP)
     parser.add_argument("--split-dir", type=Path, required=True, help="folder with <split>.txt")
     parser.add_argument("--split", default="test", help="split file name without .txt (default: test)")
     parser.add_argument("--base", type=Path, help="base lidar index set (required for L and RL)")
@@ -74,6 +75,11 @@ def predict(*, weights: Path, data_root: Path, split_dir: Path, split: str, out_
 
 
 def main(args: argparse.Namespace) -> None:
+    with runlock.hold(runlock.run_folder(args.out_dir, args.weights), "lerojd predict"):  # one writer per run
+        predict_or_take_over(args)
+
+
+def predict_or_take_over(args: argparse.Namespace) -> None:
     if args.handoff is not None:
         key = handoff.predict_key(weights=args.weights, data_root=args.data_root,
                                   split_file=args.split_dir / f"{args.split}.txt", base=args.base, thin=args.thin,

@@ -12,9 +12,10 @@ from lerojd.io import write_json
 
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="root of the tree to write (must not exist)")
-    parser.add_argument("--frames", type=int, default=400, help="number of frames (default 400)")
+    parser.add_argument("--frames", type=int, default=400, help="number of frames")
     parser.add_argument("--seed", type=int, default=0, help="seed; the same seed writes the same bytes")
-    parser.add_argument("--summary", type=Path, default=None, help="also write the summary to this JSON file")
+    parser.add_argument("--summary", type=Path, default=None,
+                        help="also write the summary to this JSON file (default: none)")
     parser.add_argument("--workers", type=int, default=1, help="processes simulating sequences in parallel")
     parser.add_argument("--force", action="store_true", help="replace an existing --out tree")
 

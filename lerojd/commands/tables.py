@@ -43,9 +43,11 @@ from lerojd.report.tables import (
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--manifest", type=Path, required=True, help="results/experiments.json")
+    parser.add_argument("--experiments", "--manifest", type=Path, required=True, dest="experiments",
+                        help="the experiment manifest, results/experiments.json")
     parser.add_argument("--metrics", type=Path, required=True, help="results/metrics.csv")
-    parser.add_argument("--bootstrap", type=Path, help="results/bootstrap.csv (CIs of differences)")
+    parser.add_argument("--bootstrap", type=Path, help="results/bootstrap.csv, the CIs of differences (default: "
+                        "tables without CIs)")
     parser.add_argument("--detector", default="pointpillars", help="whose runs fill the families' tables")
     parser.add_argument("--out-dir", type=Path, required=True, help="results/paper")
 
@@ -56,7 +58,7 @@ def _csv(path: Path, frame: pd.DataFrame) -> None:
 
 
 def main(args: argparse.Namespace) -> None:
-    manifest = load_manifest(args.manifest)
+    manifest = load_manifest(args.experiments)
     metrics = read_metrics(args.metrics)
     bootstrap = pd.read_csv(args.bootstrap) if args.bootstrap else None
     for spec in table_specs(manifest, args.detector):

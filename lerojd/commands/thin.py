@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from lerojd import thinout
+from lerojd.commands import DATA_ROOT_HELP
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.thinned import ThinParams, build_thinned
 from lerojd.errors import ConfigError
@@ -13,7 +14,7 @@ from lerojd.io import atomic_path, write_json
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data-root", type=Path, required=True, help="VoD root")
+    parser.add_argument("--data-root", type=Path, required=True, help=DATA_ROOT_HELP)
     parser.add_argument("--base", type=Path, required=True, help="base index set (lerojd dedup)")
     parser.add_argument("--parent", type=Path, help="index set of fraction 2/D (omit for D = 2)")
     parser.add_argument("--strategy", required=True,

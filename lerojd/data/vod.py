@@ -34,6 +34,31 @@ VOD_CLASSES = (
 DETECTION_CLASSES = ("Car", "Pedestrian", "Cyclist")
 
 
+# The parts of a VoD root that the workflow reads (docs/vod.md, section 1).
+REQUIRED_PARTS = (
+    "lidar/ImageSets/train.txt", "lidar/ImageSets/val.txt", "lidar/training/velodyne", "lidar/training/calib",
+    "lidar/training/label_2", "lidar/training/pose", "radar/training/velodyne", "radar/training/calib",
+    "radar_5frames/training/velodyne", "radar_5frames/training/calib",
+)
+
+
+def missing_parts(root: str | Path) -> list[str]:
+    """The parts of REQUIRED_PARTS that `root` lacks."""
+    root = Path(root)
+    return [part for part in REQUIRED_PARTS if not (root / part).exists()]
+
+
+def check_layout(root: str | Path) -> None:
+    """DataError naming every missing part of the VoD layout under `root`."""
+    if not Path(root).is_dir():
+        raise DataError(f"{root}: no such folder (expected a View-of-Delft root, view_of_delft_PUBLIC; "
+                        "environment.md)")
+    missing = missing_parts(root)
+    if missing:
+        raise DataError(f"{root}: not a View-of-Delft root, missing: {', '.join(missing)} "
+                        "(expected the view_of_delft_PUBLIC layout, see environment.md)")
+
+
 def frame_id(index: int) -> str:
     """The 5-digit frame id VoD uses in file names."""
     return f"{index:05d}"

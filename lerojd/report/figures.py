@@ -39,7 +39,7 @@ def chosen_frame(frame: str | None, test: Path | None) -> str:
     if frame:
         return frame
     if test is None:
-        raise LerojdError("no frame given and no test image set to take the first frame of (--frame or --test)")
+        raise LerojdError("no frame given and no image set to take the first frame of (--frame or --frames)")
     frames = read_frame_ids(test)
     if not frames:
         raise LerojdError(f"{test}: no frames")

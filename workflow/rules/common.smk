@@ -9,8 +9,11 @@ from pathlib import Path
 
 import yaml
 
+from lerojd.data.vod import check_layout
+from lerojd.errors import DataError
 from lerojd.kd_terms import offered_variants, unsupported_terms
 from lerojd.report.paper import detector_tables
+from lerojd.study import record as study_record
 
 # Rules call `lerojd`: the one installed beside the Python that runs Snakemake (.venv/bin), even when
 # the environment is not activated.
@@ -45,7 +48,8 @@ READER_CODE = code("lerojd/data/vod.py", "lerojd/data/calib.py", "lerojd/data/fe
 # the evaluator, and the dataset assembly whose config it shares with training
 EVAL_CODE = BASE_CODE + READER_CODE + code_dirs("lerojd/evaluation", "lerojd/ops") + code(
     "lerojd/predictions.py", "lerojd/evaluate.py", "lerojd/datasets.py", "lerojd/augment.py", "lerojd/train_config.py",
-    "lerojd/schedule.py", "lerojd/precision.py", "lerojd/torch_threads.py", "lerojd/handoff.py")
+    "lerojd/schedule.py", "lerojd/precision.py", "lerojd/torch_threads.py", "lerojd/handoff.py",
+    "lerojd/runlock.py")
 MODEL_CODE = code_dirs("lerojd/models") + code("lerojd/checkpoint.py")
 # the engine (training and `lerojd predict` share it), with every detector and knowledge distillation
 TRAIN_CODE = EVAL_CODE + MODEL_CODE + code_dirs("lerojd/kd") + code("lerojd/kd_terms.py", "lerojd/train.py",
@@ -160,6 +164,13 @@ def check_config():
     if config["data"]["source"] == "vod" and not config["data"]["vod_root"]:
         raise ValueError("config data.vod_root: required when data.source is 'vod' "
                          "(on the command line: --config vod_root=/path/to/view_of_delft_PUBLIC)")
+    if config["data"]["source"] == "vod":
+        # at planning, before any job: a job of link_vod would first delete the results tree's data folder
+        try:
+            check_layout(config["data"]["vod_root"])
+        except DataError as err:
+            key = "vod_root" if config.get("vod_root") else "data.vod_root"
+            raise ValueError(f"config {key}: {err}") from None
     if config["data"]["source"] == "synth" and config["data"]["vod_root"]:
         raise ValueError("config data.vod_root: set, but data.source is 'synth' (the workflow would generate the "
                          "mini-VoD and not read the root); set data.source: vod, or name the root with the "
@@ -741,7 +752,7 @@ def paper_figures():
 
 def all_targets():
     return (
-        [f"{DATA}/base/indices.npz"]
+        [STUDY_RECORD, f"{DATA}/base/indices.npz"]
         + thinned_targets()
         + paper_figures()
         + all_runs("test_metrics.json")
@@ -749,3 +760,37 @@ def all_targets():
         + paper_tables()
         + result_figures()
     )
+
+
+# ---------------------------------------------------------------------------------------------------
+# The study of record (lerojd.study.record): results/study.yaml holds the merged configuration of the run that
+# built the study or one of its stage targets (rule study_record, an input of each); `lerojd verify` plans the
+# rebuild with it. A run whose configuration differs says so first: the keys here, the outputs it re-makes as
+# it starts (onstart, once the plan is known).
+STUDY_RECORD = f"results/{study_record.RECORD}"
+
+
+def record_differences():
+    """The keys in which this configuration differs from the study of record (printed once, by the main
+    Snakemake: a SLURM job's own Snakemake re-reads the Snakefile)."""
+    if not workflow.is_main_process:
+        return []
+    try:
+        recorded = study_record.read_record(STUDY_RECORD)
+    except DataError as err:
+        print(f"lerojd: warning: {err}; rule study_record writes it anew", file=sys.stderr)
+        return []
+    diffs = [] if recorded is None else study_record.differences(recorded, config)
+    if diffs:
+        print(study_record.describe_differences(STUDY_RECORD, diffs), file=sys.stderr)
+    return diffs
+
+
+RECORD_DIFFERENCES = record_differences()
+
+
+onstart:
+    if RECORD_DIFFERENCES:
+        jobs = list(workflow.dag.needrun_jobs())
+        print(f"lerojd: against the study of record this run re-makes {sum(len(j.output) for j in jobs)} "
+              f"output(s) in {len(jobs)} job(s)", file=sys.stderr)

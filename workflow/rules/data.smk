@@ -153,7 +153,7 @@ rule fig_thinout:
         f"{BENCH}/fig_thinout.tsv"
     shell:
         "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} {params.frame}"
-        " --test {input.test} --strategies {params.strategies} {params.plugins}"
+        " --frames {input.test} --strategies {params.strategies} {params.plugins}"
         " --out-png {output.png} --out-pdf {output.pdf}"
         " > {log} 2>&1"
 
@@ -176,5 +176,6 @@ rule fig_frame:
     benchmark:
         f"{BENCH}/fig_frame.tsv"
     shell:
-        "lerojd fig-frame --root {input.root} {params.frame} --test {input.test} --out {output.png} --pdf {output.pdf}"
+        "lerojd fig-frame --data-root {input.root} {params.frame} --frames {input.test} --out-png {output.png}"
+        " --out-pdf {output.pdf}"
         " > {log} 2>&1"

@@ -27,6 +27,23 @@ rule experiment_manifest:
         "printf '%s\\n' {params.manifest:q} > {output} 2> {log}"
 
 
+# The merged configuration, a plain value: Snakemake re-runs the rule when any key changes (lerojd.study.record).
+rule study_record:
+    output:
+        STUDY_RECORD,
+    params:
+        config=lambda wc: json.dumps(config),  # a function: the JSON holds braces ("RL-{strategy}-f4")
+    threads: 1
+    resources:
+        mem_mb=500,
+    log:
+        f"{LOGS}/study_record.log",
+    benchmark:
+        f"{BENCH}/study_record.tsv"
+    shell:
+        "lerojd record-study --config-json {params.config:q} --out {output} > {log} 2>&1"
+
+
 rule aggregate:
     input:
         manifest="results/experiments.json",
@@ -44,7 +61,7 @@ rule aggregate:
     benchmark:
         f"{BENCH}/aggregate.tsv"
     shell:
-        "lerojd aggregate --manifest {input.manifest} --metrics-out {output.metrics} --runs-out {output.runs}"
+        "lerojd aggregate --experiments {input.manifest} --metrics-out {output.metrics} --runs-out {output.runs}"
         " > {log} 2>&1"
 
 
@@ -118,7 +135,7 @@ if paper_tables():
         benchmark:
             f"{BENCH}/tables.tsv"
         shell:
-            "lerojd tables --manifest {input.manifest} --metrics {input.metrics} --bootstrap {input.bootstrap}"
+            "lerojd tables --experiments {input.manifest} --metrics {input.metrics} --bootstrap {input.bootstrap}"
             " --out-dir {params.out_dir} > {log} 2>&1"
 
 
@@ -144,7 +161,7 @@ if "fig3_mstm_vs_sstm" in " ".join(result_figures()):
         benchmark:
             f"{BENCH}/fig_mstm_vs_sstm.tsv"
         shell:
-            "lerojd fig-mstm --manifest {input.manifest} --metrics {input.metrics} --bootstrap {input.bootstrap}"
+            "lerojd fig-mstm --experiments {input.manifest} --metrics {input.metrics} --bootstrap {input.bootstrap}"
             " --out-png {output.png} --out-pdf {output.pdf} --out-differences {output.diff}"
             " --out-differences-html {output.diff_html} > {log} 2>&1"
 
@@ -174,5 +191,6 @@ if qualitative_experiments():
         benchmark:
             f"{BENCH}/fig_qualitative.tsv"
         shell:
-            "lerojd fig-qualitative --data-root {input.root} --test {input.test} --manifest {input.manifest} --models {params.models}"
-            " --frames {params.frames} --out-png {output.png} --out-pdf {output.pdf} > {log} 2>&1"
+            "lerojd fig-qualitative --data-root {input.root} --frames {input.test} --experiments {input.manifest}"
+            " --models {params.models}"
+            " --frame {params.frames} --out-png {output.png} --out-pdf {output.pdf} > {log} 2>&1"

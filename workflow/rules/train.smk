@@ -65,9 +65,12 @@ rule train:
     resources:
         gpu=1,
         mem_mb=4000,
+    # The command's own output first: Snakemake shows a failed job's logs in this order and stops at the first
+    # missing one (the per-epoch log does not exist when the training stops before it starts, e.g. refused
+    # by its run folder's lock, lerojd.runlock).
     log:
-        train=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/train.log",  # per-epoch log of lerojd train
         progress=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/train.progress.log",  # progress, warnings
+        train=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/train.log",  # per-epoch log of lerojd train
     benchmark:
         f"{BENCH}/train/{{detector}}_{{experiment}}_seed{{seed}}.tsv"
     shell:
