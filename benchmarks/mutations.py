@@ -65,7 +65,8 @@ MOVING_MODULES = ("lerojd/boxes.py", "lerojd/data/vod.py", "lerojd/data/synth/",
 MODULES_WITHOUT_LOGIC = ("lerojd/commands/aggregate.py", "lerojd/commands/bootstrap.py",
                          "lerojd/commands/dedup.py", "lerojd/commands/link_vod.py", "lerojd/commands/synth.py",
                          "lerojd/commands/tables.py", "lerojd/commands/train.py",
-                         "lerojd/commands/fig_frame.py", "lerojd/commands/fig_mstm.py")
+                         "lerojd/commands/fig_frame.py", "lerojd/commands/fig_mstm.py",
+                         "lerojd/commands/record_study.py")
 # Modules with logic but fewer than three distinct behaviours to break: path -> why (none at present).
 FEWER_MUTANTS: dict[str, str] = {}
 
@@ -1456,8 +1457,8 @@ M("fig-thinout-radar-in-the-radar-frame", "lerojd/commands/fig_thinout.py",
   "transform_points(layout.calib(frame).T_lidar_radar,", "transform_points(layout.calib(frame).T_radar_lidar,",
   ("tests/test_fig_thinout_command.py",), "the figure's radar points are moved by the inverse transform")
 M("fig-thinout-frame-of-the-last", "lerojd/commands/fig_thinout.py",
-  "frame = chosen_frame(args.frame, args.test) if args.frame or args.test else base.frames[0]",
-  "frame = chosen_frame(args.frame, args.test) if args.frame or args.test else base.frames[-1]",
+  "frame = chosen_frame(args.frame, args.frames) if args.frame or args.frames else base.frames[0]",
+  "frame = chosen_frame(args.frame, args.frames) if args.frame or args.frames else base.frames[-1]",
   ("tests/test_fig_thinout_command.py",), "without --frame, the last frame is drawn instead of the first")
 M("fig-thinout-thin-arg-split-at-every-colon", "lerojd/commands/fig_thinout.py",
   'parts = text.split(":", 2)', 'parts = text.split(":")', ("tests/test_fig_thinout_command.py",),
@@ -1739,6 +1740,78 @@ M("qualitative-gt-in-detection-blue", "lerojd/report/fig_qualitative.py",
   "ground truth drawn in the cars' blue, not orange")
 
 
+# --- mutants of omission (issue 31): an input dropped from a key, a key from a rule, an option from a factory,
+# an offset past the first chunk or class, a table's structure one off. Each class is named in `why`.
+CK, KEYS, TF = "tests/test_config_keys.py", "tests/test_keys.py", "tests/test_train_config_fields.py"
+KF, RS, OV = "tests/test_kd_config_fields.py", "tests/test_report_structure.py", "tests/test_evaluation_overlaps.py"
+M("omit-train-rule-recall-points", "workflow/rules/train.smk",
+  '" --regions-file {input.regions} --recall-points {params.recall_points}"', '" --regions-file {input.regions}"',
+  (CK,), "key not passed on: the training rule drops evaluation.recall_points (its val / test use 11)")
+M("omit-bootstrap-rule-resamples", "workflow/rules/report.smk",
+  '" --resamples {params.resamples} --seed {params.seed}', '" --seed {params.seed}', (CK,),
+  "key not passed on: report.bootstrap_resamples never reaches lerojd bootstrap")
+M("omit-train-command-recall-points", "lerojd/commands/train.py",
+  "recall_points=args.recall_points, regions_file=args.regions_file,", "regions_file=args.regions_file,",
+  ("tests/test_train.py", "tests/test_evaluate_cli.py"),
+  "option dropped: lerojd train parses --recall-points and evaluates with 11")
+M("omit-resume-key-data-root", "lerojd/train.py",
+  '"data_root": str(Path(spec.data_root).resolve()),', "", (KEYS,),
+  "key input dropped: a checkpoint of another data root is continued")
+M("omit-resume-key-kd-inputs", "lerojd/train.py",
+  "inputs += [] if spec.kd is None else spec.kd.input_files()", "inputs += []", (KEYS,),
+  "key input dropped: a KD student continues after its teacher's weights changed")
+M("omit-predict-key-thin", "lerojd/handoff.py",
+  '"thin": file_digest(thin), ', "", (KEYS,), "key input dropped: a hand-over of other thinned data is taken")
+M("omit-teacher-factory-bn-mode", "lerojd/kd/teacher.py",
+  "return cls(model.to(device), bn_eval=bn_eval)", "return cls(model.to(device))", (KF,),
+  "factory drops a mode: a teacher loaded from its checkpoint always normalises in eval mode")
+M("omit-distiller-teacher-bn-mode", "lerojd/kd/engine.py",
+  "bn_eval=kd.config.teacher_bn_eval,", "", (KF,),
+  "factory drops a mode: build_distiller ignores teacher_bn_eval")
+M("omit-predict-assembly-config", "lerojd/commands/predict.py",
+  "config=train_cfg.data)", ")", (TF,),
+  "factory drops a mode: lerojd predict assembles frames with the default radar scans and FOV filter")
+M("omit-train-cache-frames", "lerojd/train.py",
+  "training=training, cache=cfg.cache_frames,", "training=training,", (TF,),
+  "key not passed on: train config cache_frames never reaches the datasets")
+M("omit-train-beta2", "lerojd/train.py",
+  "betas=(cfg.schedule.moms[0], cfg.beta2), weight_decay", "betas=(cfg.schedule.moms[0], 0.99), weight_decay",
+  (TF,), "key not passed on: the optimiser's first steps ignore beta2")
+M("overlaps-second-chunk-offset", "lerojd/evaluation/overlaps.py",
+  "bev[s:s + chunk_pairs] = iou_from_intersection(gt_t[gc], dt_t[dc], inter[s:s + chunk_pairs])",
+  "bev[s:s + chunk_pairs] = iou_from_intersection(gt_t[gc], dt_t[dc], inter[:len(gc)])", (OV,),
+  "past the first chunk: every chunk's BEV IoU divides the first chunk's intersections")
+M("label-kd-tau-of-the-next-class", "lerojd/kd/losses.py",
+  "keep = det[\"scores\"] > tau[labels]", "keep = det[\"scores\"] > tau[(labels + 1) % len(tau)]", (KF,),
+  "per class: label-KD thresholds a class's teacher boxes by the next class's tau")
+M("latex-rule-one-row-late", "lerojd/report/tables.py",
+  "if i in table.group_breaks and i > 0:", "if i - 1 in table.group_breaks and i > 1:", (RS,),
+  "structure: the .tex rule between groups is drawn one row late")
+M("table2-groups-swapped", "lerojd/report/tables.py",
+  'rows = ["sstm-R"] + [e["id"] for e in lidar + mixed]', 'rows = ["sstm-R"] + [e["id"] for e in mixed + lidar]',
+  (RS,), "structure: Table 2 lists the RL chains before the L chains")
+
+# --- lerojd/runlock.py, lerojd/study/record.py (issue 30) ----------------------------------------------------
+LOCK, REC = "tests/test_runlock.py", "tests/test_study_record.py"
+M("runlock-shared-lock", "lerojd/runlock.py",
+  "fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)", "fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)", (LOCK,),
+  "two writers share a run folder: the lock is shared, not exclusive")
+M("runlock-stale-inode-kept", "lerojd/runlock.py",
+  "if os.fstat(fd).st_ino == os.stat(path).st_ino:", "if True:", (LOCK,),
+  "a lock won on a lock file its holder removed counts, though a third process locks the new file")
+M("runlock-output-folder-not-the-run", "lerojd/runlock.py",
+  "        if output.is_relative_to(run):\n            return run\n", "", (LOCK,),
+  "lerojd predict locks <run>/predictions, not the run folder the training writes")
+M("record-diff-misses-removed-keys", "lerojd/study/record.py",
+  "keys = sorted(set(before) | set(after))", "keys = sorted(set(after))", (REC,),
+  "a key the record has and the run lacks is not named")
+M("record-flatten-empty-mapping-dropped", "lerojd/study/record.py",
+  "if isinstance(value, dict) and value:", "if isinstance(value, dict):", (REC,),
+  "an empty mapping vanishes from the flattened keys (a key set to {} is never a difference)")
+M("record-list-truncation-off-by-one", "lerojd/study/record.py",
+  "if len(diffs) > shown:", "if len(diffs) > shown + 1:", (REC,),
+  "one key past the shown ones is neither shown nor counted")
+
 MUTANTS: tuple[Mutant, ...] = (*ISSUE7, *_ADDED)
 
 
@@ -1854,8 +1927,9 @@ def check(chosen: list[Mutant]) -> int:
         elif m.old == m.new:
             problems.append(f"mutant {m.name}: the replacement equals the snippet")
         else:
-            try:  # a mutant is a bug, not a syntax error
-                compile((REPO / m.file).read_text().replace(m.old, m.new), m.file, "exec")
+            try:  # a mutant is a bug, not a syntax error (Snakemake files: snakemake's own parser, when run)
+                if m.file.endswith(".py"):
+                        compile((REPO / m.file).read_text().replace(m.old, m.new), m.file, "exec")
             except SyntaxError as err:
                 problems.append(f"mutant {m.name}: the mutated {m.file} does not compile ({err})")
     per_module = {path: sum(m.file == path for m in MUTANTS) for path in modules()}

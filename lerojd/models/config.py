@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, grid_size
+from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, check_class_order, grid_size
 
 
 @dataclass(frozen=True)
@@ -183,6 +183,10 @@ def _build(d: dict[str, Any], where: str) -> ModelConfig:
 def _validate(cfg: ModelConfig, where: str) -> None:
     if not cfg.anchors:
         raise ConfigError(f"{where}: 'anchors' is required")
+    try:
+        check_class_order(cfg.class_names, "anchors")
+    except ValueError as err:
+        raise ConfigError(f"{where}: {err}") from None
     bad = [f for f in cfg.vfe_features if f not in FEATURES]
     if bad:
         raise ConfigError(f"{where}: 'vfe_features' has unknown column(s) {bad}; known: {list(FEATURES)}")

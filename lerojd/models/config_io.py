@@ -11,8 +11,18 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, ClassVar
 
+from lerojd.data.vod import DETECTION_CLASSES
 from lerojd.errors import ConfigError
 from lerojd.io import plain
+
+
+def check_class_order(names: tuple[str, ...], key: str) -> None:
+    """ValueError unless the detector's classes are the data layer's, in its order: a class id is an index
+    into lerojd.data.vod.DETECTION_CLASSES everywhere (ground truth, targets, prediction files), so another
+    order or set would silently pair a class's boxes with another's anchors or name."""
+    if tuple(names) != DETECTION_CLASSES:
+        raise ValueError(f"key {key!r}: the classes must be {list(DETECTION_CLASSES)} in this order (class ids are "
+                         f"indices into lerojd.data.vod.DETECTION_CLASSES), got {list(names)}")
 
 
 def grid_size(point_cloud_range: tuple[float, ...], cell_size: tuple[float, ...]) -> tuple[int, int, int]:

@@ -14,7 +14,7 @@ from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.config_io import DetectorConfigIO, grid_size
+from lerojd.models.config_io import DetectorConfigIO, check_class_order, grid_size
 from lerojd.train_config import build_dataclass
 
 HEAD_CODES = {"center": 2, "center_z": 1, "dim": 3, "rot": 2}  # regression maps of the CenterHead, in code order
@@ -148,8 +148,7 @@ def _validate(cfg: DSVTConfig) -> None:
     bad = [f for f in cfg.vfe_features if f not in FEATURES]
     if bad:
         raise ValueError(f"key 'vfe_features': unknown column(s) {bad}; known: {list(FEATURES)}")
-    if not cfg.class_names or len(set(cfg.class_names)) != len(cfg.class_names):
-        raise ValueError("key 'class_names': expected distinct names")
+    check_class_order(cfg.class_names, "class_names")
     if cfg.max_points_per_pillar < 0:
         raise ValueError("key 'max_points_per_pillar': 0 (no cap) or a positive cap")
     if not cfg.vfe_filters or min(cfg.vfe_filters) < 1 or any(f % 2 for f in cfg.vfe_filters[:-1]):

@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
 from lerojd.models.config import DEFAULT_ANCHORS, AnchorClass, _anchor, _scalar, _tuple, build_config
-from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, grid_size
+from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, check_class_order, grid_size
 from lerojd.ops.sparse_conv import conv_output_shape
 
 LEVEL_STRIDES = {1: 1, 2: 2, 3: 4, 4: 8}  # nominal stride of x_conv1..x_conv4 (OpenPCDet's multi_scale_3d_strides)
@@ -181,6 +181,10 @@ def _build(d: dict[str, Any], where: str) -> VoxelRCNNConfig:
 
 
 def _validate(cfg: VoxelRCNNConfig, where: str) -> None:
+    try:
+        check_class_order(cfg.class_names, "anchors")
+    except ValueError as err:
+        raise ConfigError(f"{where}: {err}") from None
     bad = [f for f in cfg.vfe_features if f not in FEATURES]
     if bad:
         raise ConfigError(f"{where}: 'vfe_features' has unknown column(s) {bad}; known: {list(FEATURES)}")
