@@ -94,7 +94,3 @@ rule metrics:
         "results/metrics.csv",
         "results/runs.csv",
 
-
-# The train / KD / model config files, read by `lerojd check-config` while the rules were defined (common.smk):
-# a bad key stops the planning here, with the message the training would have printed.
-finish_config_check()

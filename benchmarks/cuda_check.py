@@ -83,10 +83,10 @@ def train_predict_evaluate(detector: str, data: dict[str, Path], work: Path, sca
 
 def val_batch(weights: Path, data: dict[str, Path], n: int = 2) -> tuple[torch.nn.Module, dict]:
     """The trained model (CPU, fp32, eval) and a collated batch of `n` val frames."""
-    from lerojd import checkpoint
+    from lerojd.data.dataset import DetectionDataset, FrameAssembler, load_index_set
     from lerojd.data.vod import VodLayout, read_frame_ids
-    from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
     from lerojd.models import build_detector, collate, model_config_from_dict
+    from lerojd.training import checkpoint
 
     ckpt = checkpoint.load(weights)
     cfg = model_config_from_dict(ckpt["model_config"])

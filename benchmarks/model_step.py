@@ -45,8 +45,8 @@ def random_frames(n_frames: int, n_points: int, seed: int = 0) -> list[dict]:
 
 def mini_vod_frames(root: Path | None, modality: str, n_frames: int, point_range) -> list[dict]:
     """Training samples (range-masked, no augmentation) of a mini-VoD; a temporary one if `root` is None."""
+    from lerojd.data.dataset import DetectionDataset, FrameAssembler
     from lerojd.data.vod import VodLayout
-    from lerojd.datasets import DetectionDataset, FrameAssembler
 
     if root is None:
         from lerojd.data.synth import generate

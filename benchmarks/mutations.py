@@ -5,7 +5,7 @@ report which of them the test suite catches.
     .venv/bin/python benchmarks/mutations.py --list           # the mutants and the tests each one runs
     .venv/bin/python benchmarks/mutations.py                  # every mutant against its own tests
     .venv/bin/python benchmarks/mutations.py --whole-suite    # ... then the whole suite for each survivor
-    .venv/bin/python benchmarks/mutations.py --module lerojd/thinout.py --module lerojd/datasets.py
+    .venv/bin/python benchmarks/mutations.py --module lerojd/data/thinout.py --module lerojd/data/dataset.py
     .venv/bin/python benchmarks/mutations.py --only selection-keeps-last-epoch --only anchor-z-offset --whole-suite
 
 A mutant is the kind of bug a refactor makes (off by one, swapped operands or columns, a wrong frame, a seed
@@ -58,7 +58,7 @@ TIMEOUT_S = 900  # per pytest run of a mutant's own tests
 SUITE_TIMEOUT_S = 3600  # per whole-suite run
 WHOLE_SUITE = ("tests",)
 # Modules other branches were changing when these mutants were written: their snippets may need re-anchoring.
-MOVING_MODULES = ("lerojd/boxes.py", "lerojd/data/vod.py", "lerojd/data/synth/", "lerojd/commands/split.py",
+MOVING_MODULES = ("lerojd/data/boxes.py", "lerojd/data/vod.py", "lerojd/data/synth/", "lerojd/commands/split.py",
                   "lerojd/kd/", "lerojd/report/", "lerojd/commands/fig_")
 # Modules without logic of their own: package __init__ files (imports), a re-export, and commands that parse
 # arguments and call one core function (which has the mutants).
@@ -90,25 +90,25 @@ OVERFIT = "tests/test_models_overfit.py"
 
 ISSUE7 = (
     # --- the bugs of issue 7 ------------------------------------------------------------------------
-    Mutant("predict-writes-no-detections", "lerojd/predictions.py",
+    Mutant("predict-writes-no-detections", "lerojd/data/predictions.py",
            'write_prediction_file(tmp / f"{frame}.txt", labels[frame])',
            'write_prediction_file(tmp / f"{frame}.txt", labels[frame].select(labels[frame].score > 1.0))',
            TRAIN_TESTS, "`lerojd predict` writes empty prediction files"),
-    Mutant("selection-keeps-last-epoch", "lerojd/train.py",
+    Mutant("selection-keeps-last-epoch", "lerojd/training/engine.py",
            'improved = validated and score > state["best_score"]', "improved = True",
            TRAIN_TESTS, "model selection always keeps the last epoch"),
-    Mutant("selection-on-test-split", "lerojd/train.py",
+    Mutant("selection-on-test-split", "lerojd/training/engine.py",
            'val = evaluate_split(evaluated, data["val"], val_gt, device,',
            'val = evaluate_split(evaluated, data["test"], ground_truth(data["test"]), device,',
            TRAIN_TESTS, "model selection scores the test split instead of val"),
     Mutant("direction-bin-flipped", "lerojd/models/postprocess.py",
            "+ dir_offset + period * dir_labels", "+ dir_offset + period * (1 - dir_labels)",
            (OVERFIT,), "decoding takes the other direction bin: every heading off by pi"),
-    Mutant("ry-sign-flipped", "lerojd/boxes.py",
+    Mutant("ry-sign-flipped", "lerojd/data/boxes.py",
            "yaw_lidar = -(np.asarray(ry, dtype=np.float64).reshape(-1) + np.pi / 2)",
            "yaw_lidar = np.asarray(ry, dtype=np.float64).reshape(-1) - np.pi / 2",
            (OVERFIT,), "labels -> sensor boxes with the sign of ry flipped"),
-    Mutant("sensor-yaw-ignored", "lerojd/boxes.py",
+    Mutant("sensor-yaw-ignored", "lerojd/data/boxes.py",
            "yaw = np.arctan2(heading[:, 1], heading[:, 0])", "yaw = -ry - np.pi / 2",
            (OVERFIT,), "labels -> sensor boxes keep the lidar-frame yaw, ignoring the sensor's yaw against the lidar"),
     Mutant("anchor-z-offset", "lerojd/models/anchors.py",
@@ -141,46 +141,46 @@ ISSUE7 = (
            "inside &= v >= lo", "inside &= v > lo",
            ("tests/test_evaluate_devkit.py",), "a box at exactly 0 m (30 m) left out of SR (MR)"),
     # --- more selection, resume and test-evaluation bugs -----------------------------------------------
-    Mutant("selection-ties-keep-the-later-epoch", "lerojd/train.py",
+    Mutant("selection-ties-keep-the-later-epoch", "lerojd/training/engine.py",
            'improved = validated and score > state["best_score"]',
            'improved = validated and score >= state["best_score"]',
            TRAIN_TESTS, "an epoch that only equals the best replaces it"),
-    Mutant("val-from-ignored-by-the-stopping-rule", "lerojd/train.py",
+    Mutant("val-from-ignored-by-the-stopping-rule", "lerojd/training/engine.py",
            "if epochs_done < max(cfg.min_epochs, cfg.first_val_epoch(max_epochs)):",
            "if epochs_done < cfg.min_epochs:",
            TRAIN_TESTS, "a run may stop before its first validated epoch, with no selected model"),
-    Mutant("resume-before-the-first-val-starts-afresh", "lerojd/train.py",
+    Mutant("resume-before-the-first-val-starts-afresh", "lerojd/training/engine.py",
            "(best_path.is_file() or not validated_yet)", "best_path.is_file()",
            ("tests/test_faults.py::test_sigkill_mid_training_then_the_same_command_resumes_and_matches_an_"
             "uninterrupted_run",),
            "a run killed before its first validated epoch (no best.pt yet) restarts from epoch 0"),
-    Mutant("val-from-epoch-one-late", "lerojd/train.py",
+    Mutant("val-from-epoch-one-late", "lerojd/training/engine.py",
            "validated = epoch >= cfg.first_val_epoch(max_epochs)",
            "validated = epoch > cfg.first_val_epoch(max_epochs)",
            TRAIN_TESTS, "the first epoch that val_from allows is not validated"),
-    Mutant("test-scored-with-last-weights", "lerojd/train.py",
+    Mutant("test-scored-with-last-weights", "lerojd/training/engine.py",
            '    best = checkpoint.load(best_path)\n    evaluated.load_state_dict(best["model"])\n',
            "    best = checkpoint.load(best_path)\n",
            TRAIN_TESTS, "the test split is evaluated with the last epoch's weights, not the selected one's"),
-    Mutant("weights-out-are-the-last-epochs", "lerojd/train.py",
+    Mutant("weights-out-are-the-last-epochs", "lerojd/training/engine.py",
            "checkpoint.save(spec.weights_out, {k: v for k, v in best.items()",
            "checkpoint.save(spec.weights_out, {k: v for k, v in make_checkpoint(epoch).items()",
            TRAIN_TESTS, "the written weights are the last epoch's"),
-    Mutant("resume-forgets-the-optimiser", "lerojd/train.py",
+    Mutant("resume-forgets-the-optimiser", "lerojd/training/engine.py",
            '            optimizer.load_state_dict(last["optimizer"])\n', "",
            TRAIN_TESTS, "a resumed run restarts Adam's moments"),
-    Mutant("resume-forgets-the-trainer-state", "lerojd/train.py",
+    Mutant("resume-forgets-the-trainer-state", "lerojd/training/engine.py",
            'epoch, max_epochs, state = last["epoch"], last["max_epochs"], last["trainer"]',
            'epoch, max_epochs = last["epoch"], last["max_epochs"]',
            TRAIN_TESTS, "a resumed run forgets its best epoch and history"),
-    Mutant("patience-off-by-one", "lerojd/train.py",
+    Mutant("patience-off-by-one", "lerojd/training/engine.py",
            "epochs_done - best_epoch < cfg.patience", "epochs_done - best_epoch <= cfg.patience",
            TRAIN_TESTS, "early stopping waits one epoch too many"),
     Mutant("direction-target-offset-sign", "lerojd/models/losses.py",
            "offset_rot = limit_period(yaw - dir_offset, 0.0, 2 * math.pi)",
            "offset_rot = limit_period(yaw + dir_offset, 0.0, 2 * math.pi)",
            ("tests/test_models_losses.py", OVERFIT), "direction targets binned about the wrong offset"),
-    Mutant("sensor-yaw-ignored-on-output", "lerojd/boxes.py",
+    Mutant("sensor-yaw-ignored-on-output", "lerojd/data/boxes.py",
            "return loc, np.column_stack([h, w, l]), _wrap(-yaw_lidar - np.pi / 2)",
            "return loc, np.column_stack([h, w, l]), _wrap(-yaw - np.pi / 2)",
            (OVERFIT,), "sensor boxes -> camera labels ignoring the sensor's yaw against the lidar"),
@@ -199,31 +199,31 @@ def M(name: str, file: str, old: str, new: str, tests: tuple[str, ...], why: str
     _ADDED.append(Mutant(name, file, old, new, tuple(tests), why))
 
 
-# --- lerojd/thinout.py -------------------------------------------------------------------------------------
+# --- lerojd/data/thinout.py -------------------------------------------------------------------------------------
 THIN = "tests/test_thinout.py"
 MAT = "tests/test_materialise.py"
-M("thin-step-not-in-the-seed", "lerojd/thinout.py",
+M("thin-step-not-in-the-seed", "lerojd/data/thinout.py",
   "np.random.SeedSequence([*entropy, int(step)])", "np.random.SeedSequence(entropy)",
   (f"{THIN}::test_steps_draw_from_different_streams",), "every halving step draws the same stream")
-M("thin-frame-not-in-the-seed", "lerojd/thinout.py",
+M("thin-frame-not-in-the-seed", "lerojd/data/thinout.py",
   "entropy = [int(v) for v in seed] if isinstance(seed, tuple) else [int(seed)]",
   "entropy = [int(seed[0])] if isinstance(seed, tuple) else [int(seed)]",
   (f"{THIN}::test_tuple_seed_per_frame",), "a tuple seed keeps only its first part: every frame draws alike")
-M("knn-keeps-the-farthest", "lerojd/thinout.py",
+M("knn-keeps-the-farthest", "lerojd/data/thinout.py",
   'np.argsort(distance, kind="stable")', 'np.argsort(-distance, kind="stable")',
   (f"{THIN}::test_knn_keeps_the_points_nearest_the_radar",), "knn keeps the points farthest from the radar")
-M("voxel-pool-skips-rank-p-min", "lerojd/thinout.py",
+M("voxel-pool-skips-rank-p-min", "lerojd/data/thinout.py",
   "pool = grouped[rank_in_voxel >= p_min]", "pool = grouped[rank_in_voxel > p_min]",
   (f"{THIN}::test_voxel_halve_matches_loop_reference",), "each voxel keeps p_min + 1 points, not p_min")
-M("voxel-p-min-share-strict", "lerojd/thinout.py",
+M("voxel-p-min-share-strict", "lerojd/data/thinout.py",
   "ok = (share.denominator * dense_points >= share.numerator * n)",
   "ok = (share.denominator * dense_points > share.numerator * n)",
   (f"{THIN}::test_voxel_p_min_hand_cases", f"{THIN}::test_voxel_p_min_matches_brute_force_on_random_counts"),
   "p_min needs more than 75 % of the points in dense voxels (the release's >, not the paper's >=)")
-M("fraction-1-256-refused", "lerojd/thinout.py",
+M("fraction-1-256-refused", "lerojd/data/thinout.py",
   "if d == 1 << k and k <= MAX_EXPONENT:", "if d == 1 << k and k < MAX_EXPONENT:",
   (f"{THIN}::test_fraction_spellings",), "the fraction 1/256 is refused")
-M("voxel-keys-collide", "lerojd/thinout.py",
+M("voxel-keys-collide", "lerojd/data/thinout.py",
   "dims = ijk.max(axis=0) + 1", "dims = ijk.max(axis=0)",
   (f"{THIN}::test_voxel_halve_matches_loop_reference",), "the voxel key's strides are one short: voxels merge")
 
@@ -324,43 +324,43 @@ M("velocity-columns-swapped", "lerojd/data/features.py",
   '"v_r", "v_r_comp",', '"v_r_comp", "v_r",',
   ("tests/test_features.py", DS), "the column named v_r_comp holds the uncompensated velocity")
 
-# --- lerojd/datasets.py -------------------------------------------------------------------------------------
-M("augmentation-draw-ignores-the-epoch", "lerojd/datasets.py",
+# --- lerojd/data/dataset.py -------------------------------------------------------------------------------------
+M("augmentation-draw-ignores-the-epoch", "lerojd/data/dataset.py",
   "np.random.default_rng([seed, epoch, index])", "np.random.default_rng([seed, index])",
   (DS,), "a sample gets the same flip, scale and shuffle every epoch")
-M("epoch-order-ignores-the-epoch", "lerojd/datasets.py",
+M("epoch-order-ignores-the-epoch", "lerojd/data/dataset.py",
   "np.random.default_rng([seed, epoch, 2**31 - 1])", "np.random.default_rng([seed, 2**31 - 1])",
   (DS,), "every epoch visits the frames in the same order")
-M("lidar-rows-before-radar", "lerojd/datasets.py",
+M("lidar-rows-before-radar", "lerojd/data/dataset.py",
   "cloud = np.concatenate(parts, axis=0)", "cloud = np.concatenate(parts[::-1], axis=0)",
   (DS,), "RL clouds stack lidar first")
-M("fov-through-the-lidar-calibration", "lerojd/datasets.py",
+M("fov-through-the-lidar-calibration", "lerojd/data/dataset.py",
   "fov_mask(cloud[:, :3], calib.T_cam_radar, calib.P2)", "fov_mask(cloud[:, :3], calib.T_cam_lidar, calib.P2)",
   (DS,), "radar-frame points are tested for the field of view with the lidar's calibration")
-M("thin-indices-taken-as-raw-rows", "lerojd/datasets.py",
+M("thin-indices-taken-as-raw-rows", "lerojd/data/dataset.py",
   "rows = rows[keep]", "rows = keep",
   (DS,), "a thinned set's indices are read as raw rows, not base rows")
-M("point-range-y-max-on-x", "lerojd/datasets.py",
+M("point-range-y-max-on-x", "lerojd/data/dataset.py",
   "(points[:, 1] >= y0) & (points[:, 1] <= y1)", "(points[:, 1] >= y0) & (points[:, 0] <= y1)",
   (DS,), "the point-range mask tests y_max on x (drops points beyond x = 25.6 m)")
-M("box-range-needs-every-corner", "lerojd/datasets.py",
+M("box-range-needs-every-corner", "lerojd/data/dataset.py",
   ".all(axis=2).any(axis=1)", ".all(axis=2).all(axis=1)",
   (DS,), "training drops boxes with a corner outside the range, not only those with none inside")
-M("drop-last-drops-a-full-batch", "lerojd/datasets.py",
+M("drop-last-drops-a-full-batch", "lerojd/data/dataset.py",
   "len(batches[-1]) < batch_size", "len(batches[-1]) <= batch_size",
   (DS,), "drop_last also drops a last batch that is full")
 
-# --- lerojd/augment.py --------------------------------------------------------------------------------------
-M("flip-keeps-the-yaw", "lerojd/augment.py",
+# --- lerojd/data/augment.py --------------------------------------------------------------------------------------
+M("flip-keeps-the-yaw", "lerojd/data/augment.py",
   "        out[:, 1] = -out[:, 1]\n        out[:, 6] = -out[:, 6]\n", "        out[:, 1] = -out[:, 1]\n",
   (DS,), "a flipped box keeps its heading")
-M("scale-leaves-z", "lerojd/augment.py",
+M("scale-leaves-z", "lerojd/data/augment.py",
   "out[:, :3] *= np.float32(params.scale)", "out[:, :2] *= np.float32(params.scale)",
   (DS,), "global scaling leaves the points' z unscaled")
-M("flip-decision-inverted", "lerojd/augment.py",
+M("flip-decision-inverted", "lerojd/data/augment.py",
   "flip = bool(rng.random() < config.flip_prob)", "flip = bool(rng.random() > config.flip_prob)",
   (DS,), "flips with probability 1 - flip_prob")
-M("scale-includes-the-yaw", "lerojd/augment.py",
+M("scale-includes-the-yaw", "lerojd/data/augment.py",
   "out[:, :6] *= np.float32(params.scale)", "out[:, :7] *= np.float32(params.scale)",
   (DS,), "global scaling also scales the box yaw")
 
@@ -913,89 +913,89 @@ M("iou-threshold-one-allowed", "lerojd/evaluation/protocol.py",
   "not 0.0 <= value < 1.0", "not 0.0 <= value <= 1.0", (EV,),
   "an IoU threshold of 1 (no box can match) is accepted")
 
-# --- lerojd/predictions.py ----------------------------------------------------------------------------------
+# --- lerojd/data/predictions.py ----------------------------------------------------------------------------------
 PRED = "tests/test_evaluate_predictions.py"
-M("alpha-with-swapped-atan2", "lerojd/predictions.py",
+M("alpha-with-swapped-atan2", "lerojd/data/predictions.py",
   "alpha = ry - np.arctan2(loc[:, 0], loc[:, 2])", "alpha = ry - np.arctan2(loc[:, 2], loc[:, 0])", (PRED,),
   "alpha = ry - atan2(z, x) instead of atan2(x, z)")
-M("image-box-clipped-at-the-size", "lerojd/predictions.py",
+M("image-box-clipped-at-the-size", "lerojd/data/predictions.py",
   "limit = np.array([width - 1, height - 1], dtype=np.float64)", "limit = np.array([width, height], dtype=np.float64)",
   (PRED,), "2D boxes clipped at 1936 x 1216 instead of 1935 x 1215")
-M("predictions-through-the-lidar-calibration", "lerojd/predictions.py",
+M("predictions-through-the-lidar-calibration", "lerojd/data/predictions.py",
   "loc, dims_hwl, ry = radar_boxes_to_camera(boxes, calib)",
   "loc, dims_hwl, ry = radar_boxes_to_camera(boxes, FrameCalib(calib.lidar, calib.lidar))",
   (PRED,), "radar-frame detections converted with the lidar's calibration")
-M("corners-behind-the-camera-kept", "lerojd/predictions.py",
+M("corners-behind-the-camera-kept", "lerojd/data/predictions.py",
   "uv, front = uv.reshape(-1, 8, 2), (depth > 0).reshape(-1, 8)",
   "uv, front = uv.reshape(-1, 8, 2), (depth > -np.inf).reshape(-1, 8)",
   (PRED,), "corners behind the camera enter the 2D box")
 
-# --- lerojd/checkpoint.py -----------------------------------------------------------------------------------
+# --- lerojd/training/checkpoint.py -----------------------------------------------------------------------------------
 CK = "tests/test_faults.py::test_a_corrupt_epoch_checkpoint_is_refused"
-M("digest-ignores-dtype-and-shape", "lerojd/checkpoint.py",
+M("digest-ignores-dtype-and-shape", "lerojd/training/checkpoint.py",
   '            h.update(f"T{t.dtype}{tuple(t.shape)}".encode())\n', "",
   ("tests/test_checkpoint.py",), "a reshaped or retyped tensor keeps the checkpoint's digest")
-M("load-skips-the-digest", "lerojd/checkpoint.py",
+M("load-skips-the-digest", "lerojd/training/checkpoint.py",
   "if recorded is not None and recorded != content_digest(ckpt):",
   "if recorded is None and recorded != content_digest(ckpt):",
   (CK,), "a changed checkpoint loads without complaint")
-M("seed-ignored-by-torch", "lerojd/checkpoint.py",
+M("seed-ignored-by-torch", "lerojd/training/checkpoint.py",
   "torch.manual_seed(seed)", "torch.manual_seed(0)", ("tests/test_checkpoint.py",),
   "every seed initialises the weights alike")
-M("digest-ignores-dict-keys", "lerojd/checkpoint.py",
+M("digest-ignores-dict-keys", "lerojd/training/checkpoint.py",
   "                h.update(repr(key).encode())\n", "", ("tests/test_checkpoint.py",),
   "two checkpoints that differ only in a key name share a digest")
 
-# --- lerojd/weight_average.py -------------------------------------------------------------------------------
+# --- lerojd/training/ema.py -------------------------------------------------------------------------------
 WA = "tests/test_weight_average.py"
-M("ema-warmup-too-slow", "lerojd/weight_average.py",
+M("ema-warmup-too-slow", "lerojd/training/ema.py",
   "(1.0 + updates) / (5.0 + updates)", "(1.0 + updates) / (10.0 + updates)", (WA,), "the EMA warm-up is slower")
-M("ema-weights-reversed", "lerojd/weight_average.py",
+M("ema-weights-reversed", "lerojd/training/ema.py",
   "torch._foreach_lerp_(avg, cur, 1.0 - d)", "torch._foreach_lerp_(avg, cur, d)", (WA,),
   "the average moves by d towards the model, not 1 - d")
-M("ema-buffers-copied", "lerojd/weight_average.py",
+M("ema-buffers-copied", "lerojd/training/ema.py",
   "if value.dtype.is_floating_point:", "if value.requires_grad:", (WA,),
   "BatchNorm's running statistics are copied, not averaged")
-M("ema-counter-frozen", "lerojd/weight_average.py",
+M("ema-counter-frozen", "lerojd/training/ema.py",
   "        self.updates += 1\n", "", (WA,), "the decay never leaves its first warm-up value")
 
-# --- lerojd/schedule.py -------------------------------------------------------------------------------------
+# --- lerojd/training/schedule.py -------------------------------------------------------------------------------------
 SCH = "tests/test_schedule.py"
-M("anneal-cubed", "lerojd/schedule.py",
+M("anneal-cubed", "lerojd/training/schedule.py",
   "g = pct ** (1.0 / 3.0) if cube_root else pct", "g = pct ** 3.0 if cube_root else pct", (SCH,),
   "the adapted schedule anneals with cos(pi pct^3)")
-M("decay-phase-from-step-0", "lerojd/schedule.py",
+M("decay-phase-from-step-0", "lerojd/training/schedule.py",
   "pct = (step - warm) / max(total_steps - warm, 1)", "pct = step / max(total_steps, 1)", (SCH,),
   "the decay phase measures progress from step 0")
-M("final-lr-without-div-factor", "lerojd/schedule.py",
+M("final-lr-without-div-factor", "lerojd/training/schedule.py",
   "anneal(config.lr, low / config.final_div, pct, config.cube_root)",
   "anneal(config.lr, config.lr / config.final_div, pct, config.cube_root)", (SCH,),
   "the LR ends at lr / final_div, not lr / div_factor / final_div")
-M("warm-up-momentum-rises", "lerojd/schedule.py",
+M("warm-up-momentum-rises", "lerojd/training/schedule.py",
   "anneal(mom_hi, mom_lo, pct, config.cube_root)", "anneal(mom_lo, mom_hi, pct, config.cube_root)", (SCH,),
   "beta1 rises during the warm-up instead of falling")
 
-# --- lerojd/precision.py ------------------------------------------------------------------------------------
+# --- lerojd/runtime/precision.py ------------------------------------------------------------------------------------
 PREC = "tests/test_precision.py"
-M("bf16-needs-every-flag", "lerojd/precision.py",
+M("bf16-needs-every-flag", "lerojd/runtime/precision.py",
   "any(f in cpu_flags() for f in CPU_BF16_FLAGS)", "all(f in cpu_flags() for f in CPU_BF16_FLAGS)",
   (f"{PREC}::test_auto_picks_bf16_only_where_the_cpu_has_bf16_units",), "auto needs both AMX-BF16 and AVX-512 BF16")
-M("auto-inverted", "lerojd/precision.py",
+M("auto-inverted", "lerojd/runtime/precision.py",
   'return "bf16" if fast_bf16(device) else "fp32"', 'return "fp32" if fast_bf16(device) else "bf16"',
   (f"{PREC}::test_auto_picks_bf16_only_where_the_cpu_has_bf16_units",), "auto picks bf16 where it is slow")
-M("autocast-in-float16", "lerojd/precision.py",
+M("autocast-in-float16", "lerojd/runtime/precision.py",
   "torch.autocast(device.type, dtype=torch.bfloat16)", "torch.autocast(device.type, dtype=torch.float16)",
   (f"{PREC}::test_bf16_forward_gives_float32_head_maps_close_to_fp32", SC), "bf16 runs autocast in float16")
 
-# --- lerojd/devices.py --------------------------------------------------------------------------------------
+# --- lerojd/runtime/devices.py --------------------------------------------------------------------------------------
 FLT = "tests/test_faults.py"
-M("gpu-slot-lock-shared", "lerojd/devices.py",
+M("gpu-slot-lock-shared", "lerojd/runtime/devices.py",
   "fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)", "fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)",
   (f"{FLT}::test_gpu_slots_spread_processes_over_the_gpus_and_free_on_exit",), "two processes can hold one GPU slot")
-M("gpu-pinning-on-one-gpu", "lerojd/devices.py",
+M("gpu-pinning-on-one-gpu", "lerojd/runtime/devices.py",
   "    if count <= 1:\n        return None", "    if count < 1:\n        return None",
   (f"{FLT}::test_gpu_slots_leave_chosen_devices_and_single_gpus_alone",), "a single-GPU machine is pinned too")
-M("gpu-slots-from-the-last", "lerojd/devices.py",
+M("gpu-slots-from-the-last", "lerojd/runtime/devices.py",
   "    for slot in range(slots):\n", "    for slot in reversed(range(slots)):\n",
   (f"{FLT}::test_gpu_slots_spread_processes_over_the_gpus_and_free_on_exit",), "slots are claimed from the last one")
 
@@ -1016,41 +1016,41 @@ M("sha-check-inverted", "lerojd/io.py",
   "if sha256_file(path) != expected:", "if sha256_file(path) == expected:", ("tests/test_io.py",),
   "intact files are refused and changed ones accepted")
 
-# --- lerojd/train_config.py ---------------------------------------------------------------------------------
+# --- lerojd/training/config.py ---------------------------------------------------------------------------------
 TR = "tests/test_train.py"
-M("refine-stage-gets-the-first-limit", "lerojd/train_config.py",
+M("refine-stage-gets-the-first-limit", "lerojd/training/config.py",
   'return self.max_epochs_first if stage == "first" else self.max_epochs_refine',
   'return self.max_epochs_refine if stage == "first" else self.max_epochs_first', ("tests/test_train_config.py",),
   "a first stage runs the refinement epoch limit and vice versa")
-M("first-val-epoch-rounded-down", "lerojd/train_config.py",
+M("first-val-epoch-rounded-down", "lerojd/training/config.py",
   "return min(max_epochs, max(1, math.ceil(self.val_from * max_epochs)))",
   "return min(max_epochs, max(1, math.floor(self.val_from * max_epochs)))", (TR,),
   "val_from's first validated epoch is rounded down, one epoch early for an odd epoch limit")
-M("first-val-epoch-past-the-limit", "lerojd/train_config.py",
+M("first-val-epoch-past-the-limit", "lerojd/training/config.py",
   "return min(max_epochs, max(1, math.ceil(self.val_from * max_epochs)))",
   "return max(1, math.ceil(self.val_from * max_epochs) + 1)", (TR,),
   "val_from 1 validates no epoch of the stage")
-M("digest-depends-on-key-order", "lerojd/train_config.py",
+M("digest-depends-on-key-order", "lerojd/training/config.py",
   'json.dumps(plain(obj), sort_keys=True, separators=(",", ":"))', 'json.dumps(plain(obj), separators=(",", ":"))',
   ("tests/test_train_config.py",), "the config digest changes with the order of the keys")
-M("unknown-keys-reversed", "lerojd/train_config.py",
+M("unknown-keys-reversed", "lerojd/training/config.py",
   "unknown = sorted(set(data) - set(names))", "unknown = sorted(set(names) - set(data))",
   (f"{TR}::test_bad_config_keys_are_errors",), "unknown keys pass, and a config missing keys is refused")
-M("config-floats-truncated-to-int", "lerojd/train_config.py",
+M("config-floats-truncated-to-int", "lerojd/training/config.py",
   "if isinstance(value, bool) or (kind is int and isinstance(value, float) and not value.is_integer()):",
   "if isinstance(value, bool):", ("tests/test_train_config.py",), "batch_size: 2.5 is read as 2")
 
-# --- lerojd/kd_terms.py -------------------------------------------------------------------------------------
-M("unsupported-terms-reversed", "lerojd/kd_terms.py",
+# --- lerojd/kd/terms.py -------------------------------------------------------------------------------------
+M("unsupported-terms-reversed", "lerojd/kd/terms.py",
   "return sorted(VARIANT_TERMS[variant] - DETECTOR_TERMS.get(detector, frozenset()))",
   "return sorted(DETECTOR_TERMS.get(detector, frozenset()) - VARIANT_TERMS[variant])",
   ("tests/test_kd_distill.py::test_a_variant_the_detector_does_not_offer_is_refused",),
   "the terms a detector offers beyond the variant are reported as missing")
-M("dsvt-offers-label-kd", "lerojd/kd_terms.py",
+M("dsvt-offers-label-kd", "lerojd/kd/terms.py",
   '"dsvt_p": frozenset({"feature"}),', '"dsvt_p": frozenset({"feature", "label"}),',
   ("tests/test_kd_distill.py::test_a_variant_the_detector_does_not_offer_is_refused", "tests/test_kd_terms.py"),
   "DSVT-P is offered label-KD, which no test trains")
-M("offered-variants-inverted", "lerojd/kd_terms.py",
+M("offered-variants-inverted", "lerojd/kd/terms.py",
   "return [v for v in VARIANTS if not unsupported_terms(detector, v)]",
   "return [v for v in VARIANTS if unsupported_terms(detector, v)]",
   ("tests/test_kd_distill.py::test_a_variant_the_detector_does_not_offer_is_refused", "tests/test_kd_terms.py"),
@@ -1073,7 +1073,7 @@ M("cli-drops-the-commands-exit-status", "lerojd/cli.py",
   ("tests/test_verify.py::test_every_corrupt_file_is_named_with_the_command_that_rebuilds_it",),
   "a command's own exit status (lerojd verify: 1 = files fail) is lost: the CLI exits 0")
 
-# --- lerojd/verify.py ---------------------------------------------------------------------------------------
+# --- lerojd/study/verify.py ---------------------------------------------------------------------------------------
 VERIFY = tuple(f"tests/test_verify.py::{name}" for name in (
     "test_the_documented_verify_commands_run_as_typed", "test_a_sound_tree_passes",
     "test_every_corrupt_file_is_named_with_the_command_that_rebuilds_it", "test_an_output_deleted_by_hand_is_found",
@@ -1083,21 +1083,21 @@ VERIFY = tuple(f"tests/test_verify.py::{name}" for name in (
     "test_a_metrics_file_outside_a_training_run_wants_no_weights",
     "test_a_results_folder_that_does_not_exist_is_an_error_not_a_pass",
     "test_the_runs_own_cores_option_replaces_cores_all"))  # the slow end-to-end test left out
-M("verify-checked-counts-only-the-sound-files", "lerojd/verify.py",
+M("verify-checked-counts-only-the-sound-files", "lerojd/study/verify.py",
   "checked[kind] = sum(1 for o in outcomes if o is None or o.path.exists())",
   "checked[kind] = sum(1 for o in outcomes if o is None)", VERIFY,
   "the counts of files checked leave out the files that were read and failed")
-M("verify-epoch-checkpoint-forced", "lerojd/verify.py",
+M("verify-epoch-checkpoint-forced", "lerojd/study/verify.py",
   "yield Finding(path, problem_of(err), None if is_epoch_checkpoint(path) else path)",
   "yield Finding(path, problem_of(err), path)", VERIFY,
   "a corrupt epoch checkpoint (no output) is given to --forcerun instead of being removed")
-M("verify-any-metrics-json-wants-weights", "lerojd/verify.py",
+M("verify-any-metrics-json-wants-weights", "lerojd/study/verify.py",
   'if (metrics.parent / "train.log").exists() and not weights.exists():', "if not weights.exists():", VERIFY,
   "a metrics.json of a folder that is no training's run (no train.log) reports its weights.pt as missing")
-M("verify-a-missing-results-folder-passes", "lerojd/verify.py",
+M("verify-a-missing-results-folder-passes", "lerojd/study/verify.py",
   "    if not results.is_dir():\n", "    if results.is_file():\n", VERIFY,
   "a results path that does not exist is checked as an empty tree: every digest 'matches'")
-M("verify-forcerun-in-discovery-order", "lerojd/verify.py",
+M("verify-forcerun-in-discovery-order", "lerojd/study/verify.py",
   "return sorted({f.rebuild for f in self.findings if f.rebuild is not None})",
   "return [f.rebuild for f in self.findings if f.rebuild is not None]", VERIFY,
   "the outputs to force are neither sorted nor deduplicated")
@@ -1137,29 +1137,29 @@ M("check-config-error-without-its-key", "lerojd/commands/check_config.py",
   'raise ConfigError(f"config {key}: {err}") from None', "raise ConfigError(str(err)) from None", (CC,),
   "a bad file's message does not name the workflow config key that names the file")
 
-# --- lerojd/parallel.py -------------------------------------------------------------------------------------
-M("map-frames-pool-out-of-order", "lerojd/parallel.py",
+# --- lerojd/runtime/parallel.py -------------------------------------------------------------------------------------
+M("map-frames-pool-out-of-order", "lerojd/runtime/parallel.py",
   "for result in pool.map(fn, items, chunksize=max(1, len(items) // (8 * workers))):",
   "for result in reversed(list(pool.map(fn, items, chunksize=max(1, len(items) // (8 * workers))))):",
   (f"{MAT}::test_thin_is_deterministic_and_seeded", "tests/test_parallel.py"),
   "with several workers, results come back in reverse order")
-M("map-frames-drops-the-last", "lerojd/parallel.py",
+M("map-frames-drops-the-last", "lerojd/runtime/parallel.py",
   "            for item in items:\n", "            for item in items[:-1]:\n", (MAT,),
   "one worker skips the last frame")
-M("map-frames-workers-capped-by-one", "lerojd/parallel.py",
+M("map-frames-workers-capped-by-one", "lerojd/runtime/parallel.py",
   "workers = max(1, min(workers, os.cpu_count() or 1, len(items) or 1))",
   "workers = max(1, min(workers, os.cpu_count() or 1, len(items) - 1))", ("tests/test_parallel.py",),
   "two items never run in two processes (the worker count is capped one short)")
 
-# --- lerojd/torch_threads.py --------------------------------------------------------------------------------
-M("thread-count-not-restored", "lerojd/torch_threads.py",
+# --- lerojd/runtime/threads.py --------------------------------------------------------------------------------
+M("thread-count-not-restored", "lerojd/runtime/threads.py",
   "        torch.set_num_threads(threads)\n", "        pass\n", ("tests/test_parallel.py",),
   "one_torch_thread leaves torch at one thread")
-M("thread-count-restored-to-one", "lerojd/torch_threads.py",
+M("thread-count-restored-to-one", "lerojd/runtime/threads.py",
   "    threads = torch.get_num_threads()\n    torch.set_num_threads(1)",
   "    torch.set_num_threads(1)\n    threads = torch.get_num_threads()", ("tests/test_parallel.py",),
   "the count is read after it was set: the block ends at one thread")
-M("thread-count-restored-only-on-success", "lerojd/torch_threads.py",
+M("thread-count-restored-only-on-success", "lerojd/runtime/threads.py",
   "    try:\n        yield\n    finally:\n        torch.set_num_threads(threads)",
   "    yield\n    torch.set_num_threads(threads)", ("tests/test_parallel.py",),
   "an exception in the block leaves torch at one thread")
@@ -1180,7 +1180,7 @@ WR = ("tests/test_workflow_report.py::test_anchor_heights_are_measured_in_the_ra
       "tests/test_anchor_heights.py")
 M("anchor-heights-in-the-lidar-frame", "lerojd/commands/anchor_heights.py",
   "boxes.append(label_boxes_in_radar(gt.select(keep), layout.calib(frame)))",
-  "from lerojd.boxes import camera_to_sensor\n"
+  "from lerojd.data.boxes import camera_to_sensor\n"
   "            boxes.append(camera_to_sensor(gt.loc[keep], gt.dims_hwl[keep], gt.ry[keep],\n"
   "                                          layout.calib(frame).T_cam_lidar))",
   WR, "bottom heights measured on lidar-frame boxes (camera_to_sensor without the lidar -> radar transform)")
@@ -1210,7 +1210,7 @@ M("export-edges-of-the-first-box", "lerojd/commands/export.py",
   "edges = np.tile(BOX_EDGES, (len(boxes), 1))", (EXP,), "every box's edges join the first box's corners")
 M("export-boxes-in-the-lidar-frame", "lerojd/commands/export.py",
   "boxes = label_boxes_in_radar(labels, layout.calib(frame))",
-  "from lerojd.boxes import camera_to_sensor\n"
+  "from lerojd.data.boxes import camera_to_sensor\n"
   "    boxes = camera_to_sensor(labels.loc, labels.dims_hwl, labels.ry, layout.calib(frame).T_cam_lidar)",
   (EXP,), "exported boxes are in the lidar frame, the clouds in the radar frame")
 M("export-thin-without-the-base", "lerojd/commands/export.py",
@@ -1218,38 +1218,38 @@ M("export-thin-without-the-base", "lerojd/commands/export.py",
   'assembler = FrameAssembler(layout, "L", base=None, thin=_load_for(spec.path, frame), config=config)',
   (EXP,), "thinned clouds index the raw rows instead of the base rows")
 
-# --- lerojd/evaluate.py (the evaluation of a prediction folder) ---------------------------------------------
+# --- lerojd/evaluation/folder.py (the evaluation of a prediction folder) ---------------------------------------------
 EVC = "tests/test_evaluate_cli.py"
-M("evaluate-cli-frames-of-the-ground-truth", "lerojd/evaluate.py",
+M("evaluate-cli-frames-of-the-ground-truth", "lerojd/evaluation/folder.py",
   "frames = read_frame_ids(frames_file) if frames_file is not None else list(pred_files)",
   "frames = read_frame_ids(frames_file) if frames_file is not None else list(gt_files)", (EVC,),
   "without --frames, every ground-truth frame is scored")
-M("evaluate-cli-skips-the-manifest", "lerojd/evaluate.py",
+M("evaluate-cli-skips-the-manifest", "lerojd/evaluation/folder.py",
   "    verify_folder_manifest(pred_dir)", "    pass", (EVC, "tests/test_io.py"),
   "a prediction folder changed after `lerojd predict` is scored")
-M("evaluate-cli-missing-gt-tolerated", "lerojd/evaluate.py",
+M("evaluate-cli-missing-gt-tolerated", "lerojd/evaluation/folder.py",
   "        if frame not in gt_files:\n", "        if frame not in gt_files and frame not in pred_files:\n", (EVC,),
   "a prediction without a ground-truth file is not named")
 
-# --- lerojd/handoff.py and the commands that take a hand-over over -----------------------------------------
+# --- lerojd/training/handoff.py and the commands that take a hand-over over -----------------------------------------
 HANDOFF = "tests/test_handoff.py"
-M("handoff-digest-of-the-module-names-only", "lerojd/handoff.py",
+M("handoff-digest-of-the-module-names-only", "lerojd/runtime/code.py",
   '        h.update(path.read_bytes() + b"\\0")', "        pass",
-  (f"{HANDOFF}::test_package_digest_covers_every_module",),
+  (f"{HANDOFF}::test_the_code_digest_covers_every_file_of_the_commands_closure",),
   "an edited module (a post-processing change) still takes the old predictions over")
-M("handoff-stored-file-not-checked", "lerojd/handoff.py",
+M("handoff-stored-file-not-checked", "lerojd/training/handoff.py",
   "        elif sha256_file(source) != checksum:", "        elif False:", (HANDOFF,),
   "a stored metrics file changed after its key is copied")
-M("handoff-folder-not-checked", "lerojd/handoff.py",
+M("handoff-folder-not-checked", "lerojd/training/handoff.py",
   "            verify_folder_manifest(source)", "            pass", (HANDOFF,),
   "stored prediction files that fail their manifest are copied")
-M("handoff-clear-keeps-the-keys", "lerojd/handoff.py",
+M("handoff-clear-keeps-the-keys", "lerojd/training/handoff.py",
   "        _key_path(folder, name).unlink(missing_ok=True)", "        pass", (HANDOFF,),
   "a training that fails after clearing leaves the old keys, which then vouch for other files")
-M("handoff-key-ignores-the-ground-truth", "lerojd/handoff.py",
+M("handoff-key-ignores-the-ground-truth", "lerojd/training/handoff.py",
   "            gt.update(f\"{frame} {sha256_file(Path(gt_dir) / f'{frame}.txt')}\\n\".encode())",
   "            gt.update(frame.encode())", (HANDOFF,), "metrics are taken over for changed ground truth")
-M("handoff-train-keys-another-modality", "lerojd/train.py",
+M("handoff-train-keys-another-modality", "lerojd/training/engine.py",
   "base=spec.base, thin=spec.thin, modality=spec.modality, batch_size=None,",
   "base=spec.base, thin=spec.thin, modality=None, batch_size=None,", (HANDOFF,),
   "the training keys its predictions for a call the workflow never makes: nothing is taken over")
@@ -1261,10 +1261,10 @@ M("handoff-evaluate-key-ignores-the-recall-points", "lerojd/commands/evaluate.py
   "regions_file=args.regions_file, recall_points=args.recall_points, iou=args.iou)\n        why_not",
   "regions_file=args.regions_file, recall_points=11, iou=args.iou)\n        why_not", (HANDOFF,),
   "a 40-point evaluation takes the stored 11-point metrics over")
-M("verify-reports-the-hand-over", "lerojd/verify.py",
+M("verify-reports-the-hand-over", "lerojd/study/verify.py",
   "        if sums.parent.parent.name == HANDOFF:\n            continue\n", "", ("tests/test_verify.py",),
   "verify names a corrupt hand-over with a --forcerun that no rule can build")
-M("handoff-evaluate-key-of-unchecked-files", "lerojd/handoff.py",
+M("handoff-evaluate-key-of-unchecked-files", "lerojd/training/handoff.py",
   "        verify_folder_manifest(pred_dir)\n", "", ("tests/test_faults.py", HANDOFF),
   "prediction files changed after `lerojd predict` get the metrics of the unchanged ones")
 M("handoff-evaluate-key-of-the-stored-files", "lerojd/commands/evaluate.py",
@@ -1295,8 +1295,8 @@ M("predict-in-fp32-always", "lerojd/commands/predict.py",
 KDL, KDR, KDD = "tests/test_kd_losses.py", "tests/test_kd_roi_align.py", "tests/test_kd_distill.py"
 SYN, PHY, REP = "tests/test_synth.py", "tests/test_synth_physics.py", "tests/test_workflow_report.py"
 
-# --- lerojd/boxes.py (three more in the issue-7 block) ------------------------------------------------------
-M("points-in-boxes-height-of-the-length", "lerojd/boxes.py",
+# --- lerojd/data/boxes.py (three more in the issue-7 block) ------------------------------------------------------
+M("points-in-boxes-height-of-the-length", "lerojd/data/boxes.py",
   "& (np.abs(d[..., 2]) <= boxes[:, 5] / 2)", "& (np.abs(d[..., 2]) <= boxes[:, 3] / 2)",
   (IO, DS), "points inside a box are tested against half its length vertically")
 
@@ -1754,13 +1754,13 @@ M("omit-train-command-recall-points", "lerojd/commands/train.py",
   "recall_points=args.recall_points, regions_file=args.regions_file,", "regions_file=args.regions_file,",
   ("tests/test_train.py", "tests/test_evaluate_cli.py"),
   "option dropped: lerojd train parses --recall-points and evaluates with 11")
-M("omit-resume-key-data-root", "lerojd/train.py",
+M("omit-resume-key-data-root", "lerojd/training/engine.py",
   '"data_root": str(Path(spec.data_root).resolve()),', "", (KEYS,),
   "key input dropped: a checkpoint of another data root is continued")
-M("omit-resume-key-kd-inputs", "lerojd/train.py",
+M("omit-resume-key-kd-inputs", "lerojd/training/engine.py",
   "inputs += [] if spec.kd is None else spec.kd.input_files()", "inputs += []", (KEYS,),
   "key input dropped: a KD student continues after its teacher's weights changed")
-M("omit-predict-key-thin", "lerojd/handoff.py",
+M("omit-predict-key-thin", "lerojd/training/handoff.py",
   '"thin": file_digest(thin), ', "", (KEYS,), "key input dropped: a hand-over of other thinned data is taken")
 M("omit-teacher-factory-bn-mode", "lerojd/kd/teacher.py",
   "return cls(model.to(device), bn_eval=bn_eval)", "return cls(model.to(device))", (KF,),
@@ -1771,12 +1771,12 @@ M("omit-distiller-teacher-bn-mode", "lerojd/kd/engine.py",
 M("omit-predict-assembly-config", "lerojd/commands/predict.py",
   "config=train_cfg.data)", ")", (TF,),
   "factory drops a mode: lerojd predict assembles frames with the default radar scans and FOV filter")
-M("omit-train-cache-frames", "lerojd/train.py",
+M("omit-train-cache-frames", "lerojd/training/engine.py",
   "training=training, cache=cfg.cache_frames,", "training=training,", (TF,),
   "key not passed on: train config cache_frames never reaches the datasets")
-M("omit-train-beta2", "lerojd/train.py",
-  "betas=(cfg.schedule.moms[0], cfg.beta2), weight_decay", "betas=(cfg.schedule.moms[0], 0.99), weight_decay",
-  (TF,), "key not passed on: the optimiser's first steps ignore beta2")
+M("omit-train-beta2", "lerojd/training/engine.py",
+  "set_hyperparameters(optimizer, lr, beta1, cfg.beta2)", "set_hyperparameters(optimizer, lr, beta1, 0.99)",
+  (TF,), "key not passed on: every step sets Adam's beta2 to the default (the optimiser's own is overwritten)")
 M("overlaps-second-chunk-offset", "lerojd/evaluation/overlaps.py",
   "bev[s:s + chunk_pairs] = iou_from_intersection(gt_t[gc], dt_t[dc], inter[s:s + chunk_pairs])",
   "bev[s:s + chunk_pairs] = iou_from_intersection(gt_t[gc], dt_t[dc], inter[:len(gc)])", (OV,),
@@ -1791,15 +1791,15 @@ M("table2-groups-swapped", "lerojd/report/tables.py",
   'rows = ["sstm-R"] + [e["id"] for e in lidar + mixed]', 'rows = ["sstm-R"] + [e["id"] for e in mixed + lidar]',
   (RS,), "structure: Table 2 lists the RL chains before the L chains")
 
-# --- lerojd/runlock.py, lerojd/study/record.py (issue 30) ----------------------------------------------------
+# --- lerojd/runtime/runlock.py, lerojd/study/record.py (issue 30) ----------------------------------------------------
 LOCK, REC = "tests/test_runlock.py", "tests/test_study_record.py"
-M("runlock-shared-lock", "lerojd/runlock.py",
+M("runlock-shared-lock", "lerojd/runtime/runlock.py",
   "fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)", "fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)", (LOCK,),
   "two writers share a run folder: the lock is shared, not exclusive")
-M("runlock-stale-inode-kept", "lerojd/runlock.py",
+M("runlock-stale-inode-kept", "lerojd/runtime/runlock.py",
   "if os.fstat(fd).st_ino == os.stat(path).st_ino:", "if True:", (LOCK,),
   "a lock won on a lock file its holder removed counts, though a third process locks the new file")
-M("runlock-output-folder-not-the-run", "lerojd/runlock.py",
+M("runlock-output-folder-not-the-run", "lerojd/runtime/runlock.py",
   "        if output.is_relative_to(run):\n            return run\n", "", (LOCK,),
   "lerojd predict locks <run>/predictions, not the run folder the training writes")
 M("record-diff-misses-removed-keys", "lerojd/study/record.py",
@@ -1963,7 +1963,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--only", action="append", metavar="NAME", help="run only this mutant (repeatable)")
     parser.add_argument("--module", action="append", metavar="PATH",
-                        help="run only the mutants of this file, e.g. lerojd/thinout.py (repeatable)")
+                        help="run only the mutants of this file, e.g. lerojd/data/thinout.py (repeatable)")
     parser.add_argument("--group", choices=("all", "own", "moving"), default="all",
                         help="moving: only the mutants of MOVING_MODULES; own: only the others")
     parser.add_argument("--list", action="store_true", help="list the mutants and their tests, run nothing")

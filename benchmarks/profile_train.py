@@ -3,7 +3,7 @@
 Training step stages: data (sample assembly + augmentation + range mask + shuffle, from cached clouds, as
 `cache_frames: true` trains), collate, pillarise, VFE, scatter, backbone, head, target assignment, loss,
 backward, optimiser (gradient clipping + AdamW). Val epoch stages: data + collate, forward, decode + NMS,
-label conversion (radar frame -> KITTI camera-frame rows), evaluation (`lerojd.evaluate`).
+label conversion (radar frame -> KITTI camera-frame rows), evaluation (`lerojd.evaluation.folder`).
 
 Each stage is timed (wall clock, or with `--clock cpu` the process's CPU time) around the same calls the
 engine makes, run one after the other (forward stages are run individually, so their sum is the forward
@@ -29,13 +29,13 @@ from pathlib import Path
 
 import torch
 
+from lerojd.data.dataset import DetectionDataset, FrameAssembler
 from lerojd.data.indexsets import IndexSet
+from lerojd.data.predictions import detections_to_labels
 from lerojd.data.vod import VodLayout, read_frame_ids
-from lerojd.datasets import DetectionDataset, FrameAssembler
-from lerojd.evaluate import evaluate
+from lerojd.evaluation.folder import evaluate
 from lerojd.models import batch_to, build_detector, collate, load_model_config
-from lerojd.predictions import detections_to_labels
-from lerojd.train_config import load_train_config
+from lerojd.training.config import load_train_config
 
 REPO = Path(__file__).resolve().parents[1]
 MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")
@@ -64,7 +64,7 @@ def autocast_for(model, train_cfg):
     """The engine's autocast context when this revision has mixed precision, else a no-op."""
     if not hasattr(train_cfg, "precision"):  # revisions before mixed precision
         return nullcontext, "fp32"
-    from lerojd.precision import autocast, resolve_precision
+    from lerojd.runtime.precision import autocast, resolve_precision
 
     precision = resolve_precision(getattr(train_cfg, "precision", "fp32"), torch.device("cpu"))
     return (lambda: autocast(precision, torch.device("cpu"))), precision
@@ -127,7 +127,7 @@ def profile(args) -> dict:
     torch.manual_seed(0)
     model = build_detector(model_cfg)
     try:  # the engine's optimiser where this revision has the function
-        from lerojd.train import make_optimizer
+        from lerojd.training.engine import make_optimizer
         optimizer = make_optimizer(model, train_cfg)
     except ImportError:
         optimizer = torch.optim.AdamW(model.parameters(), lr=1e-4, betas=(0.95, train_cfg.beta2),

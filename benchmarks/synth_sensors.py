@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import label_boxes_in_radar, points_in_boxes
+from lerojd.data.boxes import label_boxes_in_radar, points_in_boxes
 from lerojd.data.synth import generate
 from lerojd.data.vod import VodLayout, read_frame_ids, read_labels, read_lidar, read_radar
 

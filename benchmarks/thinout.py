@@ -1,4 +1,4 @@
-"""Throughput of the thin-out strategies (lerojd.thinout) on VoD-sized frames, beside loop references.
+"""Throughput of the thin-out strategies (lerojd.data.thinout) on VoD-sized frames, beside loop references.
 
 Run on demand (not part of `make test`):
 
@@ -23,7 +23,7 @@ and a straightforward implementation of the same algorithm (the "reference"):
 
 Points per second = lidar points in the frame / seconds for the whole chain (vectorised: median of
 `--repeats` runs; reference: one run). The reference's output is checked: same counts, same knn sets,
-per-voxel counts >= min(n_v, p_min) with the same p_min as lerojd.thinout.
+per-voxel counts >= min(n_v, p_min) with the same p_min as lerojd.data.thinout.
 
 The cloud is generated, not VoD: ground with density falling as 1/r^2, building facades, cars and
 pedestrians as box surfaces, vegetation clusters, cropped to the radar field of view as the release's
@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd import thinout
+from lerojd.data import thinout
 from lerojd.io import write_json
 
 CHAIN_STEPS = 8  # 1 -> 1/256
@@ -279,7 +279,7 @@ def main(argv=None) -> int:
 
 
 def run_reference(strategy: str, lidar: np.ndarray, radar: np.ndarray, seed: int) -> float:
-    """Seconds of the loop reference's chain; checks its output against lerojd.thinout on the way."""
+    """Seconds of the loop reference's chain; checks its output against lerojd.data.thinout on the way."""
     n = len(lidar)
     start = time.perf_counter()
     if strategy == "random":
@@ -301,7 +301,7 @@ def run_reference(strategy: str, lidar: np.ndarray, radar: np.ndarray, seed: int
         kept = set(local)
         for members in voxels.values():
             assert sum(i in kept for i in members) >= min(len(members), p_min)
-        print(f"  voxel step 1: p_min = {p_min}, {len(voxels)} voxels, same p_min as lerojd.thinout", flush=True)
+        print(f"  voxel step 1: p_min = {p_min}, {len(voxels)} voxels, same p_min as lerojd.data.thinout", flush=True)
     print(f"  {strategy} reference: {seconds * 1e3:.1f} ms", flush=True)
     return seconds
 

@@ -44,12 +44,12 @@ import numpy as np
 import torch
 from torch.utils.flop_counter import FlopCounterMode
 
+from lerojd.data.dataset import DetectionDataset, FrameAssembler
 from lerojd.data.dedup import base_indices
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar
-from lerojd.datasets import DetectionDataset, FrameAssembler
 from lerojd.models import batch_to, build_detector, collate, load_model_config
-from lerojd.train_config import load_train_config
+from lerojd.training.config import load_train_config
 
 REPO = Path(os.environ.get("LEROJD_BENCH_REPO", Path(__file__).resolve().parents[1]))  # the revision's configs
 DEDUP_CROP = (0.0, -25.6, 52.2, 25.6)  # the release's lidar-frame x/y crop (dedup.crop_frame: lidar); timing only
@@ -83,14 +83,14 @@ def peaks() -> dict[str, float]:
 def engine_parts(model, train_cfg):
     """(optimiser, autocast context factory, precision) as this revision's engine sets them up."""
     try:
-        from lerojd.train import make_optimizer
+        from lerojd.training.engine import make_optimizer
         optimizer = make_optimizer(model, train_cfg)
     except ImportError:  # revisions before the fused optimiser
         optimizer = torch.optim.AdamW(model.parameters(), lr=1e-4, betas=(0.95, train_cfg.beta2),
                                       weight_decay=train_cfg.weight_decay)
     if not hasattr(train_cfg, "precision"):  # revisions before mixed precision: fp32
         return optimizer, "fp32"
-    from lerojd.precision import resolve_precision
+    from lerojd.runtime.precision import resolve_precision
 
     precision = resolve_precision(train_cfg.precision, torch.device("cpu"))
     model.precision = precision

@@ -21,7 +21,7 @@ dedup:
   crop_frame: radar                # radar, or lidar with [0.0, -25.6, 52.2, 25.6] for the release's crop
 
 thinout:
-  strategies: [random, knn, voxel]   # registered in lerojd/thinout.py (or by a plugins file)
+  strategies: [random, knn, voxel]   # registered in lerojd/data/thinout.py (or by a plugins file)
   plugins: []                        # Python files that register more strategies (docs/conventions.md)
   denominators: [1, 2, 4, 8, 16, 32, 64, 128, 256]
   seed: 0

@@ -95,9 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     module.add_args(stage_parser)
     args = stage_parser.parse_args(argv[1:])
     if known.stage in GPU_STAGES:
-        from lerojd.devices import pin_gpu
+        from lerojd.runtime.devices import pin_gpu
 
-        pin_gpu()  # with several GPUs, one per process (lerojd.devices); before anything initialises CUDA
+        pin_gpu()  # with several GPUs, one per process (lerojd.runtime.devices); before anything initialises CUDA
     try:
         status = module.main(args)  # None, or an exit status of its own (lerojd verify: 1 = files fail)
     except LerojdError as err:

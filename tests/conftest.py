@@ -9,8 +9,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from lerojd import torch_threads
 from lerojd.data.calib import FrameCalib, SensorCalib
+from lerojd.runtime import threads as torch_threads
 from tests.rig import P2, sensor_pose
 from tests.workflow_helpers import clean_env, make_checkout
 

@@ -1,6 +1,6 @@
 """A VoD layout a small detector learns in seconds, and the configs that learn it (the engine tests' fixture).
 
-Frames are written from the camera frame outwards, independently of `lerojd.boxes`: each object is a
+Frames are written from the camera frame outwards, independently of `lerojd.data.boxes`: each object is a
 KITTI label row (bottom centre `loc`, dims h w l, `ry` about camera y), its lidar and radar points lie
 on the faces of that box in the camera frame (KITTI's convention: corners R_y(ry) @ local + loc) and
 are moved into each sensor frame with the inverse of the sensor's calib. The radar is yawed by

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import torch
 
-from lerojd import checkpoint
+from lerojd.training import checkpoint
 
 
 def comparable(metrics: dict) -> dict:

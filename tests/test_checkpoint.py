@@ -7,8 +7,8 @@ import random
 import pytest
 import torch
 
-from lerojd import checkpoint
 from lerojd.errors import DataError
+from lerojd.training import checkpoint
 
 
 def test_the_digest_tells_apart_tensors_with_the_same_bytes():

@@ -8,8 +8,9 @@ import re
 
 import pytest
 
-from lerojd import cli, devices
+from lerojd import cli
 from lerojd.errors import ConfigError, DataError, LerojdError
+from lerojd.runtime import devices
 
 
 @pytest.fixture

@@ -18,11 +18,11 @@ import pytest
 import torch
 import yaml
 
+from lerojd.config import digest
 from lerojd.errors import ConfigError
 from lerojd.models import build_detector, load_model_config, model_config_from_dict
-from lerojd.models.registry import detector_module
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train_config import digest
+from lerojd.models.registry import config_class
+from lerojd.runtime.threads import one_torch_thread
 from tests.test_kd_losses import random_batch
 from tests.workflow_helpers import REPO
 
@@ -194,7 +194,7 @@ def model_cases():
 
 @pytest.mark.parametrize("detector", sorted(MODEL_ALTERNATIVES))
 def test_every_field_of_the_detectors_config_has_a_value(detector):
-    cls = detector_module(detector).CONFIG
+    cls = config_class(detector)
     fixed = [name for d, name in FIXED if d == detector]
     assert sorted([*MODEL_ALTERNATIVES[detector], *fixed]) == sorted(fields_of(cls))
 

@@ -65,7 +65,7 @@ def files(tmp_path_factory) -> dict[str, str]:
                        "vrcnn": "config/models/voxel_rcnn.yaml", "train": "config/train/quick.yaml",
                        "kd": "config/kd/quick.yaml"}.items():
         out[name] = str(shutil.copy(REPO / path, folder / f"{name}_{Path(path).name}"))
-    (folder / "alternate.py").write_text("import numpy as np\nfrom lerojd.thinout import register\n\n\n"
+    (folder / "alternate.py").write_text("import numpy as np\nfrom lerojd.data.thinout import register\n\n\n"
                                          "@register('alternate')\ndef halve_alternate(h):\n"
                                          "    return np.arange(1, len(h.lidar), 2)\n")
     out["plugin"] = str(folder / "alternate.py")
@@ -146,6 +146,11 @@ def cases(f: dict[str, str]) -> list[Case]:
     return c
 
 
+def test_every_key_with_a_command_effect_names_its_consumers():
+    keys = cases({k: "x" for k in ("root", "root_b", "pp", "dsvt", "vrcnn", "train", "kd", "plugin")})
+    assert sorted(c.key for c in keys if c.effect == "command") == sorted(CONSUMERS)
+
+
 def test_every_schema_key_has_a_case():
     keys = [case.key for case in cases({k: "x" for k in ("root", "root_b", "pp", "dsvt", "vrcnn", "train", "kd",
                                                              "plugin")})]
@@ -164,6 +169,52 @@ def planned(files, tmp_path_factory):
     return {case.key: (case, out[2 * i], out[2 * i + 1]) for i, case in enumerate(chosen)}
 
 
+# The rules whose planned command each key changes: every rule that consumes it (a key dropped from one of
+# several consumers is caught, not only a key no rule forwards). A new consumer is a decision: add it here.
+CONSUMERS = {
+    "data.vod_root": {"link_vod"},
+    "data.synth.frames": {"synth"},
+    "data.synth.seed": {"synth"},
+    "split.method": {"split"},
+    "split.val_fraction": {"split"},
+    "split.seed": {"split"},
+    "split.max_step": {"split"},
+    "split.ranges": {"split"},
+    "dedup.crop": {"dedup"},
+    "dedup.crop_frame": {"dedup"},
+    "thinout.strategies": {"bootstrap_table", "experiment_manifest", "fig_thinout"},
+    "thinout.plugins": {"fig_thinout", "thin"},
+    "thinout.seed": {"thin"},
+    "thinout.voxel_size": {"thin"},
+    "thinout.knn_radar_scans": {"thin"},
+    "thinout.knn_empty_radar": {"thin"},
+    "figures.frame": {"fig_frame", "fig_thinout"},
+    "figures.thinout_denominators": {"fig_thinout"},
+    "model.config": {"train"},
+    "model.scale": {"train"},
+    "model.anchor_heights": {"train"},
+    "training.config": {"train"},
+    "per_detector.pointpillars.model_config": {"train"},
+    "per_detector.pointpillars.train_config": {"train"},
+    "per_detector.pointpillars.kd_config": {"train"},
+    "per_detector.dsvt_p.model_config": {"train"},
+    "per_detector.dsvt_p.train_config": {"train"},
+    "per_detector.dsvt_p.kd_config": {"train"},
+    "per_detector.voxel_rcnn.model_config": {"train"},
+    "per_detector.voxel_rcnn.train_config": {"train"},
+    "per_detector.voxel_rcnn.kd_config": {"train"},
+    "experiments.mstm.continue_schedule": {"train"},
+    "experiments.teachers.datasets": {"experiment_manifest"},
+    "experiments.kd.config": {"train"},
+    "report.bootstrap_resamples": {"bootstrap"},
+    "report.bootstrap_seed": {"bootstrap"},
+    "report.qualitative_frames": {"fig_qualitative"},
+    "report.qualitative_strategy": {"fig_qualitative"},
+    "evaluation.recall_points": {"bootstrap", "evaluate", "train"},
+    "evaluation.regions": {"evaluation_regions"},
+}
+
+
 def changed_commands(before: dict, after: dict) -> list[str]:
     return [job for job in before.keys() & after.keys() - {RECORD_JOB} if before[job]["shell"] != after[job]["shell"]]
 
@@ -177,6 +228,8 @@ def test_the_key_takes_effect_and_snakemake_tracks_it(planned, key):
     jobs = set(before) ^ set(after)
     if case.effect == "command":
         assert commands, f"{key}: no planned job runs another command"
+        rules = {before[job]["rule"] for job in commands}
+        assert rules == CONSUMERS[key], f"{key}: commands of {sorted(rules)} change, not of {sorted(CONSUMERS[key])}"
     else:
         assert jobs, f"{key}: selects {case.why}, but the same jobs are planned"
     for job in commands:  # a changed command Snakemake does not see would not re-run a finished job

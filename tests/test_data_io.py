@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from lerojd.boxes import camera_to_sensor, label_boxes_in_radar, points_in_boxes, sensor_to_camera
+from lerojd.data.boxes import camera_to_sensor, label_boxes_in_radar, points_in_boxes, sensor_to_camera
 from lerojd.data.calib import format_calib, fov_mask, read_calib, transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import (

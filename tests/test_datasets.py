@@ -5,13 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lerojd import augment
-from lerojd.boxes import points_in_boxes
+from lerojd.data import augment
+from lerojd.data.boxes import points_in_boxes
 from lerojd.data.calib import fov_mask
-from lerojd.data.features import COLUMN
-from lerojd.data.indexsets import IndexSet
-from lerojd.data.vod import VodLayout, read_lidar, read_radar
-from lerojd.datasets import (
+from lerojd.data.dataset import (
     AssemblyConfig,
     DetectionDataset,
     FrameAssembler,
@@ -19,6 +16,9 @@ from lerojd.datasets import (
     range_mask_boxes,
     range_mask_points,
 )
+from lerojd.data.features import COLUMN
+from lerojd.data.indexsets import IndexSet
+from lerojd.data.vod import VodLayout, read_lidar, read_radar
 from lerojd.errors import ConfigError
 from tests.tiny_vod import RADAR, T_LIDAR_RADAR, write_tiny_vod
 

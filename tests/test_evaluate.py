@@ -8,8 +8,8 @@ import torch
 
 from lerojd.data.vod import Labels
 from lerojd.errors import ConfigError, DataError
-from lerojd.evaluate import DEFAULT_REGIONS, KITTI_IOU, VOD_IOU, Region, evaluate, iou_set, regions_from_config
 from lerojd.evaluation.core import prepare, score
+from lerojd.evaluation.folder import DEFAULT_REGIONS, KITTI_IOU, VOD_IOU, Region, evaluate, iou_set, regions_from_config
 from lerojd.evaluation.matching import get_thresholds
 
 # KITTI's sampling fills all 41 PR points only with more than 40 counted boxes of a class: fewer,

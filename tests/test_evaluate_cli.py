@@ -7,9 +7,9 @@ import json
 import numpy as np
 
 from lerojd.cli import main
+from lerojd.data.predictions import read_prediction_dir
 from lerojd.data.vod import read_labels, write_frame_ids
-from lerojd.evaluate import evaluate
-from lerojd.predictions import read_prediction_dir
+from lerojd.evaluation.folder import evaluate
 from tests.evaluation_scenes import write_scene
 
 

@@ -19,9 +19,9 @@ import io
 import numpy as np
 import pytest
 
+from lerojd.data.predictions import frame_files, read_prediction_dir
 from lerojd.data.vod import read_labels
-from lerojd.evaluate import evaluate
-from lerojd.predictions import frame_files, read_prediction_dir
+from lerojd.evaluation.folder import evaluate
 from tests.evaluation_scenes import write_scene
 
 DEVKIT_MISSING = "the VoD devkit (vod-tudelft, in the test extra) is not installed"

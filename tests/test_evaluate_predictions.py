@@ -5,16 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lerojd.boxes import label_boxes_in_radar
+from lerojd.data.boxes import label_boxes_in_radar
 from lerojd.data.calib import IMAGE_SIZE
-from lerojd.data.vod import _parse_labels_by_line, read_labels
-from lerojd.errors import DataError
-from lerojd.predictions import (
+from lerojd.data.predictions import (
     detections_to_labels,
     read_prediction_dir,
     read_prediction_file,
     write_prediction_file,
 )
+from lerojd.data.vod import _parse_labels_by_line, read_labels
+from lerojd.errors import DataError
 
 
 def radar_boxes(rng: np.random.Generator, k: int) -> np.ndarray:
@@ -111,7 +111,7 @@ def test_vectorised_label_parsing_equals_the_line_by_line_reader(tmp_path):
 
 
 def test_a_box_reaching_behind_the_camera_is_boxed_by_its_front_corners():
-    from lerojd.predictions import project_boxes_2d
+    from lerojd.data.predictions import project_boxes_2d
     from tests.rig import AXES, P2
 
     T = np.eye(4)

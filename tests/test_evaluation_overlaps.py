@@ -10,9 +10,9 @@ import io
 import numpy as np
 import pytest
 
+from lerojd.data.predictions import frame_files
 from lerojd.data.vod import read_labels
 from lerojd.evaluation.overlaps import flatten, pair_overlaps
-from lerojd.predictions import frame_files
 from tests.evaluation_scenes import write_scene
 
 keo = pytest.importorskip("vod.evaluation.kitti_official_evaluate", reason="the VoD devkit is not installed")

@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lerojd import cli, thinout
-from lerojd.boxes import box_corners
+from lerojd import cli
 from lerojd.commands.export import BOX_EDGES, CLASS_COLOURS, SENSOR_COLOURS, ThinSpec, export_frame, parse_thin
+from lerojd.data import thinout
+from lerojd.data.boxes import box_corners
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar, write_points
 from lerojd.errors import ConfigError, DataError

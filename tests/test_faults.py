@@ -19,11 +19,12 @@ import pytest
 import torch
 import yaml
 
-from lerojd import checkpoint, devices, runlock
 from lerojd.data.indexsets import IndexSet
 from lerojd.errors import DataError, LerojdError
 from lerojd.io import FOLDER_MANIFEST
-from lerojd.train_config import load_train_config
+from lerojd.runtime import devices, runlock
+from lerojd.training import checkpoint
+from lerojd.training.config import load_train_config
 from tests.workflow_helpers import REPO, SNAKEMAKE, planned_jobs, snakemake, write_config
 
 EPOCHS = 6
@@ -174,7 +175,7 @@ def test_sigkill_mid_training_then_the_same_command_resumes_and_matches_an_unint
 @contextlib.contextmanager
 def paused_training(directory: Path, run: str, proc: subprocess.Popen):
     """The `lerojd train` of `run` stopped (SIGSTOP) while the block runs, once it holds its run folder
-    (lerojd.runlock): whatever the block does happens while that training is in progress, however fast the
+    (lerojd.runtime.runlock): whatever the block does happens while that training is in progress, however fast the
     machine. Yields the training's pid; continued (SIGCONT) afterwards."""
     folder = directory / run
     wait_for(lambda: runlock.holder(folder) is not None, "the training's run folder lock", proc)
@@ -216,7 +217,7 @@ def test_a_second_run_with_other_targets_runs_alongside(prepared, uninterrupted,
 def test_after_snakemakes_lock_wipe_a_training_still_runs_once(prepared, uninterrupted, tmp_path):
     """Snakemake removes every run's locks as any run ends (README, "What Snakemake's locks do not protect"):
     run B ends while run A trains, so run C, A's command again, is let in and starts the same training. The
-    run folder's own lock (lerojd.runlock) refuses C's training, naming the folder and A's pid; A's training
+    run folder's own lock (lerojd.runtime.runlock) refuses C's training, naming the folder and A's pid; A's training
     ends as an uninterrupted one, its log whole though C's job deleted it as it prepared."""
     directory = copy_of(prepared, tmp_path)
     command = (f"{R}/test_metrics.json",)
@@ -342,7 +343,7 @@ print("exit", code, "left:", sorted(os.listdir("mnt/thin")) if os.path.isdir("mn
 def test_a_checkpoint_write_on_a_full_disk_is_a_clear_error(tmp_path):
     code = """
 import torch
-from lerojd import checkpoint
+from lerojd.training import checkpoint
 from lerojd.errors import DataError, LerojdError
 try:
     checkpoint.save("mnt/last.pt", {"model": {"w": torch.zeros(100000)}})
@@ -371,7 +372,7 @@ print("exit", code, "left:", sorted(os.listdir("mnt")))
 SLOT_HOLDER = """
 import sys, time
 from pathlib import Path
-from lerojd import devices
+from lerojd.runtime import devices
 env = {}
 slot = devices.pin_gpu(env, count=int(sys.argv[2]), lock_dir=Path(sys.argv[1]))
 print(slot, env.get("CUDA_VISIBLE_DEVICES"), flush=True)

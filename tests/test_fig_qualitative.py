@@ -10,8 +10,8 @@ import pytest
 
 import lerojd.commands.fig_qualitative as command
 from lerojd.cli import main as lerojd
+from lerojd.data.predictions import write_prediction_file
 from lerojd.data.vod import VodLayout, write_labels
-from lerojd.predictions import write_prediction_file
 from tests.tiny_vod import to_labels, write_tiny_vod
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from lerojd import thinout
+from lerojd.data import thinout
 from lerojd.errors import ConfigError, DataError
 from lerojd.report.fig_thinout import render_thinout_examples
 

@@ -1,4 +1,4 @@
-"""A training's hand-over of its test predictions and their evaluation (lerojd.handoff): `lerojd predict` and
+"""A training's hand-over of its test predictions and their evaluation (lerojd.training.handoff): `lerojd predict` and
 `lerojd evaluate --handoff` copy exactly the files they would compute, load no torch doing so, and compute
 afresh whenever the call, the code or the stored files differ."""
 
@@ -13,15 +13,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lerojd import handoff
 from lerojd.cli import main as cli_main
-from lerojd.evaluate import load_regions_file
+from lerojd.data.predictions import read_prediction_dir
+from lerojd.evaluation.folder import load_regions_file
 from lerojd.io import FOLDER_MANIFEST, write_folder_manifest
 from lerojd.models import load_model_config
-from lerojd.predictions import read_prediction_dir
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train import RunSpec, train
-from lerojd.train_config import load_train_config
+from lerojd.runtime.code import command_code, files_digest
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training import handoff
+from lerojd.training.config import load_train_config
+from lerojd.training.engine import RunSpec, train
 from tests.learnable import write_configs, write_learnable_vod
 
 REPO = Path(__file__).resolve().parents[1]
@@ -85,24 +86,20 @@ def test_clear_removes_every_key_and_result(tmp_path):
     assert list(folder.iterdir()) == []
 
 
-def test_package_digest_covers_every_module(tmp_path, monkeypatch):
-    """A copy of the package digests as the original; one changed byte in any module changes it."""
-    copy = tmp_path / "lerojd"
-    shutil.copytree(REPO / "lerojd", copy, ignore=shutil.ignore_patterns("__pycache__"))
-
-    def digest_of(package: Path) -> str:
-        monkeypatch.setattr(handoff, "__file__", str(package / "handoff.py"))
-        handoff.package_digest.cache_clear()
-        return handoff.package_digest()
-
-    try:
-        original = digest_of(copy)
-        assert original == digest_of(REPO / "lerojd")
-        (copy / "boxes.py").write_text((copy / "boxes.py").read_text() + "\n")
-        assert digest_of(copy) != original
-    finally:
-        monkeypatch.undo()
-        handoff.package_digest.cache_clear()
+def test_the_code_digest_covers_every_file_of_the_commands_closure(tmp_path):
+    """A copy of predict's code digests as the original; one changed byte in any of its files changes it."""
+    files = [Path(f) for f in command_code("predict")]
+    assert REPO / "lerojd/data/boxes.py" in files and REPO / "lerojd/commands/predict.py" in files
+    copies = []
+    for f in files:
+        copies.append(tmp_path / f.relative_to(REPO))
+        copies[-1].parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(f, copies[-1])
+    assert files_digest(copies, tmp_path) == files_digest(files) == handoff.package_digest("predict")
+    boxes = tmp_path / "lerojd/data/boxes.py"
+    boxes.write_text(boxes.read_text() + "\n")
+    assert files_digest(copies, tmp_path) != files_digest(files)
+    assert handoff.package_digest("evaluate") != handoff.package_digest("predict")  # each its own closure
 
 
 def test_evaluate_key_needs_the_frames_and_every_ground_truth_file(tmp_path):
@@ -226,7 +223,7 @@ def test_changed_code_or_a_corrupt_hand_over_computes_afresh(trained, computed, 
     pred, _ = computed
     copy = tmp_path / "handoff"
     shutil.copytree(trained["out"] / "handoff", copy)
-    monkeypatch.setattr(handoff, "package_digest", lambda: "0" * 64)  # as after an edit of any module
+    monkeypatch.setattr(handoff, "package_digest", lambda command: "0" * 64)  # as after an edit of any module
     with one_torch_thread():
         assert cli_main(predict_args(trained, tmp_path / "a", "--handoff", str(copy))) == 0
     assert "differs from the stored one in: package; predicting" in capsys.readouterr().err

@@ -12,12 +12,13 @@ import dataclasses
 import pytest
 import torch
 
-from lerojd import checkpoint
+from lerojd.config import digest
 from lerojd.kd import Distiller, KDConfig, Teacher, student_train_config
 from lerojd.kd.engine import KDSpec, build_distiller
 from lerojd.kd.losses import merge_teacher_boxes
 from lerojd.models import build_detector
-from lerojd.train_config import TrainConfig, digest
+from lerojd.training import checkpoint
+from lerojd.training.config import TrainConfig
 from tests.test_config_fields import fields_of, get
 from tests.test_kd_losses import random_batch, tiny_model_config
 

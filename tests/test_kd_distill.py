@@ -10,17 +10,18 @@ import numpy as np
 import pytest
 import torch
 
-from lerojd import augment, checkpoint
+from lerojd.data import augment
+from lerojd.data.dataset import AssemblyConfig, DetectionDataset, FrameAssembler
 from lerojd.data.features import COLUMN
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout
-from lerojd.datasets import AssemblyConfig, DetectionDataset, FrameAssembler
 from lerojd.errors import ConfigError, DataError
 from lerojd.kd import Distiller, KDConfig, Teacher, collate_with_teacher, kd_losses, rotated_roi_align
 from lerojd.kd.losses import gt_rois, logit_reg_loss, merge_teacher_boxes
-from lerojd.kd_terms import VARIANTS, offered_variants
+from lerojd.kd.terms import VARIANTS, offered_variants
 from lerojd.models import build_detector, load_model_config
 from lerojd.models.losses import anchor_targets
+from lerojd.training import checkpoint
 from tests.test_kd_losses import identity_adapter, random_batch, tiny_model_config
 from tests.tiny_vod import write_tiny_vod
 

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lerojd.data.dataset import AssemblyConfig
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout
-from lerojd.datasets import AssemblyConfig
 from lerojd.errors import ConfigError
 from lerojd.kd import KDConfig, KDSpec, teacher_assembler
 

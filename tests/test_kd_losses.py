@@ -30,7 +30,7 @@ from lerojd.models import build_detector, collate
 from lerojd.models.config import ModelConfig
 from lerojd.models.losses import add_sin_difference, detection_loss, flat_anchor_maps, smooth_l1
 from lerojd.models.targets import assign_targets
-from lerojd.train_config import TrainConfig
+from lerojd.training.config import TrainConfig
 
 REPO = Path(__file__).resolve().parents[1]
 TINY_MODEL = {  # over the `small` scale: 0.8 m pillars (64 x 64 grid, 32 x 32 head map), a narrow backbone

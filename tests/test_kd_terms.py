@@ -1,8 +1,8 @@
-"""Which KD variants each detector trains (lerojd/kd_terms.py; docs/dsvt.md, section 6)."""
+"""Which KD variants each detector trains (lerojd/kd/terms.py; docs/dsvt.md, section 6)."""
 
 from __future__ import annotations
 
-from lerojd.kd_terms import VARIANTS, offered_variants, unsupported_terms
+from lerojd.kd.terms import VARIANTS, offered_variants, unsupported_terms
 
 
 def test_anchor_head_detectors_train_every_variant():

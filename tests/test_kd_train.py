@@ -11,16 +11,16 @@ import pytest
 import torch
 import yaml
 
-import lerojd.train as engine
-from lerojd import checkpoint
+import lerojd.training.engine as engine
 from lerojd.cli import main as cli_main
 from lerojd.errors import ConfigError
 from lerojd.io import file_digest
 from lerojd.kd import KDConfig, KDSpec, student_train_config
 from lerojd.models import load_model_config
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train import RunSpec, train
-from lerojd.train_config import load_train_config
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training import checkpoint
+from lerojd.training.config import load_train_config
+from lerojd.training.engine import RunSpec, train
 from tests.run_checks import assert_same_weights, comparable
 from tests.tiny_vod import write_tiny_vod
 

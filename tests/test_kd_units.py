@@ -9,7 +9,7 @@ import torch
 
 from lerojd.kd import KDConfig, student_train_config
 from lerojd.kd.losses import confident_anchors, logit_reg_loss
-from lerojd.train_config import TrainConfig
+from lerojd.training.config import TrainConfig
 from tests.test_kd_roi_align import align, slow_roi_align
 
 

@@ -1,6 +1,6 @@
 """Every digest that decides whether work is reused covers each of its inputs: perturbed one at a time, each
-input changes the key, and nothing else does. The keys: a training's resume key (lerojd.train.resume_key),
-the hand-over's keys of `lerojd predict` and `lerojd evaluate` (lerojd.handoff). A field of RunSpec that
+input changes the key, and nothing else does. The keys: a training's resume key (lerojd.training.engine.resume_key),
+the hand-over's keys of `lerojd predict` and `lerojd evaluate` (lerojd.training.handoff). A field of RunSpec that
 is in neither list below fails the suite: a new input must say whether the resume key covers it."""
 
 from __future__ import annotations
@@ -10,13 +10,13 @@ from pathlib import Path
 
 import pytest
 
-from lerojd import handoff
 from lerojd.evaluation import Region
 from lerojd.io import write_folder_manifest
 from lerojd.kd import KDSpec, load_kd_config
 from lerojd.models import load_model_config
-from lerojd.train import RunSpec, resolved_config, resume_key, run_record
-from lerojd.train_config import load_train_config
+from lerojd.training import handoff
+from lerojd.training.config import load_train_config
+from lerojd.training.engine import RunSpec, resolved_config, resume_key, run_record
 from tests.workflow_helpers import REPO
 
 
@@ -147,7 +147,7 @@ def test_each_input_changes_the_predict_key(predict_call, name):
 
 def test_the_package_code_is_part_of_both_keys(predict_call, evaluate_call, monkeypatch):
     before = handoff.predict_key(**predict_call), handoff.evaluate_key(**evaluate_call)
-    monkeypatch.setattr(handoff, "package_digest", lambda: "0" * 64)  # as after an edit of any module
+    monkeypatch.setattr(handoff, "package_digest", lambda command: "0" * 64)  # as after an edit of any module
     after = handoff.predict_key(**predict_call), handoff.evaluate_key(**evaluate_call)
     assert after[0] != before[0] and after[1] != before[1]
 

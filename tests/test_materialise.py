@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from lerojd import thinout
 from lerojd.cli import main as lerojd
+from lerojd.data import thinout
 from lerojd.data.calib import format_calib, transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar, write_frame_ids, write_points

@@ -57,9 +57,9 @@ def test_bottom_heights_are_per_class_medians():
 
 def test_config_bottom_heights_match_the_mini_vod_ground_truth(tmp_path):
     # the radar-frame GT statistics the YAML's anchor heights were taken from (its comment says how)
+    from lerojd.data.dataset import FrameAssembler
     from lerojd.data.synth import generate
     from lerojd.data.vod import VodLayout, read_frame_ids
-    from lerojd.datasets import FrameAssembler
 
     root = tmp_path / "vod"
     generate(root, n_frames=12, seed=1)

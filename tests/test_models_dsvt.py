@@ -30,7 +30,7 @@ from lerojd.models.dsvt.center_head import (
 from lerojd.models.dsvt.center_targets import center_targets, gaussian_radius
 from lerojd.models.dsvt.sets import X_MAJOR, Y_MAJOR, pooling_index, set_partition, window_partition
 from lerojd.models.dsvt.vfe import DynamicPillarVFE, dynamic_pillars
-from lerojd.torch_threads import one_torch_thread
+from lerojd.runtime.threads import one_torch_thread
 
 REPO = Path(__file__).resolve().parents[1]
 YAML = REPO / "config/models/dsvt_p.yaml"

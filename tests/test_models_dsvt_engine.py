@@ -10,13 +10,13 @@ from pathlib import Path
 import pytest
 import yaml
 
-from lerojd import checkpoint
 from lerojd.cli import main as cli_main
+from lerojd.data.predictions import read_prediction_dir
 from lerojd.data.vod import read_frame_ids
 from lerojd.models import build_detector, load_model_config, model_config_from_dict
 from lerojd.models.dsvt import DSVTConfig
-from lerojd.predictions import read_prediction_dir
-from lerojd.torch_threads import one_torch_thread
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training import checkpoint
 from tests.learnable import MODEL, TRAIN, write_learnable_vod
 
 REPO = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""DSVT-P overfits a few frames: AP >= 90 through `lerojd.evaluate`.
+"""DSVT-P overfits a few frames: AP >= 90 through `lerojd.evaluation.folder`.
 
 Six frames of the learnable VoD (tests/learnable.py: the four train scenes and the two unseen test scenes,
 so 42 objects of each class; with fewer than 37 objects a class the devkit's 41-point threshold sampling
@@ -14,12 +14,12 @@ from pathlib import Path
 import pytest
 import torch
 
+from lerojd.data.dataset import DetectionDataset, FrameAssembler, load_index_set
 from lerojd.data.vod import VodLayout, read_labels
-from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
-from lerojd.evaluate import evaluate
+from lerojd.evaluation.folder import evaluate
 from lerojd.models import build_detector, collate, load_model_config, model_config_from_dict
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train import predict_labels
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training.engine import predict_labels
 from tests.fitting import fit_batches
 from tests.learnable import MODEL, write_learnable_vod
 

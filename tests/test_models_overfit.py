@@ -2,7 +2,7 @@
 
 Shows that the label conversion, targets, losses, decoding, NMS and the conversion back agree (issue 4's
 quality bar). The frames are the train frames of the learnable VoD (tests/learnable.py: written from
-the camera frame, independently of lerojd.boxes, with a radar yawed against the camera). The detector
+the camera frame, independently of lerojd.data.boxes, with a radar yawed against the camera). The detector
 reads them as training does (`FrameAssembler`: label files -> radar-frame boxes), and its detections are
 turned into camera-frame labels as `lerojd predict` writes them; these are compared with the label files
 on disk, not with anything that went through the same conversion. So a flipped direction bin, a flipped
@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 import torch
 
+from lerojd.data.dataset import DetectionDataset, FrameAssembler, load_index_set
+from lerojd.data.predictions import detections_to_labels
 from lerojd.data.vod import VodLayout, read_labels
-from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
 from lerojd.models import ModelConfig, build_detector, collate, load_model_config
-from lerojd.predictions import detections_to_labels
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train import predict_labels
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training.engine import predict_labels
 from tests.fitting import fit_batches
 from tests.learnable import write_configs, write_learnable_vod
 
@@ -50,7 +50,7 @@ def match_by_centre(gt, det) -> np.ndarray:
 
 @pytest.fixture(scope="module", params=["fp32", "bf16"])
 def fitted(request, tmp_path_factory):
-    """The fit in each precision (lerojd.precision): both must learn every box with its heading."""
+    """The fit in each precision (lerojd.runtime.precision): both must learn every box with its heading."""
     # one intra-op thread: on a small, shared CPU two threads are many times slower for these sizes
     with one_torch_thread():
         yield fit(tmp_path_factory, request.param)

@@ -36,7 +36,7 @@ from lerojd.ops.voxel_roi_pool import (
     voxel_centres,
     voxel_query,
 )
-from lerojd.torch_threads import one_torch_thread
+from lerojd.runtime.threads import one_torch_thread
 from tests.learnable import REPO
 
 YAML = REPO / "config/models/voxel_rcnn.yaml"

@@ -1,7 +1,7 @@
-"""Voxel R-CNN overfits a few frames: AP >= 90 through `lerojd.evaluate`, both stages trained.
+"""Voxel R-CNN overfits a few frames: AP >= 90 through `lerojd.evaluation.folder`, both stages trained.
 
 The frames are the learnable VoD's train and val frames (tests/learnable.py: written from the camera frame,
-independently of lerojd.boxes; 8 frames, 56 objects a class). Eight frames because the R11 AP of a class
+independently of lerojd.data.boxes; 8 frames, 56 objects a class). Eight frames because the R11 AP of a class
 with n < 40 ground-truth boxes cannot exceed about n / 4 of its 11 recall points (the devkit's 41 score
 thresholds, every fourth used), so the 28 boxes a class of four frames would cap it near 64. Detections go
 through the evaluator as `lerojd predict` writes them (camera-frame labels). The model is the `small`
@@ -14,12 +14,12 @@ from __future__ import annotations
 import pytest
 import torch
 
+from lerojd.data.dataset import DetectionDataset, FrameAssembler, load_index_set
 from lerojd.data.vod import VodLayout
-from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set
-from lerojd.evaluate import evaluate
+from lerojd.evaluation.folder import evaluate
 from lerojd.models import build_detector, collate, load_model_config, model_config_from_dict
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train import ground_truth, predict_labels
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training.engine import ground_truth, predict_labels
 from tests.fitting import fit_batches
 from tests.learnable import MODEL, REPO, write_learnable_vod
 

@@ -9,12 +9,12 @@ import json
 import pytest
 import yaml
 
-from lerojd import checkpoint
 from lerojd.cli import main as cli_main
+from lerojd.data.predictions import read_prediction_dir
 from lerojd.models import model_config_from_dict
 from lerojd.models.voxel_rcnn import VoxelRCNNConfig
-from lerojd.predictions import read_prediction_dir
-from lerojd.torch_threads import one_torch_thread
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training import checkpoint
 from tests.learnable import MODEL, REPO, TRAIN, write_learnable_vod
 
 

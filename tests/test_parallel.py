@@ -8,8 +8,8 @@ import time
 import pytest
 import torch
 
-from lerojd.parallel import map_frames
-from lerojd.torch_threads import one_torch_thread
+from lerojd.runtime.parallel import map_frames
+from lerojd.runtime.threads import one_torch_thread
 
 
 def _square_after_a_pause(x: int) -> tuple[int, int]:

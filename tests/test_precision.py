@@ -8,13 +8,13 @@ from pathlib import Path
 import pytest
 import torch
 
-from lerojd import precision as prec
 from lerojd.errors import ConfigError
 from lerojd.models import build_detector, collate, load_model_config
 from lerojd.models import load_model_config as load_cfg
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train import RunSpec, train
-from lerojd.train_config import TrainConfig, load_train_config
+from lerojd.runtime import precision as prec
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training.config import TrainConfig, load_train_config
+from lerojd.training.engine import RunSpec, train
 from tests.learnable import write_configs, write_learnable_vod
 
 REPO = Path(__file__).resolve().parents[1]

@@ -9,14 +9,14 @@ from pathlib import Path
 import pytest
 import torch
 
-from lerojd import checkpoint
 from lerojd.commands.predict import predict
+from lerojd.data.dataset import DetectionDataset, FrameAssembler
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, format_labels, read_frame_ids
-from lerojd.datasets import DetectionDataset, FrameAssembler
 from lerojd.models import build_detector, load_model_config
-from lerojd.train import predict_labels
-from lerojd.train_config import TrainConfig
+from lerojd.training import checkpoint
+from lerojd.training.config import TrainConfig
+from lerojd.training.engine import predict_labels
 from tests.tiny_vod import write_tiny_vod
 
 YAML = Path(__file__).resolve().parents[1] / "config/models/pointpillars.yaml"

@@ -10,7 +10,7 @@ import pytest
 import torch
 
 import lerojd.ops.rotated_iou as rotated_iou_module
-from lerojd.ops import (
+from lerojd.ops.rotated_iou import (
     bev_from_sensor_boxes,
     rotated_intersection_bev,
     rotated_intersection_bev_aligned,

@@ -1,4 +1,4 @@
-"""One writer per run folder (lerojd.runlock): a second process is refused with the folder and the holder's pid,
+"""One writer per run folder (lerojd.runtime.runlock): a second process is refused with the folder and the holder's pid,
 the kernel frees the lock of a killed holder, and `lerojd train` holds its run folder for its whole life."""
 
 from __future__ import annotations
@@ -12,11 +12,11 @@ from pathlib import Path
 
 import pytest
 
-from lerojd import runlock
+from lerojd.runtime import runlock
 
 HOLD = textwrap.dedent("""
     import sys, time
-    from lerojd import runlock
+    from lerojd.runtime import runlock
     with runlock.hold(sys.argv[1], "a test holder"):
         print("held", flush=True)
         time.sleep(60)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from lerojd.schedule import ScheduleConfig, anneal, one_cycle
+from lerojd.training.schedule import ScheduleConfig, anneal, one_cycle
 
 CFG = ScheduleConfig(lr=0.003, div_factor=10, pct_start=0.25, final_div=1e4, moms=(0.95, 0.85))
 TOTAL = 1000

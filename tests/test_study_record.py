@@ -59,3 +59,10 @@ def test_the_description_lists_keys_with_both_values_and_how_to_plan_the_record(
     assert "--configfile results/study.yaml plans the recorded study" in lines[5]
     assert "seeds: [0] -> [0, 1, 2]" in record.describe_differences("r", [("seeds", [0], [0, 1, 2])])
     assert "data.source: 'synth' -> 'vod'" in record.describe_differences("r", [("data.source", "synth", "vod")])
+
+
+@pytest.mark.parametrize(("count", "more"), [(3, None), (4, "  ... and 1 more")])
+def test_the_description_names_every_key_past_the_shown_ones(count, more):
+    lines = record.describe_differences("r", [(f"k{i}", i, i + 1) for i in range(count)], shown=3).splitlines()
+    assert lines[1:4] == ["  k0: 0 -> 1", "  k1: 1 -> 2", "  k2: 2 -> 3"]
+    assert (lines[4] if more else lines[4].startswith("  (outputs")) == (more or True)

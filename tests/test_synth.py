@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from lerojd import cli
-from lerojd.boxes import box_corners, camera_to_sensor, points_in_boxes
+from lerojd.data.boxes import box_corners, camera_to_sensor, points_in_boxes
 from lerojd.data.calib import IMAGE_SIZE, project_to_image, transform_points
 from lerojd.data.split import find_sequences
 from lerojd.data.synth import SynthSpec, generate, plan_sequences

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lerojd.boxes import box_corners, points_in_boxes
+from lerojd.data.boxes import box_corners, points_in_boxes
 from lerojd.data.synth.actors import SIZES, parts, sample_size
 from lerojd.data.synth.scene import Actors
 

@@ -1,4 +1,4 @@
-"""lerojd.thinout: counts, nesting, determinism, halve-composition, Algorithms 1 and 2 against loop
+"""lerojd.data.thinout: counts, nesting, determinism, halve-composition, Algorithms 1 and 2 against loop
 references, degenerate clouds and bad input."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from lerojd import thinout
+from lerojd.data import thinout
 from lerojd.errors import ConfigError, DataError, LerojdError
 
 FRACTIONS = [2.0**-k for k in range(thinout.MAX_EXPONENT + 1)]
@@ -200,7 +200,7 @@ def paper_p_min(counts: list[int], n_remove: int) -> int:
 
 def loop_halve_voxel(lidar: np.ndarray, seed: int, step: int, voxel_size: float = 1.0):
     """Algorithm 2 with Python loops over points and voxels, drawing the same random numbers in the same
-    order as lerojd.thinout (shuffle the cloud, then pick the removed points from the pool).
+    order as lerojd.data.thinout (shuffle the cloud, then pick the removed points from the pool).
     Returns (kept indices, p_min, {voxel: [point indices]})."""
     n = len(lidar)
     n_remove = n - n // 2
@@ -452,7 +452,7 @@ def test_the_registry_rejects_bad_strategies(registry):
 
 def test_a_plugin_file_registers_its_strategies_once(registry, tmp_path):
     plugin = tmp_path / "alternate.py"
-    plugin.write_text("import numpy as np\nfrom lerojd.thinout import register\n\n\n"
+    plugin.write_text("import numpy as np\nfrom lerojd.data.thinout import register\n\n\n"
                       "@register('alternate')\ndef halve(h):\n    return np.arange(1, len(h.lidar), 2)\n")
     thinout.load_plugin(plugin)
     thinout.load_plugin(plugin)  # a second load (a worker, the figure) is a no-op, not a duplicate

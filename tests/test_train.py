@@ -20,18 +20,18 @@ import numpy as np
 import pytest
 import torch
 
-from lerojd import checkpoint
 from lerojd.cli import main as cli_main
 from lerojd.commands.predict import predict
+from lerojd.data.predictions import read_prediction_dir
 from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import ConfigError, LerojdError
-from lerojd.evaluate import DEFAULT_REGIONS, evaluate, load_regions_file
+from lerojd.evaluation.folder import DEFAULT_REGIONS, evaluate, load_regions_file
 from lerojd.io import file_digest
 from lerojd.models import load_model_config
-from lerojd.predictions import read_prediction_dir
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train import RunSpec, keep_training, train
-from lerojd.train_config import TrainConfig, load_train_config
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training import checkpoint
+from lerojd.training.config import TrainConfig, load_train_config
+from lerojd.training.engine import RunSpec, keep_training, train
 from tests.learnable import write_configs, write_learnable_vod
 from tests.run_checks import assert_same_weights, comparable
 

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from lerojd.config import digest
 from lerojd.errors import ConfigError
-from lerojd.train_config import TrainConfig, digest
+from lerojd.training.config import TrainConfig
 
 
 def test_each_stage_has_its_own_epoch_limit():

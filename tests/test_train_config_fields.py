@@ -1,6 +1,6 @@
 """Every field of the train config takes effect in the engine: changed from a base to another valid value,
 it survives the loader and a checkpoint's copy, moves the run's config digest, and changes what a real
-training (`lerojd.train.train` on the learnable VoD, three epochs of a few steps) does: its weights, its
+training (`lerojd.training.engine.train` on the learnable VoD, three epochs of a few steps) does: its weights, its
 metrics and history, the epochs it ran, or, for the fields that by design leave the numbers alone (the
 worker count, the frame cache, the evaluation batch, deterministic kernels), what the engine hands to the
 loader, the dataset, the evaluation or torch. A new field without an entry here fails
@@ -15,14 +15,15 @@ import json
 import pytest
 import torch
 
-from lerojd import checkpoint, handoff
-from lerojd import train as engine
 from lerojd.commands.predict import predict
+from lerojd.config import digest
+from lerojd.data.predictions import read_prediction_dir
 from lerojd.models import load_model_config
-from lerojd.predictions import read_prediction_dir
-from lerojd.torch_threads import one_torch_thread
-from lerojd.train import RunSpec, train
-from lerojd.train_config import TrainConfig, digest
+from lerojd.runtime.threads import one_torch_thread
+from lerojd.training import checkpoint, handoff
+from lerojd.training import engine as engine
+from lerojd.training.config import TrainConfig
+from lerojd.training.engine import RunSpec, train
 from tests.learnable import write_configs, write_learnable_vod
 from tests.test_config_fields import fields_of, get
 from tests.test_handoff import assert_same_detections

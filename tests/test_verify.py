@@ -18,11 +18,12 @@ import pytest
 import torch
 import yaml
 
-from lerojd import checkpoint, runlock
 from lerojd.cli import main as lerojd
 from lerojd.data.indexsets import IndexSet
 from lerojd.io import write_folder_manifest, write_json
+from lerojd.runtime import runlock
 from lerojd.study import record
+from lerojd.training import checkpoint
 from tests.workflow_helpers import REPO, SNAKEMAKE, planned_jobs, snakemake, write_config
 
 RUN = "results/runs/pointpillars/sstm-R/seed0"
@@ -140,7 +141,7 @@ def test_a_metrics_file_outside_a_training_run_wants_no_weights(tree, capsys):
 
 
 def test_a_corrupt_hand_over_is_left_to_the_commands_that_check_it(tree, capsys):
-    """A run's hand-over (lerojd.handoff) is no output: `lerojd predict` computes afresh from a corrupt one,
+    """A run's hand-over (lerojd.training.handoff) is no output: `lerojd predict` computes afresh from a corrupt one,
     and no --forcerun could rebuild it, so verify neither counts nor reports it."""
     handoff = Path(RUN) / "handoff"
     shutil.copytree(Path(RUN) / "predictions/test", handoff / "predictions")

@@ -13,15 +13,15 @@ import sys
 import numpy as np
 import pytest
 
-from lerojd.boxes import label_boxes_in_radar, radar_boxes_to_camera
+from lerojd.data.boxes import label_boxes_in_radar, radar_boxes_to_camera
 from lerojd.data.calib import transform_points
+from lerojd.data.dataset import FrameAssembler
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.synth.frame import simulate_frame, write_frame
 from lerojd.data.synth.labels import frame_labels
 from lerojd.data.synth.scene import build_scene
 from lerojd.data.synth.sensors import LidarSpec, RadarSpec, Rig, camera_matrix
 from lerojd.data.vod import VodLayout, camera_position, format_labels, read_labels, read_lidar, read_pose, read_radar
-from lerojd.datasets import FrameAssembler
 from tests.vod_example import FRAMES, write_vod_example
 
 DEVKIT_MISSING = "the VoD devkit (vod-tudelft, in the test extra) is not installed"

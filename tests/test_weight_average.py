@@ -1,4 +1,4 @@
-"""The weight EMA (lerojd.weight_average) by its definition (the engine's use: tests/test_train.py)."""
+"""The weight EMA (lerojd.training.ema) by its definition (the engine's use: tests/test_train.py)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import pytest
 import torch
 from torch import nn
 
-from lerojd.weight_average import WeightAverage, warmup_decay
+from lerojd.training.ema import WeightAverage, warmup_decay
 
 
 def tiny() -> nn.Module:

@@ -156,7 +156,7 @@ def runtime_message(kind: str, path, scale: str = "small") -> str:
     from lerojd.errors import LerojdError
     from lerojd.kd import load_kd_config
     from lerojd.models import load_model_config
-    from lerojd.train_config import load_train_config
+    from lerojd.training.config import load_train_config
 
     load = {"train": load_train_config, "kd": load_kd_config,
             "model": lambda p: load_model_config(p, scale)}[kind]

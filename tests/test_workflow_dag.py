@@ -282,7 +282,7 @@ def test_stage_targets_cover_the_other_detectors(tmp_path):
 
 def test_paper_scale_train_and_kd_configs_differ_in_the_learning_rate_only():
     from lerojd.kd import load_kd_config
-    from lerojd.train_config import load_train_config
+    from lerojd.training.config import load_train_config
 
     def read(path):
         return yaml.safe_load((REPO / path).read_text())

@@ -17,7 +17,7 @@ from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
 PLUGIN = '''"""Keep every other point of the cloud kept so far (a worked example of a new thin-out strategy)."""
 import numpy as np
 
-from lerojd.thinout import register
+from lerojd.data.thinout import register
 
 
 @register("alternate")

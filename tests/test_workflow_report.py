@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from lerojd.data.vod import Labels
-from lerojd.evaluate import evaluate
+from lerojd.evaluation.folder import evaluate
 from lerojd.report.bootstrap import paired_bootstrap
 from lerojd.report.cells import ranks
 from lerojd.report.notation import notation, parse_dataset

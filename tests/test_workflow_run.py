@@ -18,10 +18,10 @@ import pandas as pd
 import pytest
 import yaml
 
-from lerojd import checkpoint
 from lerojd.data.indexsets import IndexSet
 from lerojd.report.paper import paper_table
 from lerojd.study.record import read_record
+from lerojd.training import checkpoint
 from tests.workflow_helpers import REPO, planned_jobs, snakemake, write_config
 
 RUNS = "results/runs/pointpillars"
@@ -114,7 +114,7 @@ def test_a_run_of_another_configuration_counts_the_outputs_it_remakes(study, tmp
 
 @pytest.mark.slow
 def test_every_prediction_and_evaluation_was_handed_over_by_its_training(study):
-    """Rules predict and evaluate copied each training's own test files and metrics (lerojd.handoff), which are
+    """Rules predict and evaluate copied each training's own test files and metrics (lerojd.training.handoff), which are
     the files and metrics of the run (the commands' equality with the hand-over: tests/test_handoff.py)."""
     for experiment in EXPERIMENTS:
         run = study / RUNS / experiment / "seed0"

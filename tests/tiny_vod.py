@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import box_corners, sensor_to_camera
+from lerojd.data.boxes import box_corners, sensor_to_camera
 from lerojd.data.calib import SensorCalib, project_to_image, transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import Labels, VodLayout, frame_id, write_frame_ids, write_labels

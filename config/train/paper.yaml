@@ -1,5 +1,5 @@
 # Training at paper scale (VoD, GPU): the LEROjD release's OPTIMIZATION block and the paper's Sec. 4.1.
-# Every key is a field of lerojd.train_config.TrainConfig (documented there); unknown keys are errors.
+# Every key is a field of lerojd.training.config.TrainConfig (documented there); unknown keys are errors.
 batch_size: 8                # release: BATCH_SIZE_PER_GPU 8
 eval_batch_size: 8
 max_epochs_first: 125        # paper: SSTM and the first MSTM stage, early stopping within 125 epochs
@@ -18,7 +18,7 @@ drop_last: false
 cache_frames: false          # VoD lidar is too large to keep in memory
 num_workers: 4
 deterministic: true
-ema_decay: 0.0               # no weight EMA: the paper evaluates the trained weights (lerojd/weight_average.py)
+ema_decay: 0.0               # no weight EMA: the paper evaluates the trained weights (lerojd/training/ema.py)
 precision: auto              # bf16 autocast where the hardware has fast bf16 (AMX / AVX-512 BF16, bf16 CUDA), else fp32
 schedule:
   lr: 0.003

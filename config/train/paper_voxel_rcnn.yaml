@@ -1,7 +1,7 @@
 # Training Voxel R-CNN at paper scale (VoD, GPU): config/train/paper.yaml with Voxel R-CNN's learning rate
 # from the LEROjD supplementary, 0.01 (docs/voxel_rcnn.md, section 6); everything else is the study's one
 # protocol (docs/protocol.md, section 4); tests/test_workflow_dag.py checks that the two differ in
-# schedule.lr only. Every key is a field of lerojd.train_config.TrainConfig; unknown keys are errors.
+# schedule.lr only. Every key is a field of lerojd.training.config.TrainConfig; unknown keys are errors.
 batch_size: 8                # release: BATCH_SIZE_PER_GPU 8
 eval_batch_size: 8
 max_epochs_first: 125        # paper: SSTM and the first MSTM stage, early stopping within 125 epochs
@@ -20,7 +20,7 @@ drop_last: false
 cache_frames: false          # VoD lidar is too large to keep in memory
 num_workers: 4
 deterministic: true
-ema_decay: 0.0               # no weight EMA: the paper evaluates the trained weights (lerojd/weight_average.py)
+ema_decay: 0.0               # no weight EMA: the paper evaluates the trained weights (lerojd/training/ema.py)
 precision: auto              # bf16 autocast where the hardware has fast bf16 (AMX / AVX-512 BF16, bf16 CUDA), else fp32
 schedule:
   lr: 0.01                       # Voxel R-CNN (paper.yaml: 0.003)

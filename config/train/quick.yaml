@@ -1,5 +1,5 @@
 # Training for the quick try (config/quick.yaml): config/train/small.yaml with fewer epochs, so that the
-# whole quick study runs in minutes on a 2-core CPU. Every key is a field of lerojd.train_config.TrainConfig.
+# whole quick study runs in minutes on a 2-core CPU. Every key is a field of lerojd.training.config.TrainConfig.
 batch_size: 2                # small 4: twice the steps in the few epochs (batch 4 scored 0 mAP after 8)
 eval_batch_size: 8
 max_epochs_first: 8          # small 16, paper 125

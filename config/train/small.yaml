@@ -1,7 +1,7 @@
 # Training at small scale (the embedded mini-VoD on a 2-core CPU). Same optimiser, schedule, augmentation
 # and data assembly as config/train/paper.yaml; epochs and patience are scaled down so that one SSTM-length
 # training on the default mini-VoD takes about a minute (measured figures: benchmarks/train.py and the
-# training logs). Every key is a field of lerojd.train_config.TrainConfig; unknown keys are errors.
+# training logs). Every key is a field of lerojd.training.config.TrainConfig; unknown keys are errors.
 batch_size: 4
 eval_batch_size: 8
 max_epochs_first: 16         # paper 125

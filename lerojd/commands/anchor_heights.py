@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from lerojd.boxes import label_boxes_in_radar
 from lerojd.commands import DATA_ROOT_HELP
+from lerojd.data.boxes import label_boxes_in_radar
 from lerojd.data.vod import VodLayout, read_frame_ids, read_labels
 from lerojd.errors import ConfigError, DataError
 from lerojd.io import write_text

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from lerojd.data.predictions import read_prediction_dir
 from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import ConfigError
-from lerojd.evaluate import load_regions_file
+from lerojd.evaluation.folder import load_regions_file
 from lerojd.io import atomic_path
-from lerojd.predictions import read_prediction_dir
 from lerojd.report.bootstrap import paired_bootstrap
 
 COLUMNS = ["comparison", "detector", "experiment", "baseline", "region", "class", "kind", "diff", "ci_low",

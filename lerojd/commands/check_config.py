@@ -5,7 +5,8 @@ would print hours later, prefixed by the workflow config key that names the file
     lerojd check-config --scale small --train-config training.config=config/train/small.yaml \
         --model-config per_detector.dsvt_p.model_config=config/models/dsvt_p.yaml
 
-The workflow runs it beside its planning (workflow/rules/common.smk) for every file a job would read.
+The workflow calls `check_files` in-process while it plans (workflow/rules/common.smk), for every file a job
+would read: the loaders are torch-free (lerojd.config), so this costs a few milliseconds per file.
 """
 
 from __future__ import annotations
@@ -13,6 +14,9 @@ from __future__ import annotations
 import argparse
 
 from lerojd.errors import ConfigError, LerojdError
+from lerojd.kd.config import load_kd_config
+from lerojd.models.registry import load_model_config
+from lerojd.training.config import load_train_config
 
 
 def keyed_path(text: str) -> tuple[str, str]:
@@ -38,15 +42,16 @@ def check(key: str, load, *args) -> None:
         raise ConfigError(f"config {key}: {err}") from None
 
 
-def main(args: argparse.Namespace) -> None:
-    # imported here: the loaders pull in torch (the dataset and detector modules)
-    from lerojd.kd import load_kd_config
-    from lerojd.models import load_model_config
-    from lerojd.train_config import load_train_config
-
-    for key, path in args.train_config:
+def check_files(scale: str, train: list[tuple[str, str]], kd: list[tuple[str, str]],
+                model: list[tuple[str, str]]) -> None:
+    """Load every (config key, path) with its loader; the first bad one is a ConfigError naming its key."""
+    for key, path in train:
         check(key, load_train_config, path)
-    for key, path in args.kd_config:
+    for key, path in kd:
         check(key, load_kd_config, path)
-    for key, path in args.model_config:
-        check(key, load_model_config, path, args.scale)
+    for key, path in model:
+        check(key, load_model_config, path, scale)
+
+
+def main(args: argparse.Namespace) -> None:
+    check_files(args.scale, args.train_config, args.kd_config, args.model_config)

@@ -6,7 +6,7 @@ A frame of the --frames set without a prediction file counts as no detections (s
 The metrics JSON {region: {class: {"3d": AP, "bev": AP}, "mAP": {...}}} (percent) is written atomically.
 
 `--handoff DIR` (a training's `lerojd train --handoff DIR`) copies the metrics that training computed for
-these very prediction files when its key is this call's (lerojd.handoff), without loading the evaluator.
+these very prediction files when its key is this call's (lerojd.training.handoff), without loading the evaluator.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ import json
 import sys
 from pathlib import Path
 
-from lerojd import handoff, runlock
+from lerojd.runtime import runlock
+from lerojd.training import handoff
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -52,7 +53,9 @@ def evaluate_or_take_over(args: argparse.Namespace) -> None:
             print_metrics(json.loads(Path(args.out).read_text()))
             return
         print(f"lerojd evaluate: not taken over from {args.handoff}: {why_not}; evaluating", file=sys.stderr)
-    from lerojd.evaluate import evaluate_folder  # here: a hand-over needs no evaluator (torch, ~1.5 s to import)
+    from lerojd.evaluation.folder import (
+        evaluate_folder,  # here: a hand-over needs no evaluator (torch, ~1.5 s to import)
+    )
 
     print_metrics(evaluate_folder(gt_dir=args.gt_dir, pred_dir=args.pred_dir, out=args.out,
                                   regions_file=args.regions_file, recall_points=args.recall_points, iou=args.iou,

@@ -19,19 +19,19 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import box_corners, label_boxes_in_radar
+from lerojd.data.boxes import box_corners, label_boxes_in_radar
+from lerojd.data.dataset import AssemblyConfig, FrameAssembler
 from lerojd.data.indexsets import IndexSet
+from lerojd.data.thinout import STRATEGIES, fraction_denominator
 from lerojd.data.vod import VodLayout, read_labels
-from lerojd.datasets import AssemblyConfig, FrameAssembler
 from lerojd.errors import ConfigError, DataError
 from lerojd.io import atomic_path, write_json
-from lerojd.thinout import STRATEGIES, fraction_denominator
 
 FORMATS = ("ply", "pcd")
 SENSOR_COLOURS = {"lidar": (0.55, 0.6, 0.65), "radar": (0.9, 0.1, 0.1)}  # RGB in [0, 1]
 CLASS_COLOURS = {"Car": (0.1, 0.45, 1.0), "Pedestrian": (0.1, 0.8, 0.2), "Cyclist": (1.0, 0.6, 0.0)}
 OTHER_CLASS_COLOUR = (0.6, 0.6, 0.6)
-# Edges between the corners of `lerojd.boxes.box_corners` (bottom face 0-3 counter-clockwise, top face 4-7):
+# Edges between the corners of `lerojd.data.boxes.box_corners` (bottom face 0-3 counter-clockwise, top face 4-7):
 # the 12 box edges, then a cross on the front face (+x of the box, corners 0, 3, 4, 7) marking the heading.
 BOX_EDGES = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4],
                       [0, 4], [1, 5], [2, 6], [3, 7], [0, 7], [3, 4]], dtype=np.int64)

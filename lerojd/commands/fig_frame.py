@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lerojd.boxes import label_boxes_in_radar
+from lerojd.data.boxes import label_boxes_in_radar
 from lerojd.data.calib import transform_points
 from lerojd.data.vod import VodLayout, read_labels, read_lidar, read_radar
 from lerojd.errors import LerojdError

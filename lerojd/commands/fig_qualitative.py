@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import label_boxes_in_radar
 from lerojd.commands import DATA_ROOT_HELP
+from lerojd.data.boxes import label_boxes_in_radar
+from lerojd.data.predictions import read_prediction_dir
 from lerojd.data.vod import DETECTION_CLASSES, VodLayout, read_frame_ids, read_labels, read_radar
 from lerojd.errors import ConfigError, DataError
-from lerojd.predictions import read_prediction_dir
 from lerojd.report.aggregate import load_manifest
 from lerojd.report.fig_qualitative import render_detections
 from lerojd.report.notation import notation

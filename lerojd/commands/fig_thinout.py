@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd import thinout
 from lerojd.commands import DATA_ROOT_HELP
+from lerojd.data import thinout
 from lerojd.data.calib import transform_points
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar
@@ -33,7 +33,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--strategies", nargs="+", default=["random", "knn", "voxel"],
                         help="strategies shown, one row each, in this order")
     parser.add_argument("--plugin", type=Path, action="append", default=[],
-                        help="Python file registering thin-out strategies (lerojd.thinout.register); repeatable")
+                        help="Python file registering thin-out strategies (lerojd.data.thinout.register); repeatable")
     parser.add_argument("--frame", help="frame id to show (default: the first frame of --frames, else of the base set)")
     parser.add_argument("--frames", "--test", type=Path, dest="frames",
                         help="image set (the test split) whose first frame is shown without --frame")

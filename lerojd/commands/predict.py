@@ -5,7 +5,7 @@ modality defaults to the one it was trained on. One `<frame>.txt` per frame of t
 nothing was detected) is written into `--out-dir`, which appears whole or not at all.
 
 `--handoff DIR` (a training's `lerojd train --handoff DIR`) copies the files that training wrote for this
-split when its key is this call's (lerojd.handoff): the same files, without loading torch, the model or the
+split when its key is this call's (lerojd.training.handoff): the same files, without loading torch, the model or the
 frames. Otherwise, or when the stored files fail their checksums, it predicts as without the option.
 """
 
@@ -15,9 +15,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from lerojd import handoff, runlock
 from lerojd.commands import DATA_ROOT_HELP
 from lerojd.data.features import MODALITIES
+from lerojd.runtime import runlock
+from lerojd.training import handoff
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -42,15 +43,15 @@ def predict(*, weights: Path, data_root: Path, split_dir: Path, split: str, out_
     # imported here: a hand-over needs none of them (torch and the detectors take about 1.5 s to import)
     import torch
 
-    from lerojd import checkpoint
+    from lerojd.data.dataset import DetectionDataset, FrameAssembler, load_index_set, modality_sensors
+    from lerojd.data.predictions import write_prediction_folder
     from lerojd.data.vod import VodLayout, read_frame_ids
-    from lerojd.datasets import DetectionDataset, FrameAssembler, load_index_set, modality_sensors
     from lerojd.errors import ConfigError
     from lerojd.models import build_detector, model_config_from_dict
-    from lerojd.precision import resolve_precision
-    from lerojd.predictions import write_prediction_folder
-    from lerojd.train import predict_labels
-    from lerojd.train_config import TrainConfig
+    from lerojd.runtime.precision import resolve_precision
+    from lerojd.training import checkpoint
+    from lerojd.training.config import TrainConfig
+    from lerojd.training.engine import predict_labels
 
     dev = torch.device(device or ("cuda" if torch.cuda.is_available() else "cpu"))
     ckpt = checkpoint.load(weights, map_location=dev)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lerojd import thinout
 from lerojd.commands import DATA_ROOT_HELP
+from lerojd.data import thinout
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.thinned import ThinParams, build_thinned
 from lerojd.errors import ConfigError
@@ -20,7 +20,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--strategy", required=True,
                         help=f"one of {', '.join(thinout.STRATEGIES)}, or one a --plugin file registers")
     parser.add_argument("--plugin", type=Path, action="append", default=[],
-                        help="Python file registering thin-out strategies (lerojd.thinout.register); repeatable")
+                        help="Python file registering thin-out strategies (lerojd.data.thinout.register); repeatable")
     parser.add_argument("--denominator", type=int, required=True, help="D of the fraction 1/D (2, 4, ..., 256)")
     parser.add_argument("--seed", type=int, default=0, help="global thin-out seed (per-frame seeds derive from it)")
     parser.add_argument("--voxel-size", type=float, default=1.0, help="voxel strategy: cube edge in m")

@@ -1,4 +1,4 @@
-"""`lerojd train`: train one model (an SSTM, one stage of an MSTM chain, a teacher); see lerojd.train.
+"""`lerojd train`: train one model (an SSTM, one stage of an MSTM chain, a teacher); see lerojd.training.engine.
 
 Outputs: `--weights-out` (the selected epoch's self-describing checkpoint), `--metrics-out` (JSON) and
 `--log`. Epoch checkpoints go to `--checkpoint-dir`, beside the declared outputs: a killed run restarted
@@ -21,13 +21,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from lerojd.datasets import MODALITIES
+from lerojd.data.features import MODALITIES
 from lerojd.errors import ConfigError
-from lerojd.evaluate import DEFAULT_REGIONS, load_regions_file
+from lerojd.evaluation.folder import DEFAULT_REGIONS, load_regions_file
 from lerojd.kd import VARIANTS, KDSpec, load_kd_config, student_train_config
 from lerojd.models import load_model_config
-from lerojd.train import RunSpec, train
-from lerojd.train_config import STAGES, load_train_config
+from lerojd.training.config import STAGES, load_train_config
+from lerojd.training.engine import RunSpec, train
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -59,7 +59,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="AP over 11 (VoD, default) or 40 recall points, val and test")
     parser.add_argument("--handoff", type=Path,
                         help="also write the test prediction files and their evaluation here, for lerojd predict / "
-                             "evaluate --handoff to take over (lerojd.handoff)")
+                             "evaluate --handoff to take over (lerojd.training.handoff)")
     kd = parser.add_argument_group("knowledge distillation (a student of a frozen teacher)")
     kd.add_argument("--kd-config", type=Path, help="e.g. config/kd/small.yaml: variant, weights, schedule")
     kd.add_argument("--kd-variant", choices=VARIANTS, help="override the KD config's variant")

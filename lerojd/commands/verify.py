@@ -1,4 +1,4 @@
-"""`lerojd verify`: check every digest the results tree records (lerojd.verify); print each file that fails and
+"""`lerojd verify`: check every digest the results tree records (lerojd.study.verify); print each file that fails and
 the one `snakemake` command that rebuilds them and everything made from them; `--rebuild` runs it.
 
     lerojd verify                                        # in the workflow directory: exit 1 if any file fails
@@ -19,9 +19,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from lerojd import runlock
+from lerojd.runtime import runlock
 from lerojd.study.record import RECORD
-from lerojd.verify import Report, verify
+from lerojd.study.verify import Report, verify
 
 CORES_OPTIONS = ("--cores", "-c", "--jobs", "-j")
 CONFIG_OPTIONS = ("--configfile", "--configfiles")

@@ -15,13 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd import thinout
+from lerojd.data import thinout
 from lerojd.data.calib import transform_points
 from lerojd.data.dedup import CROP_FRAMES, base_indices
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar
 from lerojd.errors import LerojdError
-from lerojd.parallel import map_frames
+from lerojd.runtime.parallel import map_frames
 
 
 def _base_frame(frame: str, root: Path, crop, crop_frame: str) -> tuple[np.ndarray, dict[str, int]]:

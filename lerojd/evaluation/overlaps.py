@@ -23,7 +23,7 @@ import torch
 
 from lerojd.data.vod import Labels
 from lerojd.ops.rotated_iou import bev_corners, iou_from_intersection, quad_intersection_area
-from lerojd.torch_threads import one_torch_thread
+from lerojd.runtime.threads import one_torch_thread
 
 DT_ROTATION_OFFSET = 0.01  # rad, added to detections' ry for BEV and 3D overlap (devkit quirk, kept)
 

@@ -9,20 +9,16 @@ Variants (paper Sec. 3.1, Table 4): init, logit, feature, label, joint. The loss
 in `losses`; the rotated RoI align of feature-KD is `roi_align`.
 """
 
-from lerojd.kd.config import VARIANTS, KDConfig, KDWeights, load_kd_config, student_train_config
-from lerojd.kd.distill import Distiller, kd_losses
-from lerojd.kd.engine import KDSpec, build_distiller, teacher_assembler
-from lerojd.kd.losses import (
-    feature_loss,
-    logit_cls_loss,
-    logit_reg_loss,
-    merge_teacher_boxes,
-)
-from lerojd.kd.roi_align import rotated_roi_align
-from lerojd.kd.teacher import FeatureAdapter, Teacher, collate_with_teacher
+from lerojd import lazy_exports
 
-__all__ = [
-    "VARIANTS", "Distiller", "FeatureAdapter", "KDConfig", "KDSpec", "KDWeights", "Teacher", "build_distiller",
-    "collate_with_teacher", "feature_loss", "kd_losses", "load_kd_config", "logit_cls_loss", "logit_reg_loss",
-    "merge_teacher_boxes", "rotated_roi_align", "student_train_config", "teacher_assembler",
-]
+_EXPORTS = {
+    **dict.fromkeys(("VARIANTS", "KDConfig", "KDWeights", "load_kd_config", "student_train_config"),
+                    "lerojd.kd.config"),
+    **dict.fromkeys(("Distiller", "kd_losses"), "lerojd.kd.distill"),
+    **dict.fromkeys(("KDSpec", "build_distiller", "teacher_assembler"), "lerojd.kd.engine"),
+    **dict.fromkeys(("feature_loss", "logit_cls_loss", "logit_reg_loss", "merge_teacher_boxes"), "lerojd.kd.losses"),
+    "rotated_roi_align": "lerojd.kd.roi_align",
+    **dict.fromkeys(("FeatureAdapter", "Teacher", "collate_with_teacher"), "lerojd.kd.teacher"),
+}
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)  # torch loads on first use (lerojd.kd.terms without)
+__all__ = sorted(_EXPORTS)

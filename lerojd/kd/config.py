@@ -14,10 +14,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from lerojd.config import build_dataclass, read_config_yaml
 from lerojd.errors import ConfigError
 from lerojd.io import plain
-from lerojd.kd_terms import VARIANT_TERMS, VARIANTS  # "init": the teacher's weights and the detection loss alone
-from lerojd.train_config import STAGES, TrainConfig, build_dataclass, read_config_yaml
+from lerojd.kd.terms import VARIANT_TERMS, VARIANTS  # "init": the teacher's weights and the detection loss alone
+from lerojd.training.config import STAGES, TrainConfig
 
 # logit-KD regression's anchor sets (docs/deviations.md, section 4.1): the anchors the teacher scores >=
 # logit_score_thresh, or the student's positive anchors of its target assignment (the release's)

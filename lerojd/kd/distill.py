@@ -28,7 +28,7 @@ from lerojd.kd.losses import (
     positive_anchors,
 )
 from lerojd.kd.teacher import FeatureAdapter, Teacher
-from lerojd.kd_terms import offered_variants, unsupported_terms
+from lerojd.kd.terms import offered_variants, unsupported_terms
 from lerojd.models import Detector
 from lerojd.models.config import ModelConfig
 from lerojd.models.losses import anchor_targets
@@ -77,7 +77,7 @@ def check_compatible(student: ModelConfig, teacher: ModelConfig, cfg: KDConfig) 
         if missing:
             raise ConfigError(f"KD variant {cfg.variant!r} needs the {' and '.join(missing)} term(s), which the "
                               f"{role}'s detector {model_cfg.DETECTOR!r} does not offer; it trains "
-                              f"{offered_variants(model_cfg.DETECTOR)} (lerojd/kd_terms.py)")
+                              f"{offered_variants(model_cfg.DETECTOR)} (lerojd/kd/terms.py)")
     if len(cfg.tau) != student.num_classes:
         raise ConfigError(f"kd config key 'tau': {len(cfg.tau)} thresholds for {student.num_classes} classes")
     if cfg.terms and teacher.class_names != student.class_names:

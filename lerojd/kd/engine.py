@@ -15,8 +15,8 @@ from pathlib import Path
 
 import torch
 
+from lerojd.data.dataset import AssemblyConfig, FrameAssembler, load_index_set, modality_sensors
 from lerojd.data.vod import VodLayout
-from lerojd.datasets import AssemblyConfig, FrameAssembler, load_index_set, modality_sensors
 from lerojd.errors import ConfigError
 from lerojd.kd.config import KDConfig
 from lerojd.kd.distill import Distiller

@@ -18,10 +18,10 @@ from typing import Any
 import torch
 from torch import Tensor, nn
 
-from lerojd import checkpoint
 from lerojd.errors import ConfigError
 from lerojd.models import Detector, build_detector, collate, model_config_from_dict
 from lerojd.models.config import ModelConfig
+from lerojd.training import checkpoint
 
 MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")  # the sample keys the detector's collate takes
 

@@ -6,10 +6,14 @@ detectors of `lerojd.models.registry` (a model YAML's `detector:` key picks one)
     preds = model(collate(samples)); loss, parts = model.loss(preds, batch); dets = model.decode(preds)
 """
 
-from lerojd.models.batch import batch_to, collate
-from lerojd.models.config import AnchorClass, ModelConfig
-from lerojd.models.pointpillars import Detector
-from lerojd.models.registry import DETECTORS, build_detector, load_model_config, model_config_from_dict
+from lerojd import lazy_exports
 
-__all__ = ["DETECTORS", "AnchorClass", "Detector", "ModelConfig", "batch_to", "build_detector", "collate",
-           "load_model_config", "model_config_from_dict"]
+_EXPORTS = {
+    "batch_to": "lerojd.models.batch", "collate": "lerojd.models.batch",
+    "AnchorClass": "lerojd.models.config", "ModelConfig": "lerojd.models.config",
+    "Detector": "lerojd.models.pointpillars",
+    **dict.fromkeys(("DETECTORS", "build_detector", "load_model_config", "model_config_from_dict"),
+                    "lerojd.models.registry"),
+}
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)  # the configs and the registry load without torch
+__all__ = sorted(_EXPORTS)

@@ -21,7 +21,7 @@ from lerojd.models.pillars import Pillarizer
 from lerojd.models.postprocess import decode_with_direction, select_detections
 from lerojd.models.scatter import PointPillarScatter
 from lerojd.models.vfe import PillarVFE
-from lerojd.precision import autocast
+from lerojd.runtime.precision import autocast
 
 
 class Detector(nn.Module):
@@ -41,7 +41,7 @@ class Detector(nn.Module):
         self.head = AnchorHead(self.backbone.out_channels, cfg.anchors_per_location, cfg.num_classes,
                                cfg.num_dir_bins, cfg.cls_prior)
         register_anchor_buffers(self, cfg)
-        # "fp32" or "bf16" (lerojd.precision): set by whoever runs the model, not part of the weights
+        # "fp32" or "bf16" (lerojd.runtime.precision): set by whoever runs the model, not part of the weights
         self.precision = "fp32"
 
     def forward(self, batch: dict[str, Any]) -> dict[str, Tensor]:
@@ -51,7 +51,7 @@ class Detector(nn.Module):
         in the compute dtype (bfloat16 under bf16) and channels-last memory format."""
         batch_size = len(batch["frames"])
         pillars = self.pillarizer(batch["points"])
-        features = self.vfe(pillars)  # float32: its 13-wide matmuls are slower in bf16 (lerojd.precision)
+        features = self.vfe(pillars)  # float32: its 13-wide matmuls are slower in bf16 (lerojd.runtime.precision)
         with autocast(self.precision, pillars.features.device):
             canvas = self.scatter(features, pillars.coords, batch_size)
             bev = self.backbone(canvas)
@@ -83,4 +83,3 @@ class Detector(nn.Module):
                                   c.nms_post_max) for i in range(boxes.shape[0])]
 
 
-CONFIG = ModelConfig  # lerojd.models.registry: this module's config class

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor, nn
 
+from lerojd.ops.shapes import as_triple, conv_output_shape
+
 
 @dataclass(frozen=True)
 class SparseVolume:
@@ -79,11 +81,6 @@ def linear_keys(coords: Tensor, shape: tuple[int, int, int]) -> Tensor:
     """(N, 4) (sample, z, y, x) -> (N,) int64 keys ((sample * Z + z) * Y + y) * X + x, ordered as the rows."""
     z, y, x = shape
     return ((coords[:, 0] * z + coords[:, 1]) * y + coords[:, 2]) * x + coords[:, 3]
-
-
-def as_triple(v: int | tuple[int, ...]) -> tuple[int, int, int]:
-    """A kernel size, stride or padding as (z, y, x)."""
-    return (v, v, v) if isinstance(v, int) else tuple(v)  # type: ignore[return-value]
 
 
 DENSE_INDEX_MAX = 1 << 24  # grids up to this many sites (B * Z * Y * X) are indexed by a dense table
@@ -167,12 +164,6 @@ def submanifold_rules(coords: Tensor, shape: tuple[int, int, int], kernel_size: 
     out_rows = torch.cat([out_first, in_first[mirror]])
     counts = (*counts_first, 0, *counts_first[::-1])
     return Rulebook(in_rows, out_rows, counts, coords, tuple(shape), centre=half)  # type: ignore[arg-type]
-
-
-def conv_output_shape(shape: tuple[int, int, int], kernel_size, stride, padding) -> tuple[int, int, int]:
-    """floor((n + 2 p - k) / s) + 1 per axis (torch.nn.Conv3d's output size)."""
-    ks, st, pd = as_triple(kernel_size), as_triple(stride), as_triple(padding)
-    return tuple((n + 2 * p - k) // s + 1 for n, k, s, p in zip(shape, ks, st, pd, strict=True))  # type: ignore
 
 
 def strided_rules(coords: Tensor, shape: tuple[int, int, int], kernel_size, stride, padding) -> Rulebook:

@@ -41,7 +41,7 @@ def paired_bootstrap(gt: Mapping[str, Labels], runs_a: Sequence[Mapping[str, Lab
 
     gt: frame -> ground-truth Labels; runs_a / runs_b: per seed, frame -> predicted Labels (a frame
     without predictions counts as no detections); frames: the test frames; evaluate_kw: passed to
-    `lerojd.evaluate.evaluate` (regions mapping, recall_points, iou); `regions` names those reported.
+    `lerojd.evaluation.folder.evaluate` (regions mapping, recall_points, iou); `regions` names those reported.
     """
     if not runs_a or not runs_b:
         raise ValueError("paired_bootstrap needs at least one run (seed) of each experiment")

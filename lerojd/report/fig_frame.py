@@ -16,7 +16,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from lerojd.boxes import box_corners
+from lerojd.data.boxes import box_corners
 from lerojd.report.figures import CLASS_COLOURS, OTHER_COLOUR, fit_title, save_figure
 
 LIDAR_CMAP, RADAR_CMAP = "viridis", "coolwarm"

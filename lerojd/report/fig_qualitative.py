@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from lerojd.boxes import box_corners
+from lerojd.data.boxes import box_corners
 from lerojd.report.figures import CLASS_COLOURS, GT_COLOUR, OTHER_COLOUR, fit_legend, save_figure
 
 EXTENT = (0.0, 51.2, -25.6, 25.6)  # x_min, x_max, y_min, y_max [m]: the detection range (radar frame)

@@ -14,9 +14,9 @@ import numpy as np
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
+from lerojd.data.thinout import STRATEGIES, fraction_denominator
 from lerojd.errors import ConfigError, DataError
 from lerojd.report.figures import fit_title, save_figure
-from lerojd.thinout import STRATEGIES, fraction_denominator
 
 STRATEGY_LABELS = {"random": "random", "knn": "k-nearest neighbour", "voxel": "voxel-based"}
 CMAP = "turbo"
@@ -37,7 +37,7 @@ def render_thinout_examples(
         lidar_xyz: (N, 3) lidar x, y, z [m] in one sensor frame (x forward, y left; radar or lidar frame).
         radar_xyz: (M, 3) radar x, y, z [m] in the same frame; M may be 0.
         kept: {(strategy, denominator): indices into lidar_xyz}, e.g. {("voxel", 16): thin("voxel", ...)}.
-            Rows follow `lerojd.thinout.STRATEGIES` order, columns ascending denominators; a missing
+            Rows follow `lerojd.data.thinout.STRATEGIES` order, columns ascending denominators; a missing
             (strategy, denominator) cell is left blank. The denominator may be any spelling
             `fraction_denominator` accepts ("f16", 16, 1/16).
         out_png, out_pdf: output paths; both are written, each atomically, or neither.

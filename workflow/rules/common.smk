@@ -9,10 +9,12 @@ from pathlib import Path
 
 import yaml
 
+from lerojd.commands.check_config import check_files
 from lerojd.data.vod import check_layout
 from lerojd.errors import DataError
-from lerojd.kd_terms import offered_variants, unsupported_terms
+from lerojd.kd.terms import offered_variants, unsupported_terms
 from lerojd.report.paper import detector_tables
+from lerojd.runtime.code import command_code
 from lerojd.study import record as study_record
 
 # Rules call `lerojd`: the one installed beside the Python that runs Snakemake (.venv/bin), even when
@@ -29,40 +31,15 @@ def repo_path(path):
     return str(path if path.is_absolute() or path.exists() else REPO / path)
 
 
-def code(*paths):
-    """Package files to declare as inputs (Snakemake does not see changes in imported code by itself)."""
-    return [str(REPO / p) for p in paths]
+def code(command):
+    """The package files `lerojd <command>` runs (the import closure of its module, lerojd.runtime.code), as a
+    rule's inputs: Snakemake does not see changes in imported code by itself, and a hand list goes stale."""
+    return command_code(command)
 
 
-def code_dirs(*folders):
-    """Every module of the given package folders and their subpackages (the detectors'), as inputs."""
-    return sorted(str(p) for folder in folders for p in (REPO / folder).rglob("*.py"))
-
-
-# The package code each per-run rule's jobs import (tests/test_workflow_dag.py checks the lists against the
-# imports): a change to it re-runs the rule's jobs (Snakemake does not see imports by itself).
-BASE_CODE = code("lerojd/__init__.py", "lerojd/errors.py", "lerojd/io.py", "lerojd/data/__init__.py",
-                 "lerojd/commands/__init__.py")
-READER_CODE = code("lerojd/data/vod.py", "lerojd/data/calib.py", "lerojd/data/features.py",
-                   "lerojd/data/indexsets.py", "lerojd/boxes.py")
-# the evaluator, and the dataset assembly whose config it shares with training
-EVAL_CODE = BASE_CODE + READER_CODE + code_dirs("lerojd/evaluation", "lerojd/ops") + code(
-    "lerojd/predictions.py", "lerojd/evaluate.py", "lerojd/datasets.py", "lerojd/augment.py", "lerojd/train_config.py",
-    "lerojd/schedule.py", "lerojd/precision.py", "lerojd/torch_threads.py", "lerojd/handoff.py",
-    "lerojd/runlock.py")
-MODEL_CODE = code_dirs("lerojd/models") + code("lerojd/checkpoint.py")
-# the engine (training and `lerojd predict` share it), with every detector and knowledge distillation
-TRAIN_CODE = EVAL_CODE + MODEL_CODE + code_dirs("lerojd/kd") + code("lerojd/kd_terms.py", "lerojd/train.py",
-                                                                  "lerojd/weight_average.py", "lerojd/devices.py")
-
-
-# The code of the per-run rules, each behind one digest file (rule code_digest, workflow/rules/code.smk).
-RUN_CODE = {
-    "train": TRAIN_CODE + code("lerojd/commands/train.py"),
-    "predict": TRAIN_CODE + code("lerojd/commands/predict.py"),
-    "evaluate": EVAL_CODE + code("lerojd/commands/evaluate.py"),
-    "bootstrap": code_dirs("lerojd/report") + EVAL_CODE + code("lerojd/commands/bootstrap.py"),
-}
+# The per-run rules' code, each behind one digest file (rule code_digest, workflow/rules/code.smk): their
+# hundreds of jobs then share one input instead of a hundred files each.
+RUN_CODE = {name: code(name) for name in ("train", "predict", "evaluate", "bootstrap")}
 
 
 def code_digest(name):
@@ -75,7 +52,7 @@ PAPER = "results/paper"
 LOGS = "results/logs"
 BENCH = "results/benchmarks"
 
-# The registered thin-out strategies (lerojd.thinout.REGISTRY, with thinout.plugins loaded; config.smk).
+# The registered thin-out strategies (lerojd.data.thinout.REGISTRY, with thinout.plugins loaded; config.smk).
 STRATEGIES = thinout_strategies(config, repo_path)
 PLUGINS = [repo_path(p) for p in config["thinout"]["plugins"]]  # files registering strategies, rule inputs
 DENOMINATORS = tuple(2**k for k in range(9))  # fractions 2^-k, k = 0..8, written by their denominator
@@ -422,7 +399,7 @@ def detector_experiments(detector):
 
 def check_kd_variants(detector, exp_ids):
     """ValueError naming the config key when a detector is to train a KD variant it does not offer
-    (lerojd/kd_terms.py; e.g. DSVT-P has no anchor head for logit-KD)."""
+    (lerojd/kd/terms.py; e.g. DSVT-P has no anchor head for logit-KD)."""
     for exp_id in exp_ids:
         method = GRID[exp_id].method
         if method in KD_VARIANTS and unsupported_terms(detector, method):
@@ -430,7 +407,7 @@ def check_kd_variants(detector, exp_ids):
             key = "experiments.kd.variants" if listed == "all" else f"per_detector.{detector}.experiments"
             raise ValueError(f"config {key}: {exp_id!r} is a {method!r} KD student, which detector {detector!r} "
                              f"cannot train (it offers the variants {offered_variants(detector)}; "
-                             "lerojd/kd_terms.py)")
+                             "lerojd/kd/terms.py)")
 
 
 def check_detectors():
@@ -452,78 +429,22 @@ def check_detectors():
 check_detectors()
 
 
-def config_check_args():
-    """`lerojd check-config` options: every train, KD and model config file a training job would read,
-    each once, under the config key that names it."""
-    args, seen = [], set()
+def check_config_files():
+    """Read every train, KD and model config file a training job would read (each once) with the loaders of
+    `lerojd train` (torch-free, lerojd.config): a bad key stops the planning with the message the training
+    would print hours later, prefixed by the config key that names the file."""
+    files, seen = {"train": [], "kd": [], "model": []}, set()
     for detector in DETECTORS:
         setting = detector_setting(detector)
-        for key, option in (("train_config", "--train-config"), ("kd_config", "--kd-config"),
-                            ("model_config", "--model-config")):
+        for key, kind in (("train_config", "train"), ("kd_config", "kd"), ("model_config", "model")):
             path = repo_path(setting[key])
-            if (option, path) not in seen:
-                seen.add((option, path))
-                args += [option, f"{setting_key(detector, key)}={path}"]
-    return ["--scale", config["model"]["scale"], *args]
+            if (kind, path) not in seen:
+                seen.add((kind, path))
+                files[kind].append((setting_key(detector, key), path))
+    check_files(config["model"]["scale"], files["train"], files["kd"], files["model"])
 
 
-def config_check_stamp(args):
-    """The file whose existence records that these config files passed `lerojd check-config` with this very
-    lerojd code: a planning with unchanged files and code skips the check (it imports torch: seconds, as
-    long as the rest of a small study's planning). Per user, in the temporary folder, like lerojd.devices'
-    GPU slots; None where that folder is not this user's."""
-    import hashlib
-    import tempfile
-
-    import lerojd
-
-    folder = Path(tempfile.gettempdir()) / f"lerojd-config-checks-{os.getuid()}"
-    try:
-        folder.mkdir(mode=0o700, exist_ok=True)
-        if folder.stat().st_uid != os.getuid():
-            return None
-    except OSError:  # no writable temporary folder: check every time
-        return None
-    h = hashlib.sha256(json.dumps(args).encode())
-    for arg in args:
-        if "=" in arg:
-            h.update(Path(arg.split("=", 1)[1]).read_bytes())
-    for module in sorted(Path(lerojd.__file__).parent.rglob("*.py")):
-        h.update(str(module).encode() + module.read_bytes())
-    return folder / h.hexdigest()
-
-
-def start_config_check():
-    """Read the config files with the loaders of `lerojd train`, in a process beside the planning;
-    finish_config_check() collects it. Only the main Snakemake: a job's own Snakemake (SLURM) re-reads the
-    Snakefile, and its configs were checked when the run was planned."""
-    if not workflow.is_main_process:
-        return None
-    import subprocess
-
-    args = config_check_args()
-    stamp = config_check_stamp(args)
-    if stamp is not None and stamp.exists():
-        return None
-    proc = subprocess.Popen([sys.executable, "-m", "lerojd.cli", "check-config", *args],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    return proc, stamp
-
-
-def finish_config_check():
-    """Stop the planning with `lerojd check-config`'s message when a config file is bad (the Snakefile's end)."""
-    if CONFIG_CHECK is None:
-        return
-    proc, stamp = CONFIG_CHECK
-    _, err = proc.communicate()
-    if proc.returncode != 0:
-        raise ValueError(err.strip().removeprefix("lerojd check-config: error: "))
-    if stamp is not None:
-        with contextlib.suppress(OSError):
-            stamp.touch()
-
-
-CONFIG_CHECK = start_config_check()
+check_config_files()
 RUNS_OF = {d: detector_experiments(d) for d in DETECTORS}  # detector -> experiment ids it trains
 for _detector, _ids in RUNS_OF.items():
     check_kd_variants(_detector, _ids)
@@ -621,7 +542,7 @@ TRAIN_PRIORITY = {"voxel_rcnn": 2, "dsvt_p": 1}
 
 
 def handoff_dir(wildcards):
-    """A run's hand-over folder (lerojd.handoff): its training's test predictions and metrics, undeclared."""
+    """A run's hand-over folder (lerojd.training.handoff): its training's test predictions and metrics, undeclared."""
     return f"{run_dir(wildcards.detector, wildcards.experiment, wildcards.seed)}/handoff"
 
 

@@ -110,8 +110,8 @@ def apply_vod_root(config):
 
 def thinout_strategies(config, repo_path):
     """The registered thin-out strategies once `thinout.plugins` are loaded; every configured strategy must be
-    one (the schema checks the name's form only: the registry in lerojd.thinout is the list)."""
-    from lerojd import thinout
+    one (the schema checks the name's form only: the registry in lerojd.data.thinout is the list)."""
+    from lerojd.data import thinout
 
     for plugin in config["thinout"]["plugins"]:
         if not Path(repo_path(plugin)).is_file():
@@ -121,7 +121,7 @@ def thinout_strategies(config, repo_path):
         if name not in thinout.REGISTRY:
             raise ValueError(
                 f"config thinout.strategies: {name!r} is not a registered thin-out strategy (registered: "
-                f"{', '.join(thinout.STRATEGIES)}); register one with @lerojd.thinout.register in lerojd/thinout.py "
+                f"{', '.join(thinout.STRATEGIES)}); register one with @lerojd.data.thinout.register in lerojd/data/thinout.py "
                 "or in a Python file listed in thinout.plugins"
             )
     return tuple(thinout.STRATEGIES)

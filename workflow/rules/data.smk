@@ -5,7 +5,7 @@ if config["data"]["source"] == "synth":
 
     rule synth:
         input:
-            code=code_dirs("lerojd/data/synth") + code("lerojd/commands/synth.py"),
+            code=code("synth"),
         output:
             root=directory(f"{DATA}/vod"),
             summary=f"{DATA}/vod.json",
@@ -27,7 +27,7 @@ else:
 
     rule link_vod:
         input:
-            code=code("lerojd/commands/link_vod.py"),
+            code=code("link_vod"),
         output:
             root=directory(f"{DATA}/vod"),
         params:
@@ -46,7 +46,7 @@ else:
 rule split:
     input:
         root=f"{DATA}/vod",
-        code=code("lerojd/data/split.py", "lerojd/commands/split.py"),
+        code=code("split"),
     output:
         **split_files(),
         record=f"{DATA}/split/split.json",
@@ -73,9 +73,7 @@ rule dedup:
     input:
         unpack(lambda wc: split_files()),
         root=f"{DATA}/vod",
-        code=code(
-            "lerojd/data/dedup.py", "lerojd/data/thinned.py", "lerojd/data/calib.py", "lerojd/commands/dedup.py"
-        ),
+        code=code("dedup"),
     output:
         base=f"{DATA}/base/indices.npz",
         manifest=f"{DATA}/base/manifest.json",
@@ -102,7 +100,7 @@ rule thin:
         unpack(thin_parent),
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
-        code=code("lerojd/thinout.py", "lerojd/data/thinned.py", "lerojd/commands/thin.py"),
+        code=code("thin"),
         plugins=PLUGINS,
     output:
         indices=thin_path("{strategy}", "{den}"),
@@ -132,7 +130,7 @@ rule fig_thinout:
         root=f"{DATA}/vod",
         base=f"{DATA}/base/indices.npz",
         test=f"{DATA}/split/test.txt",
-        code=code("lerojd/report/fig_thinout.py", "lerojd/report/figures.py", "lerojd/commands/fig_thinout.py"),
+        code=code("fig_thinout"),
         plugins=PLUGINS,
     output:
         png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst"),
@@ -162,7 +160,7 @@ rule fig_frame:
     input:
         root=f"{DATA}/vod",
         test=f"{DATA}/split/test.txt",
-        code=code("lerojd/report/fig_frame.py", "lerojd/report/figures.py", "lerojd/commands/fig_frame.py"),
+        code=code("fig_frame"),
     output:
         png=report(f"{PAPER}/example_frame.png", category="Figures", caption="../report/example_frame.rst"),
         pdf=f"{PAPER}/example_frame.pdf",

@@ -3,7 +3,7 @@
 # training's own test evaluation in metrics.json is not used: it scores unrounded boxes, while these score
 # the prediction files; both, and the training's epoch selection on val, use the same `evaluation.*`).
 # Both rules take over what the training wrote into its hand-over folder when their call is the one it was
-# written for (lerojd.handoff): the same files, without a second process that loads torch, model and frames.
+# written for (lerojd.training.handoff): the same files, without a second process that loads torch, model and frames.
 
 
 rule evaluation_regions:

@@ -2,8 +2,6 @@
 # paired-bootstrap CIs of the differences the tables report, then the tables and figures under
 # results/paper/. Tables and figures read only the CSVs (and the manifest, for names and chains).
 
-REPORT_CODE = code_dirs("lerojd/report")
-
 
 # The report's landing text (beside Snakemake's rule graph): the study in one line and a link to every
 # result. Captions are Jinja templates over the config (workflow/report/*.rst), so they say what this
@@ -49,7 +47,7 @@ rule aggregate:
         manifest="results/experiments.json",
         test=all_runs("test_metrics.json"),
         train=all_runs("metrics.json"),
-        code=REPORT_CODE + code("lerojd/commands/aggregate.py"),
+        code=code("aggregate"),
     output:
         metrics=report("results/metrics.csv", category="Data", caption="../report/metrics.rst"),
         runs="results/runs.csv",
@@ -100,7 +98,7 @@ rule bootstrap:
 rule bootstrap_table:
     input:
         parts=[f"results/bootstrap/{d}/{e}.csv" for d in DETECTORS for e in COMPARISONS[d]],
-        code=code("lerojd/commands/bootstrap.py"),
+        code=code("bootstrap"),
     output:
         "results/bootstrap.csv",
     threads: 1
@@ -121,7 +119,7 @@ if paper_tables():
             manifest="results/experiments.json",
             metrics="results/metrics.csv",
             bootstrap="results/bootstrap.csv",
-            code=REPORT_CODE + code("lerojd/commands/tables.py"),
+            code=code("tables"),
         output:  # the report shows each table's HTML page (its viewer offers Markdown only as a download)
             [report(p, category="Tables", caption=f"../report/{table_caption(p)}.rst")
              if p.endswith(".html") else p for p in paper_tables()],
@@ -146,7 +144,7 @@ if "fig3_mstm_vs_sstm" in " ".join(result_figures()):
             manifest="results/experiments.json",
             metrics="results/metrics.csv",
             bootstrap="results/bootstrap.csv",
-            code=REPORT_CODE + code("lerojd/commands/fig_mstm.py"),
+            code=code("fig_mstm"),
         output:
             png=report(f"{PAPER}/fig3_mstm_vs_sstm.png", category="Figures", caption="../report/fig3.rst"),
             pdf=f"{PAPER}/fig3_mstm_vs_sstm.pdf",
@@ -175,7 +173,7 @@ if qualitative_experiments():
             manifest="results/experiments.json",
             root=f"{DATA}/vod",
             test=f"{DATA}/split/test.txt",
-            code=REPORT_CODE + code("lerojd/commands/fig_qualitative.py"),
+            code=code("fig_qualitative"),
         output:
             png=report(f"{PAPER}/qualitative_bev.png", category="Figures", caption="../report/qualitative.rst"),
             pdf=f"{PAPER}/qualitative_bev.pdf",

@@ -5,7 +5,7 @@
 # frozen teacher's weights and the teacher's thinned set; it starts from the teacher's weights. Only the
 # final weights and metrics are declared outputs: epoch checkpoints live in a sibling folder passed through
 # params, so a killed job resumes instead of starting over (Snakemake deletes declared outputs before a rerun).
-# Likewise the run's test predictions and their evaluation (`--handoff`, lerojd.handoff): rules predict and
+# Likewise the run's test predictions and their evaluation (`--handoff`, lerojd.training.handoff): rules predict and
 # evaluate copy them when their own call is the one they were made for, and compute afresh otherwise.
 # Each detector trains with its own model, training and KD configuration files (`per_detector`, common.smk).
 
@@ -18,7 +18,7 @@ if MEASURED_DETECTORS:
             root=f"{DATA}/vod",
             train=f"{DATA}/split/train.txt",
             model_config=lambda wc: repo_path(detector_setting(wc.detector)["model_config"]),
-            code=code("lerojd/commands/anchor_heights.py", "lerojd/models/anchors.py", "lerojd/boxes.py"),
+            code=code("anchor_heights"),
         output:
             measured_model_config("{detector}"),
         wildcard_constraints:
@@ -67,7 +67,7 @@ rule train:
         mem_mb=4000,
     # The command's own output first: Snakemake shows a failed job's logs in this order and stops at the first
     # missing one (the per-epoch log does not exist when the training stops before it starts, e.g. refused
-    # by its run folder's lock, lerojd.runlock).
+    # by its run folder's lock, lerojd.runtime.runlock).
     log:
         progress=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/train.progress.log",  # progress, warnings
         train=f"{RUNS}/{{detector}}/{{experiment}}/seed{{seed}}/train.log",  # per-epoch log of lerojd train

@@ -71,13 +71,13 @@ properties:
     default: {}
     properties:
       strategies:
-        description: "registered strategies (lerojd.thinout.register: random, knn, voxel, and thinout.plugins')"
+        description: "registered strategies (lerojd.data.thinout.register: random, knn, voxel, and thinout.plugins')"
         type: array
         items: {type: string, pattern: "^[a-z][a-z0-9_]*$"}
         uniqueItems: true
         default: [random, knn, voxel]
       plugins:
-        description: "Python files that register more strategies with @lerojd.thinout.register"
+        description: "Python files that register more strategies with @lerojd.data.thinout.register"
         type: array
         items: {type: string}
         default: []
@@ -134,7 +134,7 @@ properties:
     properties:
       config:
         description: >
-          training hyper-parameters, radar scans and augmentation (fields of lerojd.train_config.TrainConfig) of
+          training hyper-parameters, radar scans and augmentation (fields of lerojd.training.config.TrainConfig) of
           every detector whose per_detector train_config is null
         type: string
         default: config/train/small.yaml

@@ -28,7 +28,7 @@ from lerojd.data.synth.sensors import LidarSpec, RadarSpec, Rig
 from lerojd.data.vod import VOD_CLASSES, VodLayout, frame_id, write_frame_ids
 from lerojd.errors import LerojdError
 from lerojd.io import write_json
-from lerojd.parallel import map_frames
+from lerojd.runtime.parallel import map_frames
 
 SENSOR_DIRS = ("lidar", "radar", "radar_5frames")
 SEQUENCE_SPACING = 1000.0  # m between sequences' origins in the odometry frame: poses never join two

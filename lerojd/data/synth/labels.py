@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lerojd.boxes import box_corners, camera_to_sensor, sensor_to_camera
+from lerojd.data.boxes import box_corners, camera_to_sensor, sensor_to_camera
 from lerojd.data.calib import IMAGE_SIZE, project_to_image, transform_points
 from lerojd.data.vod import Labels
 
@@ -49,7 +49,7 @@ def frame_labels(boxes_world: np.ndarray, names: np.ndarray, visible: np.ndarray
 
     boxes_world (A, 7) actor boxes in the world frame; names (A,); visible, footprint (A,) lidar rays.
     Boxes go world -> ego (upright, yaw only) -> the label fields as VoD defines them, upright in the lidar
-    frame (lerojd/boxes.py); the 2D box is the projection of that labelled box's corners, as VoD computes it.
+    frame (lerojd/data/boxes.py); the 2D box is the projection of that labelled box's corners, as VoD computes it.
     """
     yaw_ego = np.arctan2(T_ego_world[1, 0], T_ego_world[0, 0])
     boxes = np.column_stack([transform_points(T_ego_world, boxes_world[:, :3]), boxes_world[:, 3:6],

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lerojd.boxes import box_corners
+from lerojd.data.boxes import box_corners
 from lerojd.data.synth.scene import CROWN, BoxSet
 from lerojd.data.synth.sensors import LidarSpec
 

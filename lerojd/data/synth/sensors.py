@@ -9,7 +9,7 @@ Lidar and radar carry small mounting rotations, as real calibrations do. The cam
 ego frame as VoD's camera is against its lidar (yaw -0.354, pitch -6.812, roll -0.872 deg: fitted to the
 rotation of VoD's lidar calibration to 5e-8), 1.30 m above the ground as VoD's poses place it; so upright
 objects are not upright in the KITTI camera frame, and the labels define boxes as VoD does, upright in the
-lidar frame (lerojd/boxes.py).
+lidar frame (lerojd/data/boxes.py).
 """
 
 from __future__ import annotations

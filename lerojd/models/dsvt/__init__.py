@@ -6,9 +6,8 @@ backbone), `bev_backbone` (BaseBEVResBackbone), `center_targets` and `center_hea
 losses, decoding) and `detector` (the assembly). `lerojd.models.registry` maps "dsvt_p" here.
 """
 
-from lerojd.models.dsvt.config import DSVTConfig
-from lerojd.models.dsvt.detector import Detector
+from lerojd import lazy_exports
 
-CONFIG = DSVTConfig  # lerojd.models.registry: this package's config class
-
-__all__ = ["CONFIG", "DSVTConfig", "Detector"]
+_EXPORTS = {"DSVTConfig": "lerojd.models.dsvt.config", "Detector": "lerojd.models.dsvt.detector"}
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__all__ = sorted(_EXPORTS)

@@ -12,10 +12,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
+from lerojd.config import build_dataclass
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
 from lerojd.models.config_io import DetectorConfigIO, check_class_order, grid_size
-from lerojd.train_config import build_dataclass
 
 HEAD_CODES = {"center": 2, "center_z": 1, "dim": 3, "rot": 2}  # regression maps of the CenterHead, in code order
 

@@ -15,7 +15,7 @@ from lerojd.models.dsvt.config import DSVTConfig
 from lerojd.models.dsvt.transformer import DSVT
 from lerojd.models.dsvt.vfe import DynamicPillarVFE
 from lerojd.models.scatter import PointPillarScatter
-from lerojd.precision import autocast
+from lerojd.runtime.precision import autocast
 
 
 class Detector(nn.Module):
@@ -38,14 +38,14 @@ class Detector(nn.Module):
         self.register_buffer("code_weights", torch.tensor(cfg.code_weights), persistent=False)
         self.register_buffer("iou_rectifier", torch.tensor(cfg.iou_rectifier), persistent=False)
         self.cell = (cfg.pillar_size[0] * cfg.feature_stride, cfg.pillar_size[1] * cfg.feature_stride)  # m per cell
-        self.precision = "fp32"  # "fp32" or "bf16" (lerojd.precision), set by whoever runs the model
+        self.precision = "fp32"  # "fp32" or "bf16" (lerojd.runtime.precision), set by whoever runs the model
 
     def forward(self, batch: dict[str, Any]) -> dict[str, Tensor]:
         """batch["points"] (N, 10) [sample index, common layout], radar frame -> the head's maps
         {"hm": (B, K, H, W), "center": (B, 2, H, W), "center_z", "dim", "rot"[, "iou"]} (float32) and
         "bev_features" (B, C, H, W) (compute dtype, channels-last), B = len(batch["frames"])."""
         batch_size = len(batch["frames"])
-        features, coords = self.vfe(batch["points"])  # float32, as the PointPillars VFE (lerojd.precision)
+        features, coords = self.vfe(batch["points"])  # float32, as the PointPillars VFE (lerojd.runtime.precision)
         with autocast(self.precision, features.device):
             x, coords = self.dsvt(features, coords)
             canvas = self.scatter(x, coords, batch_size)

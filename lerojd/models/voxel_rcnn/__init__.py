@@ -1,9 +1,9 @@
 """Voxel R-CNN (Deng et al., AAAI 2021) in pure PyTorch, OpenPCDet's 3-class KITTI configuration
 (docs/voxel_rcnn.md). `lerojd.models.registry` maps the detector name "voxel_rcnn" to this package."""
 
-from lerojd.models.voxel_rcnn.config import PoolGroup, VoxelRCNNConfig
-from lerojd.models.voxel_rcnn.detector import Detector
+from lerojd import lazy_exports
 
-CONFIG = VoxelRCNNConfig  # lerojd.models.registry: this package's config class
-
-__all__ = ["CONFIG", "Detector", "PoolGroup", "VoxelRCNNConfig"]
+_EXPORTS = {"VoxelRCNNConfig": "lerojd.models.voxel_rcnn.config", "PoolGroup": "lerojd.models.voxel_rcnn.config",
+            "Detector": "lerojd.models.voxel_rcnn.detector"}
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__all__ = sorted(_EXPORTS)

@@ -24,7 +24,7 @@ from lerojd.models.voxel_rcnn.config import VoxelRCNNConfig
 from lerojd.models.voxel_rcnn.proposals import bounded_rotated_nms, roi_targets, sample_rois, select_proposals
 from lerojd.models.voxel_rcnn.roi_head import RoIHead, decode_refined, rcnn_loss
 from lerojd.ops.sparse_conv import SparseVolume
-from lerojd.precision import autocast
+from lerojd.runtime.precision import autocast
 
 
 class Detector(nn.Module):
@@ -45,7 +45,7 @@ class Detector(nn.Module):
         self.roi_head = RoIHead(cfg)
         register_anchor_buffers(self, cfg)
         self.register_buffer("rcnn_code_weights", torch.tensor(cfg.rcnn_code_weights), persistent=False)
-        self.precision = "fp32"  # "fp32" or "bf16" (lerojd.precision), set by whoever runs the model
+        self.precision = "fp32"  # "fp32" or "bf16" (lerojd.runtime.precision), set by whoever runs the model
 
     def forward(self, batch: dict[str, Any]) -> dict[str, Tensor]:
         """batch["points"] (N, 10) [sample index, common layout] radar frame (and, in training,
@@ -56,7 +56,7 @@ class Detector(nn.Module):
         batch_size = len(batch["frames"])
         feats, coords = self.vfe(batch["points"])
         device = feats.device
-        with autocast(self.precision, device):  # the mean VFE's averages stay float32 (lerojd.precision)
+        with autocast(self.precision, device):  # the mean VFE's averages stay float32 (lerojd.runtime.precision)
             levels, out = self.backbone3d(SparseVolume(feats, coords, c.sparse_shape, batch_size))
             bev = self.backbone(height_compression(out))
             rpn = self.head(bev)

@@ -3,7 +3,7 @@
 `evaluate(gt, predictions, regions=DEFAULT_REGIONS, recall_points=11, iou=VOD_IOU, min_height=40.0)`
 returns {region: {class: {"3d": AP, "bev": AP}, "mAP": {"3d": .., "bev": ..}}} in percent;
 `evaluate_folder` does the same for a folder of prediction files and writes the metrics JSON (`lerojd
-evaluate`, and a training's hand-over of its test evaluation, lerojd.handoff).
+evaluate`, and a training's hand-over of its test evaluation, lerojd.training.handoff).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from lerojd.data.predictions import frame_files, read_prediction_file
 from lerojd.data.vod import read_frame_ids, read_labels
 from lerojd.errors import DataError
 from lerojd.evaluation import (
@@ -24,7 +25,6 @@ from lerojd.evaluation import (
 )
 from lerojd.evaluation.protocol import load_regions_file
 from lerojd.io import verify_folder_manifest, write_json
-from lerojd.predictions import frame_files, read_prediction_file
 
 __all__ = [
     "DEFAULT_REGIONS", "KITTI_IOU", "VOD_IOU", "Region", "evaluate", "evaluate_folder", "iou_set",

@@ -2,7 +2,7 @@
 
 One call of `train(spec)`:
 1. resolve the run (train + model config, modality, stage) and its digest; seed every RNG;
-2. build the train / val / test datasets (lerojd.datasets) and the detector (lerojd.models);
+2. build the train / val / test datasets (lerojd.data.dataset) and the detector (lerojd.models);
 3. initialise: `--init` weights (the MSTM chain, KD students), optionally the release's continuation of
    the previous stage's optimiser and one-cycle schedule (`continue_schedule`); or resume this run from
    `checkpoint_dir/last.pt` when an earlier, killed run of the same command left one;
@@ -14,10 +14,10 @@ One call of `train(spec)`:
    end the run at once) nor before the first validated epoch;
 5. evaluate the selected (best) weights on test; write the weights, the metrics JSON and the log; with
    `handoff`, also the test prediction files and their evaluation for `lerojd predict` / `lerojd evaluate`
-   to take over (lerojd.handoff).
+   to take over (lerojd.training.handoff).
 
 Resumability: the loader order and every augmentation draw are pure functions of (seed, epoch, index)
-(lerojd.datasets), and `last.pt` holds the model, optimiser, step, RNG states and trainer history at an
+(lerojd.data.dataset), and `last.pt` holds the model, optimiser, step, RNG states and trainer history at an
 epoch boundary, so a killed run restarted with the same command ends with the same weights and metrics
 (all but the wall time) as an uninterrupted one.
 """
@@ -36,20 +36,22 @@ from pathlib import Path
 import torch
 from tqdm import tqdm
 
-from lerojd import checkpoint, devices, handoff, runlock
+from lerojd.config import digest
+from lerojd.data.dataset import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
+from lerojd.data.predictions import detections_to_labels, write_prediction_folder
 from lerojd.data.vod import Labels, VodLayout, read_frame_ids
-from lerojd.datasets import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
 from lerojd.errors import ConfigError, LerojdError
-from lerojd.evaluate import DEFAULT_REGIONS, Region, evaluate, evaluate_folder
+from lerojd.evaluation.folder import DEFAULT_REGIONS, Region, evaluate, evaluate_folder
 from lerojd.io import file_digest, write_json, write_text
 from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, teacher_assembler
 from lerojd.models import batch_to, build_detector, collate
 from lerojd.models.config import ModelConfig
-from lerojd.precision import resolve_precision
-from lerojd.predictions import detections_to_labels, write_prediction_folder
-from lerojd.schedule import one_cycle
-from lerojd.train_config import TrainConfig, digest
-from lerojd.weight_average import WeightAverage
+from lerojd.runtime import devices, runlock
+from lerojd.runtime.precision import resolve_precision
+from lerojd.training import checkpoint, handoff
+from lerojd.training.config import TrainConfig
+from lerojd.training.ema import WeightAverage
+from lerojd.training.schedule import one_cycle
 
 MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")  # the sample keys the detector's collate takes
 
@@ -81,7 +83,8 @@ class RunSpec:
     regions: dict[str, Region] = field(default_factory=lambda: dict(DEFAULT_REGIONS))  # name -> camera-frame region
     recall_points: int = 11  # 11 (VoD) or 40
     regions_file: Path | None = None  # the file `regions` was read from (None: the defaults), for the hand-over key
-    handoff: Path | None = None  # folder of the test predictions and metrics handed over (lerojd.handoff); None: none
+    # folder of the test predictions and metrics handed over (lerojd.training.handoff); None: none
+    handoff: Path | None = None
 
 
 def resolved_config(spec: RunSpec) -> dict:
@@ -112,7 +115,7 @@ class _TqdmHandler(logging.Handler):
 def make_logger(path: Path, echo: bool) -> logging.Logger:
     """A logger appending to `path` (a resumed run continues the same log), echoed on stderr if `echo`."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    logger = logging.getLogger(f"lerojd.train.{path.resolve()}")
+    logger = logging.getLogger(f"lerojd.training.engine.{path.resolve()}")
     logger.handlers.clear()
     logger.setLevel(logging.INFO)
     logger.propagate = False
@@ -151,7 +154,7 @@ def keep_log_history(spec: RunSpec, log: logging.Logger) -> None:
 def restore_log(spec: RunSpec, log: logging.Logger) -> None:
     """Write the whole history into `spec.log` again as the run ends: another Snakemake that planned this job
     too (after the lock wipe, README "When something goes wrong") deletes the declared log as it prepares its
-    own job, before lerojd.runlock refuses it; the lines this process wrote went to the deleted file."""
+    own job, before lerojd.runtime.runlock refuses it; the lines this process wrote went to the deleted file."""
     history, declared = log_history_path(spec), Path(spec.log)
     if history.is_file() and history.resolve() != declared.resolve():
         for handler in log.handlers:
@@ -267,7 +270,7 @@ def evaluate_split(model, dataset: DetectionDataset, gt: dict[str, Labels], devi
 
 def hand_over_test(spec: RunSpec, frames: list[str], labels: dict[str, Labels]) -> None:
     """Write the test prediction files and their evaluation into `spec.handoff` as `lerojd predict` and
-    `lerojd evaluate` write them, each under the key of the call the workflow makes (lerojd.handoff)."""
+    `lerojd evaluate` write them, each under the key of the call the workflow makes (lerojd.training.handoff)."""
     folder, split_file = Path(spec.handoff), Path(spec.split_dir) / "test.txt"
     handoff.clear(folder)
     predictions = folder / handoff.PREDICTIONS
@@ -417,7 +420,7 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
                 raise LerojdError(f"{spec.init}: its one-cycle schedule has ended; nothing left to continue")
         log.info("initialised from %s (continue schedule: %s, step %d of %d)", spec.init,
                  spec.continue_schedule, step, total_steps)
-    # the weights that val, test and the outputs see: an EMA of the trained ones, or those (lerojd.weight_average)
+    # the weights that val, test and the outputs see: an EMA of the trained ones, or those (lerojd.training.ema)
     ema = WeightAverage(model, cfg.ema_decay) if cfg.ema_decay > 0 else None
     evaluated = model if ema is None else ema.averaged
     state, epoch = new_trainer_state(), 0

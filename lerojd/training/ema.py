@@ -28,7 +28,7 @@ def warmup_decay(decay: float, updates: int) -> float:
 
 class WeightAverage:
     """EMA of `model`'s state; `averaged` is a frozen copy of the model holding it. A checkpoint keeps
-    `averaged`'s state as its "model" and `updates` as "ema_updates" (lerojd.train restores both)."""
+    `averaged`'s state as its "model" and `updates` as "ema_updates" (lerojd.training.engine restores both)."""
 
     def __init__(self, model: nn.Module, decay: float):
         if not 0.0 < decay < 1.0:

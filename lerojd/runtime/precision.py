@@ -22,12 +22,14 @@ from __future__ import annotations
 import contextlib
 from functools import lru_cache
 from pathlib import Path
-
-import torch
+from typing import TYPE_CHECKING
 
 from lerojd.errors import ConfigError
 
 PRECISIONS = ("auto", "bf16", "fp32")
+if TYPE_CHECKING:
+    import torch
+
 CPU_BF16_FLAGS = ("amx_bf16", "avx512_bf16")  # /proc/cpuinfo names of the units that make bf16 fast
 
 
@@ -46,6 +48,8 @@ def cpu_flags() -> frozenset[str]:
 
 def fast_bf16(device: torch.device) -> bool:
     """Whether `device` has hardware bf16 matrix arithmetic that beats fp32."""
+    import torch  # here: the precision names above are read by configs that must load without torch
+
     if device.type == "cuda":
         return torch.cuda.is_available() and torch.cuda.is_bf16_supported()
     if device.type == "cpu":
@@ -64,6 +68,8 @@ def resolve_precision(precision: str, device: torch.device) -> str:
 
 def autocast(precision: str, device: torch.device) -> contextlib.AbstractContextManager:
     """The autocast context of the detector's forward pass for a resolved precision."""
+    import torch
+
     if precision == "bf16":
         return torch.autocast(device.type, dtype=torch.bfloat16)
     return contextlib.nullcontext()

@@ -2,15 +2,16 @@
 
 A training ends with its selected model, the test frames and the evaluator in memory. `lerojd train
 --handoff DIR` writes that model's test prediction files and their evaluation into DIR, each beside a key:
-the digest of every input that fixes the result (the package's code, the weights, the split, the lidar index
+the digest of every input that fixes the result (the code the command runs, the weights, the split, the lidar index
 sets, the ground truth and the options). `lerojd predict --handoff DIR` and `lerojd evaluate --handoff DIR`
 compute the key of their own call and, when it is the stored one, copy the stored result instead of computing
 it again: the same files, without a second process that imports torch and reloads the model and the frames
 (the two jobs took 5.2 s a run in the study on a 2-core CPU, now about 0.2 s; docs/protocol.md, section 8.5).
 
-Any difference recomputes: another weights file, a changed module anywhere in the package (a post-processing
-change re-runs only prediction, and it predicts afresh), other options, a stored result that fails its
-checksums. This module imports neither torch nor the evaluator, so a hand-over costs a Python start-up.
+Any difference recomputes: another weights file, a changed module the command runs (its import closure,
+lerojd.runtime.code: the same files its workflow rule declares, so a post-processing change re-runs the
+prediction rule and it predicts afresh), other options, a stored result that fails its checksums. This
+module imports neither torch nor the evaluator, so a hand-over costs a Python start-up.
 
 What the key does not cover: the point clouds under the data root (it records the root's path). The
 weights' digest ties a stored result to the training that wrote it, which read that root; the workflow
@@ -30,6 +31,7 @@ from pathlib import Path
 from lerojd.data.vod import read_frame_ids
 from lerojd.errors import DataError
 from lerojd.io import FOLDER_MANIFEST, file_digest, sha256_file, verify_folder_manifest, write_json
+from lerojd.runtime.code import command_code, files_digest
 
 PREDICTIONS = "predictions"  # DIR/predictions/: the test prediction files (with their manifest)
 METRICS = "metrics.json"  # DIR/metrics.json: their evaluation, as `lerojd evaluate --out` writes it
@@ -37,14 +39,10 @@ CHECKSUM = "sha256"  # a stored file's checksum, in its key file
 
 
 @functools.cache
-def package_digest() -> str:
-    """SHA-256 over the path and bytes of every Python module of the installed lerojd package."""
-    package = Path(__file__).resolve().parent
-    h = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")):
-        h.update(path.relative_to(package).as_posix().encode() + b"\0")
-        h.update(path.read_bytes() + b"\0")
-    return h.hexdigest()
+def package_digest(command: str) -> str:
+    """The identity of the code `lerojd <command>` runs (lerojd.runtime.code): the files of its import closure,
+    the same files the workflow's rule declares as its code inputs."""
+    return files_digest(command_code(command))
 
 
 def predict_key(*, weights, data_root, split_file, base, thin, modality: str | None, batch_size: int | None,
@@ -52,7 +50,7 @@ def predict_key(*, weights, data_root, split_file, base, thin, modality: str | N
     """What fixes `lerojd predict`'s files (None options: the model's own modality, batch size, device); None
     when a file is missing (the prediction itself then says which)."""
     try:
-        return {"result": "predictions", "package": package_digest(), "weights": sha256_file(weights),
+        return {"result": "predictions", "package": package_digest("predict"), "weights": sha256_file(weights),
                 "data_root": str(Path(data_root).resolve()), "split": sha256_file(split_file),
                 "base": file_digest(base), "thin": file_digest(thin), "modality": modality, "batch_size": batch_size,
                 "device": device}
@@ -71,7 +69,7 @@ def evaluate_key(*, pred_dir, gt_dir, frames_file, regions_file, recall_points: 
         gt = hashlib.sha256()
         for frame in read_frame_ids(frames_file):
             gt.update(f"{frame} {sha256_file(Path(gt_dir) / f'{frame}.txt')}\n".encode())
-        return {"result": "metrics", "package": package_digest(),
+        return {"result": "metrics", "package": package_digest("evaluate"),
                 "predictions": sha256_file(Path(pred_dir) / FOLDER_MANIFEST), "ground_truth": gt.hexdigest(),
                 "frames": sha256_file(frames_file), "regions": file_digest(regions_file),
                 "recall_points": recall_points, "iou": iou}

@@ -19,36 +19,20 @@ before; together with `epoch_batches` this makes the loader order a pure functio
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from lerojd import augment
-from lerojd.boxes import box_corners, label_boxes_in_radar
+from lerojd.data import augment
+from lerojd.data.boxes import box_corners, label_boxes_in_radar
 from lerojd.data.calib import fov_mask, transform_points
-from lerojd.data.features import MODALITIES, lidar_features, radar_features
+from lerojd.data.features import AssemblyConfig, lidar_features, modality_sensors, radar_features
 from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import DETECTION_CLASSES, Labels, VodLayout, read_labels, read_lidar, read_radar
 from lerojd.errors import ConfigError, DataError
 
 POINT_COLUMNS = 9  # x y z rcs v_r v_r_comp time intensity is_radar (lerojd/data/features.py)
-
-
-@dataclass(frozen=True)
-class AssemblyConfig:
-    """How a frame's point cloud is put together from the files on disk."""
-
-    radar_scans: int = 5  # radar scans accumulated: 5 (`radar_5frames`, paper Sec. 4.1) or 1 (`radar`)
-    fov_only: bool = True  # keep only points that project into the camera image (release: True)
-
-
-def modality_sensors(modality: str) -> tuple[bool, bool]:
-    """(uses lidar, uses radar) of a modality; an unknown name is a ConfigError."""
-    if modality not in MODALITIES:
-        raise ConfigError(f"unknown modality {modality!r}; expected one of {', '.join(MODALITIES)}")
-    return "L" in modality, "R" in modality
 
 
 class FrameAssembler:
@@ -59,7 +43,8 @@ class FrameAssembler:
     """
 
     def __init__(self, layout: VodLayout, modality: str, base: IndexSet | None = None,
-                 thin: IndexSet | None = None, config: AssemblyConfig = AssemblyConfig()):
+                 thin: IndexSet | None = None,
+                 config: AssemblyConfig = AssemblyConfig()):  # noqa: B008 (frozen: one shared default is safe)
         self.use_lidar, self.use_radar = modality_sensors(modality)
         if thin is not None and not self.use_lidar:
             raise ConfigError(f"a thinned lidar index set makes no sense for modality {modality!r}")

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lerojd.boxes import box_corners, radar_boxes_to_camera
+from lerojd.data.boxes import box_corners, radar_boxes_to_camera
 from lerojd.data.calib import IMAGE_SIZE, FrameCalib, project_to_image, transform_points
 from lerojd.data.vod import DETECTION_CLASSES, Labels, format_labels, read_labels
 from lerojd.errors import DataError

@@ -11,9 +11,9 @@ running anything, and says per file what rebuilds it:
 - an epoch checkpoint (`checkpoints/last.pt`, `best.pt`) is no output, only what a killed training resumes
   from (a finished run keeps none): it is removed, and the rebuild runs that training again, from the start
   of its stage (its `weights.pt` is a target of the rebuild);
-- a run folder that a running command holds (lerojd.runlock) is not read: its files are being written. It is
+- a run folder that a running command holds (lerojd.runtime.runlock) is not read: its files are being written. It is
   named, with the holder, and counted as not checked; temporary files (`.<name>.tmp*`) are never read.
-- a run's hand-over folder (`handoff/`, lerojd.handoff) is not checked: the commands that use it check it and
+- a run's hand-over folder (`handoff/`, lerojd.training.handoff) is not checked: the commands that use it check it and
   compute afresh from a corrupt one.
 
 Also found: an output that is missing while what its job wrote beside it remains (a `weights.pt` deleted by
@@ -27,14 +27,15 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from lerojd import checkpoint, runlock
 from lerojd.data.indexsets import IndexSet
 from lerojd.errors import DataError
 from lerojd.io import FOLDER_MANIFEST, REBUILD_HINT, verify_folder_manifest
+from lerojd.runtime import runlock
+from lerojd.training import checkpoint
 
 INDEX_SET, INDEX_MANIFEST = "indices.npz", "manifest.json"  # lerojd dedup / thin: results/data/{base,thin/..}/
 WEIGHTS, TRAIN_METRICS, CHECKPOINTS = "weights.pt", "metrics.json", "checkpoints"  # a run folder, results/runs/
-# A run's hand-over folder (lerojd.handoff, workflow/rules/common.smk) is no output and is checked where it is
+# A run's hand-over folder (lerojd.training.handoff, workflow/rules/common.smk) is no output and is checked where it is
 # used: `lerojd predict` / `evaluate` compute afresh from a corrupt one. So it is not checked here.
 HANDOFF = "handoff"
 
@@ -78,7 +79,7 @@ def files(results: Path, pattern: str, busy: dict[Path, str]) -> list[Path]:
 
 
 def busy_folders(results: Path) -> dict[Path, str]:
-    """Folders whose lock (lerojd.runlock) a running command holds -> the holder."""
+    """Folders whose lock (lerojd.runtime.runlock) a running command holds -> the holder."""
     out = {}
     for lock in sorted(results.rglob(runlock.LOCK_FILE)):
         who = runlock.holder(lock.parent)

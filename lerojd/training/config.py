@@ -8,23 +8,18 @@ Sec. 4.1 "Training"); a YAML file sets any subset of the keys. Unknown keys, at 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import math
-import types
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from lerojd.augment import AugmentConfig
-from lerojd.datasets import AssemblyConfig
+from lerojd.config import build_dataclass, read_config_yaml
+from lerojd.data.augment import AugmentConfig
+from lerojd.data.features import AssemblyConfig
 from lerojd.errors import ConfigError
 from lerojd.io import plain
-from lerojd.precision import PRECISIONS
-from lerojd.schedule import ScheduleConfig
+from lerojd.runtime.precision import PRECISIONS
+from lerojd.training.schedule import ScheduleConfig
 
 STAGES = ("first", "refine")  # a first stage (or an SSTM) and an MSTM refinement stage
 SELECT_REGIONS = ("entire", "corridor", "sr", "mr")  # evaluator regions usable for model selection
@@ -53,11 +48,12 @@ class TrainConfig:
     cache_frames: bool = False  # keep assembled clouds in memory (mini-VoD: true; VoD: false)
     num_workers: int = 0  # DataLoader worker processes (0: load in the training process)
     deterministic: bool = True  # torch.use_deterministic_algorithms (identical runs on CPU)
-    ema_decay: float = 0.0  # EMA of the weights for val / test / outputs (lerojd.weight_average); 0: off (paper)
-    precision: str = "auto"  # detector forward in "bf16" autocast or "fp32"; "auto": bf16 where fast (lerojd.precision)
-    schedule: ScheduleConfig = field(default_factory=ScheduleConfig)  # adapted one-cycle (lerojd.schedule)
-    augment: AugmentConfig = field(default_factory=AugmentConfig)  # x-flip and scaling (lerojd.augment)
-    data: AssemblyConfig = field(default_factory=AssemblyConfig)  # radar scans, FOV filter (lerojd.datasets)
+    ema_decay: float = 0.0  # EMA of the weights for val / test / outputs (lerojd.training.ema); 0: off (paper)
+    # detector forward in "bf16" autocast or "fp32"; "auto": bf16 where fast (lerojd.runtime.precision)
+    precision: str = "auto"
+    schedule: ScheduleConfig = field(default_factory=ScheduleConfig)  # adapted one-cycle (lerojd.training.schedule)
+    augment: AugmentConfig = field(default_factory=AugmentConfig)  # x-flip and scaling (lerojd.data.augment)
+    data: AssemblyConfig = field(default_factory=AssemblyConfig)  # radar scans, FOV filter (lerojd.data.dataset)
 
     def __post_init__(self):
         for name in ("batch_size", "eval_batch_size", "max_epochs_first", "max_epochs_refine", "patience",
@@ -96,62 +92,6 @@ class TrainConfig:
         return build_dataclass(cls, data, where)
 
 
-def _coerce(value: Any, kind: Any, key: str) -> Any:
-    origin = typing.get_origin(kind)
-    if dataclasses.is_dataclass(kind):
-        return build_dataclass(kind, value, key)
-    if origin is tuple:
-        if not isinstance(value, list | tuple):
-            raise ConfigError(f"{key}: expected a list, got {value!r}")
-        return tuple(_coerce(v, typing.get_args(kind)[0], key) for v in value)
-    if origin in (typing.Union, types.UnionType):
-        return value
-    if kind is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(f"{key}: expected true or false, got {value!r}")
-        return value
-    if kind in (int, float, str):
-        if isinstance(value, bool) or (kind is int and isinstance(value, float) and not value.is_integer()):
-            raise ConfigError(f"{key}: expected a {kind.__name__}, got {value!r}")
-        try:
-            return kind(value)
-        except (TypeError, ValueError):
-            raise ConfigError(f"{key}: expected a {kind.__name__}, got {value!r}") from None
-    return value
-
-
-def build_dataclass(cls, data: Any, where: str):
-    """Dict -> dataclass `cls`, recursing into nested dataclass fields; unknown keys are errors."""
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where}: expected a mapping of keys, got {data!r}")
-    hints = typing.get_type_hints(cls)
-    names = [f.name for f in dataclasses.fields(cls)]
-    unknown = sorted(set(data) - set(names))
-    if unknown:
-        raise ConfigError(f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; "
-                          f"known: {', '.join(names)}")
-    kwargs = {k: _coerce(v, hints[k], f"{where}: key {k!r}") for k, v in data.items()}
-    try:
-        return cls(**kwargs)
-    except ValueError as err:
-        raise ConfigError(f"{where}: {err}") from None
-
-
-def read_config_yaml(path: str | Path, what: str) -> Any:
-    """The parsed YAML document of a config file (`yaml.safe_load`); unreadable files are a ConfigError."""
-    try:
-        return yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(f"{path}: cannot read the {what}: {err}") from None
-
-
 def load_train_config(path: str | Path) -> TrainConfig:
     """Read a train config YAML (a mapping of TrainConfig keys) into a validated TrainConfig."""
     return TrainConfig.from_dict(read_config_yaml(path, "train config"), where=str(path))
-
-
-def digest(obj: Any) -> str:
-    """SHA-256 of the canonical JSON of `obj` (sorted keys), e.g. the resolved run config."""
-    return hashlib.sha256(json.dumps(plain(obj), sort_keys=True, separators=(",", ":")).encode()).hexdigest()

@@ -1,0 +1,84 @@
+"""The code a command runs: the package files in the import closure of its module, read from the source (no
+module is imported, so this is torch-free and takes milliseconds).
+
+One notion of code identity for the workflow: each rule declares as inputs the closure of the `lerojd`
+command it runs (workflow/rules/common.smk), so that a change to any module the command can reach re-runs
+the rule's jobs, and nothing else does. An import counts wherever it stands (module top or inside a function:
+a lazy import runs too), and so does a string that names a package module exactly, as the lazy re-exports
+(`lerojd.lazy_exports`) and the detector registry load modules by name. Every package a module sits in counts
+as well: Python runs its `__init__` first. tests/test_workflow_dag.py checks the closure against the modules a
+command really imports.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+from functools import cache
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parents[1]  # lerojd/
+ROOT = PACKAGE.parent
+
+
+def module_file(name: str) -> Path | None:
+    """The source file of package module `name` (a package's __init__.py), or None if it is none."""
+    if name != "lerojd" and not name.startswith("lerojd."):
+        return None
+    base = ROOT / name.replace(".", "/")
+    for path in (base.with_suffix(".py"), base / "__init__.py"):
+        if path.is_file():
+            return path
+    return None
+
+
+@cache
+def direct_imports(name: str) -> frozenset[str]:
+    """The package modules module `name` names: its imports and the strings that are exactly a module name."""
+    path = module_file(name)
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            out.add(node.module)
+            out |= {f"{node.module}.{a.name}" for a in node.names}  # `from pkg import module`
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value.startswith("lerojd."):
+            out.add(node.value)
+    return frozenset(m for m in out if module_file(m) is not None)
+
+
+def _with_packages(name: str) -> set[str]:
+    parts = name.split(".")
+    return {".".join(parts[:i]) for i in range(1, len(parts) + 1)}
+
+
+def import_closure(*modules: str) -> list[Path]:
+    """Sorted source files of `modules` and of every package module they reach."""
+    seen: set[str] = set()
+    todo = [p for m in modules for p in _with_packages(m)]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        for other in direct_imports(name):
+            todo += [p for p in _with_packages(other) if p not in seen]
+    return sorted(module_file(m) for m in seen)
+
+
+def files_digest(files, root: Path = ROOT) -> str:
+    """SHA-256 over the path (relative to `root`) and bytes of every file: the identity of that code."""
+    h = hashlib.sha256()
+    for path in sorted(Path(f) for f in files):
+        h.update(path.relative_to(root).as_posix().encode() + b"\0")
+        h.update(path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def command_code(command: str) -> list[str]:
+    """The files a `lerojd <command>` call runs: the CLI's own and the closure of lerojd.commands.<command>."""
+    module = f"lerojd.commands.{command.replace('-', '_')}"
+    if module_file(module) is None:
+        raise ValueError(f"no command module {module}")
+    return [str(p) for p in import_closure("lerojd.cli", module)]
