@@ -813,7 +813,7 @@ M("strided-non-integral-positions", "lerojd/ops/sparse_conv.py",
   "per_axis.append((o, (num == o * st[a]) & (o >= 0) & (o < out_shape[a])))",
   "per_axis.append((o, (o >= 0) & (o < out_shape[a])))", (SC,),
   "a strided conv also links inputs that fall between output sites")
-M("conv-output-one-short", "lerojd/ops/sparse_conv.py",
+M("conv-output-one-short", "lerojd/ops/shapes.py",
   "(n + 2 * p - k) // s + 1 for n", "(n + 2 * p - k) // s for n", (SC,), "the output grid is one site short per axis")
 M("neighbour-past-the-top-edge", "lerojd/ops/sparse_conv.py",
   "((coords[:, 1 + a, None] + d) < index.shape[a])", "((coords[:, 1 + a, None] + d) <= index.shape[a])",
@@ -1030,13 +1030,13 @@ M("first-val-epoch-past-the-limit", "lerojd/training/config.py",
   "return min(max_epochs, max(1, math.ceil(self.val_from * max_epochs)))",
   "return max(1, math.ceil(self.val_from * max_epochs) + 1)", (TR,),
   "val_from 1 validates no epoch of the stage")
-M("digest-depends-on-key-order", "lerojd/training/config.py",
+M("digest-depends-on-key-order", "lerojd/config.py",
   'json.dumps(plain(obj), sort_keys=True, separators=(",", ":"))', 'json.dumps(plain(obj), separators=(",", ":"))',
   ("tests/test_train_config.py",), "the config digest changes with the order of the keys")
-M("unknown-keys-reversed", "lerojd/training/config.py",
+M("unknown-keys-reversed", "lerojd/config.py",
   "unknown = sorted(set(data) - set(names))", "unknown = sorted(set(names) - set(data))",
   (f"{TR}::test_bad_config_keys_are_errors",), "unknown keys pass, and a config missing keys is refused")
-M("config-floats-truncated-to-int", "lerojd/training/config.py",
+M("config-floats-truncated-to-int", "lerojd/config.py",
   "if isinstance(value, bool) or (kind is int and isinstance(value, float) and not value.is_integer()):",
   "if isinstance(value, bool):", ("tests/test_train_config.py",), "batch_size: 2.5 is read as 2")
 
@@ -1128,7 +1128,7 @@ M("check-config-path-split-at-the-last-equals", "lerojd/commands/check_config.py
 M("check-config-empty-key-or-path-accepted", "lerojd/commands/check_config.py",
   "if not sep or not key or not path:", "if not sep:", (CC,), "'=PATH' and 'KEY=' are accepted")
 M("check-config-model-scale-ignored", "lerojd/commands/check_config.py",
-  "check(key, load_model_config, path, args.scale)", 'check(key, load_model_config, path, "small")', (CC,),
+  "check(key, load_model_config, path, scale)", 'check(key, load_model_config, path, "small")', (CC,),
   "model configs are read at the small scale whatever --scale says")
 M("check-config-kd-read-as-training-config", "lerojd/commands/check_config.py",
   "check(key, load_kd_config, path)", "check(key, load_train_config, path)", (CC,),
@@ -1811,6 +1811,21 @@ M("record-flatten-empty-mapping-dropped", "lerojd/study/record.py",
 M("record-list-truncation-off-by-one", "lerojd/study/record.py",
   "if len(diffs) > shown:", "if len(diffs) > shown + 1:", (REC,),
   "one key past the shown ones is neither shown nor counted")
+
+# --- lerojd/runtime/code.py, lerojd/ops/shapes.py (issue 32) ------------------------------------------------
+CODE_ID, SHAPES = "tests/test_code_identity.py", "tests/test_sparse_conv.py"
+M("closure-skips-module-names-in-strings", "lerojd/runtime/code.py",
+  'elif isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value.startswith("lerojd."):',
+  "elif False:", (CODE_ID,), "the detectors the registry loads by name are not part of the training's code")
+M("closure-skips-enclosing-packages", "lerojd/runtime/code.py",
+  'return {".".join(parts[:i]) for i in range(1, len(parts) + 1)}', "return {name}", (CODE_ID,),
+  "a package's __init__, run before its modules, is not part of the code")
+M("as-triple-reversed", "lerojd/ops/shapes.py",
+  "else tuple(v)  # type: ignore[return-value]", "else tuple(v)[::-1]  # type: ignore[return-value]", (SHAPES,),
+  "a kernel size given per axis is read x, y, z")
+M("conv-output-ignores-padding", "lerojd/ops/shapes.py",
+  "(n + 2 * p - k) // s + 1 for n", "(n - k) // s + 1 for n", (SHAPES,),
+  "the output grid of a padded convolution is computed without its padding")
 
 MUTANTS: tuple[Mutant, ...] = (*ISSUE7, *_ADDED)
 
