@@ -31,6 +31,7 @@ STAGES: dict[str, tuple[str, str]] = {
     "aggregate": ("aggregate", "every run's metrics JSONs -> results/metrics.csv (tidy) and runs.csv"),
     "bootstrap": ("bootstrap", "paired-bootstrap 95 per cent CIs of AP differences to a baseline"),
     "tables": ("tables", "the paper's tables (md, tex, csv) and their _vs_paper companions"),
+    "claims": ("claims", "the reproduction verdicts: each claim of the paper judged on the study's CIs"),
     "fig-mstm": ("fig_mstm", "paper Fig. 3: MSTM vs SSTM over the lidar fractions"),
     "fig-qualitative": ("fig_qualitative", "ground truth and radar-only detections in BEV for test frames"),
     "check-config": ("check_config", "read training, KD and model config files as a training would (planning)"),

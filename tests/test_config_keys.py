@@ -182,7 +182,7 @@ CONSUMERS = {
     "split.ranges": {"split"},
     "dedup.crop": {"dedup"},
     "dedup.crop_frame": {"dedup"},
-    "thinout.strategies": {"bootstrap_table", "experiment_manifest", "fig_thinout"},
+    "thinout.strategies": {"bootstrap_table", "claims", "experiment_manifest", "fig_thinout"},
     "thinout.plugins": {"fig_thinout", "thin"},
     "thinout.seed": {"thin"},
     "thinout.voxel_size": {"thin"},
@@ -206,11 +206,11 @@ CONSUMERS = {
     "experiments.mstm.continue_schedule": {"train"},
     "experiments.teachers.datasets": {"experiment_manifest"},
     "experiments.kd.config": {"train"},
-    "report.bootstrap_resamples": {"bootstrap"},
-    "report.bootstrap_seed": {"bootstrap"},
+    "report.bootstrap_resamples": {"bootstrap", "claim_bootstrap"},
+    "report.bootstrap_seed": {"bootstrap", "claim_bootstrap"},
     "report.qualitative_frames": {"fig_qualitative"},
     "report.qualitative_strategy": {"fig_qualitative"},
-    "evaluation.recall_points": {"bootstrap", "evaluate", "train"},
+    "evaluation.recall_points": {"bootstrap", "claim_bootstrap", "evaluate", "train"},
     "evaluation.regions": {"evaluation_regions"},
 }
 

@@ -60,3 +60,20 @@ def test_detections_are_drawn_from_the_score_threshold_up(tmp_path, captured):
     assert drawn["names"] == ["Car", "Pedestrian"]
     np.testing.assert_allclose(drawn["boxes"][:, :2], boxes[[0, 2], :2], atol=0.01)
     assert len(drawn["gt"]) == len(vod["truth"][frame][0])
+
+
+def test_busiest_names_the_default_choice_of_frames(tmp_path, captured):
+    vod = write_tiny_vod(tmp_path / "vod", n_frames=4, split=(1, 1, 2))
+    (tmp_path / "pred").mkdir()
+    manifest = {"runs_dir": "runs", "detectors": ["pointpillars"], "seeds": [0],
+                "experiments": [{"id": "sstm-R", "chain": ["R"], "method": "sstm"}]}
+    (tmp_path / "manifest.json").write_text(json.dumps(manifest))
+    base = ["fig-qualitative", "--data-root", str(vod["root"]), "--frames", str(vod["split_dir"] / "test.txt"),
+            "--experiments", str(tmp_path / "manifest.json"), "--models", f"sstm-R={tmp_path / 'pred'}",
+            "--out-png", str(tmp_path / "q.png"), "--out-pdf", str(tmp_path / "q.pdf")]
+    assert lerojd(base) == 0 and lerojd([*base, "--frame", "busiest"]) == 0
+    test = (vod["split_dir"] / "test.txt").read_text().split()
+    assert lerojd([*base, "--frame", test[-1]]) == 0
+    default, busiest, given = (call[1] for call in captured)
+    assert default == busiest == [f"frame {f}" for f in command.busiest_frames(VodLayout(vod["root"]), test)]
+    assert given == [f"frame {test[-1]}"]

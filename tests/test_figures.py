@@ -92,8 +92,17 @@ def test_example_frame_has_both_colour_bars_and_no_blank_band(tmp_path):
 
 
 def _legend_colours(legend) -> dict[str, tuple]:
-    return {t.get_text(): to_rgba(h.get_color()) for t, h in zip(legend.get_texts(), legend.legend_handles,
-                                                                   strict=True)}
+    return {t.get_text(): to_rgba(h.get_color() if hasattr(h, "get_color") else h.get_facecolor())
+            for t, h in zip(legend.get_texts(), legend.legend_handles, strict=True)}
+
+
+def test_the_qualitative_legend_lists_the_classes_drawn_only():
+    lidar, radar = _scene(np.random.default_rng(2))
+    panel = {"radar": radar, "gt": np.array([[10.0, 0.0, -0.5, 4.0, 1.8, 1.5, 0.0]]), "gt_names": ["Car"],
+             "boxes": np.array([[20.0, 0.0, -0.5, 0.8, 0.6, 1.7, 0.0]]), "names": ["Pedestrian"]}
+    legend = fig_qualitative.detections_figure([[panel]], ["frame 00008"], ["R"]).legends[0]
+    assert [t.get_text() for t in legend.get_texts()] == ["ground truth (filled)", "detection (outline)", "Car",
+                                                           "Pedestrian"]
 
 
 def test_every_figure_colours_a_class_alike_and_the_qualitative_titles_are_typeset():
@@ -102,7 +111,9 @@ def test_every_figure_colours_a_class_alike_and_the_qualitative_titles_are_types
     names = [notation(["R"], "sstm", "mathtext"),
              notation(["RL-f1", "RL-voxel-f2", "RL-voxel-f4", "R"], "mstm", "mathtext")]
     assert names == ["R$^{\\mathrm{SSTM}}$", "RL$^{\\mathrm{MSTM}}_{\\mathrm{1–1/4\\ /\\ vox}}$ → R"]
-    panel = {"radar": radar, "gt": np.zeros((0, 7)), "boxes": np.zeros((0, 7)), "names": []}
+    three = np.array([[10.0 * k, 0.0, -0.5, 2.0, 1.0, 1.5, 0.0] for k in (1, 2, 3)])
+    panel = {"radar": radar, "gt": three, "gt_names": ["Car", "Pedestrian", "Cyclist"], "boxes": np.zeros((0, 7)),
+             "names": []}
     qualitative = fig_qualitative.detections_figure([[panel, panel]], ["frame 00008"], names)
     qualitative.draw_without_rendering()  # mathtext parses
     assert [ax.get_title() for ax in qualitative.axes] == names
@@ -125,3 +136,11 @@ def test_a_figure_names_its_data_and_frame(tmp_path):
     assert chosen_frame(None, test) == "00007" and chosen_frame("00042", test) == "00042"
     with pytest.raises(LerojdError, match="no frame given"):
         chosen_frame(None, None)
+
+
+def test_first_names_the_default_frame(tmp_path):
+    from lerojd.report.figures import chosen_frame
+
+    (tmp_path / "test.txt").write_text("00007\n00003\n")
+    assert chosen_frame("first", tmp_path / "test.txt") == chosen_frame(None, tmp_path / "test.txt") == "00007"
+    assert chosen_frame("00003", tmp_path / "test.txt") == "00003"

@@ -34,3 +34,19 @@ def test_differences_star_intervals_that_exclude_zero():
     assert lines["b-down"].rstrip(" |").endswith("*")
     assert not lines["c-zero"].rstrip(" |").endswith("*")
     assert "50 resamples" in text
+
+
+def test_the_axis_spans_the_studys_fractions_and_cuts_the_papers_curves_there():
+    import numpy as np
+
+    from lerojd.report.fig_mstm import figure
+
+    rows = [metric(e, region, ap) for region in ("entire", "sr", "mr")
+            for e, ap in (("sstm-L-f1", 40.0), ("mstm-L-voxel-f2", 38.0), ("sstm-L-voxel-f2", 35.0),
+                          ("mstm-L-voxel-f4", 30.0), ("sstm-L-voxel-f4", 31.0))]
+    fig = figure(curves(pd.DataFrame(rows), ["voxel"], [1, 2, 4]))
+    top, bottom = fig.axes[0], fig.axes[2]  # rows entire, SR, MR; the bottom one carries the tick labels
+    assert [t.get_text() for t in bottom.get_xticklabels()] == ["1", "1/2", "1/4"]
+    assert top.get_xlim()[1] < np.log2(8)
+    paper = [line for line in top.get_lines() if line.get_linestyle() == ":"]
+    assert paper and all(max(line.get_xdata()) == np.log2(4) for line in paper)  # the paper's voxel curves, cut

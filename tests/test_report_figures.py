@@ -8,8 +8,7 @@ from matplotlib.image import imread
 
 from lerojd.report.fig_frame import render_frame
 from lerojd.report.fig_qualitative import render_detections
-
-ORANGE = np.array([1.0, 127 / 255, 14 / 255])  # matplotlib's tab:orange
+from lerojd.report.figures import CLASS_COLOURS
 
 
 def columns_rows(mask: np.ndarray) -> tuple[float, float]:
@@ -31,10 +30,11 @@ def test_render_frame_puts_left_on_the_left_and_forward_up(tmp_path):
     assert col_a < col_b and row_a < row_b
 
 
-def qualitative_image(tmp_path, name, radar_xy=None, gt=None) -> np.ndarray:
+def qualitative_image(tmp_path, name, radar_xy=None, gt=None, gt_names=None) -> np.ndarray:
     radar = np.zeros((0, 3)) if radar_xy is None else np.array([[*radar_xy, 0.0]])
     gt = np.zeros((0, 7)) if gt is None else np.asarray(gt, dtype=float)
-    panel = {"radar": radar, "gt": gt, "boxes": np.zeros((0, 7)), "names": []}
+    panel = {"radar": radar, "gt": gt, "gt_names": gt_names or ["Car"] * len(gt), "boxes": np.zeros((0, 7)),
+             "names": []}
     render_detections([[panel]], ["frame 00001"], ["R^SSTM"], tmp_path / f"{name}.png", tmp_path / f"{name}.pdf")
     return imread(tmp_path / f"{name}.png")[..., :3]
 
@@ -47,8 +47,16 @@ def test_qualitative_panels_put_left_on_the_left_and_forward_up(tmp_path):
     assert col_a < col_b and row_a < row_b
 
 
-def test_ground_truth_is_drawn_in_orange(tmp_path):
+def test_ground_truth_is_filled_in_its_class_colour(tmp_path):
+    from matplotlib.colors import to_rgb
+
+    box = [[25.0, 0.0, -0.5, 8.0, 6.0, 1.5, 0.3]]
+    images = {cls: qualitative_image(tmp_path, cls, gt=box, gt_names=[cls]) for cls in ("Car", "Pedestrian")}
     without = qualitative_image(tmp_path, "none")
-    with_box = qualitative_image(tmp_path, "box", gt=[[25.0, 0.0, -0.5, 8.0, 6.0, 1.5, 0.3]])
-    orange = [int((np.abs(img - ORANGE).sum(axis=2) < 0.15).sum()) for img in (without, with_box)]
-    assert orange[1] > orange[0] + 50  # the legend's line is orange in both
+    for cls, image in images.items():
+        # the fill: 45 % of the class colour over the panel's dark grey (0.1)
+        fill = 0.45 * np.array(to_rgb(CLASS_COLOURS[cls])) + 0.55 * 0.1
+        count = [int((np.abs(img - fill).sum(axis=2) < 0.08).sum()) for img in (without, image)]
+        assert count[1] > count[0] + 200, cls
+        other = "Pedestrian" if cls == "Car" else "Car"
+        assert int((np.abs(images[other] - fill).sum(axis=2) < 0.08).sum()) < count[1] / 4, cls

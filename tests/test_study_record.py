@@ -66,3 +66,14 @@ def test_the_description_names_every_key_past_the_shown_ones(count, more):
     lines = record.describe_differences("r", [(f"k{i}", i, i + 1) for i in range(count)], shown=3).splitlines()
     assert lines[1:4] == ["  k0: 0 -> 1", "  k1: 1 -> 2", "  k2: 2 -> 3"]
     assert (lines[4] if more else lines[4].startswith("  (outputs")) == (more or True)
+
+
+def test_a_report_under_another_configuration_gets_one_line_naming_the_keys():
+    from lerojd.study.record import report_mismatch
+
+    diffs = [(f"k{i}", 0, 1) for i in range(6)]
+    line = report_mismatch("results/study.yaml", diffs)
+    assert "\n" not in line
+    assert "(k0, k1, k2, k3 and 2 more differ from the study of record results/study.yaml)" in line
+    assert line.endswith("make their report with --configfile results/study.yaml")
+    assert "(k0 differ" in report_mismatch("r.yaml", diffs[:1])

@@ -104,9 +104,30 @@ def test_default_dag_plans_the_whole_study(tmp_path):
     assert jobs["thin"] == STRATEGIES * 8  # fractions 1/2 ... 1/256
     assert jobs["train"] == jobs["predict"] == jobs["evaluate"] == TRAININGS_PER_SEED
     assert jobs["bootstrap"] == COMPARISONS_PER_DETECTOR
+    # PointPillars' 87 pairs of the claims (lerojd/study/claims.yaml), less the 17 that Fig. 3's and Table 2's
+    # comparisons bootstrap already
+    assert jobs["claim_bootstrap"] == 87 - 17
     for rule in ("aggregate", "bootstrap_table", "tables", "fig_mstm_vs_sstm", "fig_qualitative", "fig_thinout",
-                 "experiment_manifest"):
+                 "experiment_manifest", "claims"):
         assert jobs[rule] == 1, rule
+
+
+def test_the_default_study_tests_every_part_of_every_claim(tmp_path):
+    """Every pair a claim rests on is bootstrapped (by a table's comparison or a claim's own job) and read by
+    rule claims: the default study has no claim `not run`."""
+    from lerojd.study.claims import load_claims
+
+    write_config(tmp_path, yaml.safe_load((REPO / "config/config.yaml").read_text()))
+    out = snakemake(tmp_path, "results/paper/claims.csv", "--dry-run", "--printshellcmds").stdout
+    (command,) = re.findall(r"lerojd claims .*", out)
+    own = set(re.findall(r"results/bootstrap/claims/(\w+)/([\w-]+)/([\w-]+)\.csv", command))
+    assert "--bootstrap results/bootstrap.csv " in command
+    tables = set(re.findall(r"--comparison \w+ --detector (\w+) --experiment (\S+) --baseline (\S+)", out)) - {
+        (d, e, b) for d, e, b in re.findall(r"--comparison claim --detector (\w+) --experiment (\S+) --baseline (\S+)",
+                                            out)}
+    pairs = {p.pair for c in load_claims()[1] for p in c.parts}
+    assert own | tables >= pairs and not own & tables
+    assert len(pairs) == 93 and len(own) == 72
 
 
 def test_paper_config_plans_three_seeds(tmp_path):

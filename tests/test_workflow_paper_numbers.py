@@ -64,9 +64,18 @@ def test_kd_tables_name_students_and_teachers():
     assert len(per_class) == 25 and per_class["kd-RL-f1-logit"][("Cyclist", "sr")] == 53.9
 
 
-def test_the_voxel_table_is_absent_from_the_source(tex):
-    assert paper_numbers()["tables"]["tableS_lidar_sstm_voxel"]["label"] is None
-    assert "tab:MSTM2" not in tex and paper_table("tableS_lidar_sstm_voxel") == {}
+def test_the_voxel_table_is_absent_from_the_source_but_for_its_shared_l1_row(tex):
+    from lerojd.report.tables import vs_paper_note
+
+    assert paper_numbers()["tables"]["tableS_lidar_sstm_voxel"]["label"] is None and "tab:MSTM2" not in tex
+    knn, rand = (table_rows(tex, paper_numbers()["tables"][n]["label"]) for n in ("tableS_lidar_sstm_knn",
+                                                                                   "tableS_lidar_sstm_random"))
+    assert knn[0] == rand[0]  # L_1 heads both published tables with the same numbers
+    voxel = paper_table("tableS_lidar_sstm_voxel")
+    assert list(voxel) == ["sstm-L-f1"] and list(voxel["sstm-L-f1"].values()) == knn[0]
+    note = vs_paper_note(1, "tableS_lidar_sstm_voxel")
+    assert "paper numbers from the L_1 row of the paper's supplementary knn and random tables" in note
+    assert vs_paper_note(1, "no_such_table").endswith("the paper publishes no such table.")
 
 
 def test_fig3_curves_are_the_sources(tex):

@@ -314,8 +314,13 @@ def test_report_gathers_figures_and_tables(study):
     shown = {Path(path).name: entry for path, entry in results.items()}
     for name in ("fig3_mstm_vs_sstm.png", "fig2_thinout_examples.png", "qualitative_bev.png", "example_frame.png",
                  "table2_mstm_to_radar.html", "table2_mstm_to_radar_vs_paper.html", "table4_kd.html",
-                 "fig3_mstm_vs_sstm_differences.html", "metrics.csv"):
+                 "fig3_mstm_vs_sstm_differences.html", "metrics.csv", "claims.html"):
         assert name in shown, name
+    # listed by title, never by file name, and the verdicts' category sorts first (the report sorts by name)
+    assert all(entry["labels"]["title"] != name for name, entry in shown.items())
+    assert shown["table2_mstm_to_radar_vs_paper.html"]["labels"]["title"] == (
+        "Table 2: MSTM with a last radar-only step, beside the paper")
+    assert sorted({e["category"] for e in shown.values()})[0] == shown["claims.html"]["category"] == "Claims"
     # tables are HTML pages (shown in the report, not offered as a download), each with its own caption
     tables = {n: e for n, e in shown.items() if n.startswith("table")}
     assert tables and all(e["mime_type"] == "text/html" for e in tables.values())
@@ -381,3 +386,41 @@ def test_other_detectors_rows_reach_metrics_csv_and_their_tables(other_detectors
 def test_the_readme_offers_the_command_the_quick_study_runs():
     blocks = re.findall(r"```bash\n(.*?)```", (REPO / "README.md").read_text(), flags=re.S)
     assert "make quick" in [line.split(" # ")[0].strip() for block in blocks for line in block.splitlines()]
+
+
+def test_the_verdicts_judge_the_studys_own_cis(study):
+    """results/paper/claims*: every claim of the package, each part's effect the bootstrap row of its pair (the
+    tables' or the claim's own job) and its verdict the rule's on that CI; the quick study's absent experiments
+    (knn, random, 1/8 and below, DSVT-P, Voxel R-CNN) leave their parts not run."""
+    from lerojd.study.claims import Effect, load_claims, part_verdict
+
+    margin, claims = load_claims()
+    table = pd.read_csv(study / "results/paper/claims.csv")
+    assert list(table["claim"]) == [c.claim for c in claims]
+    parts = pd.read_csv(study / "results/paper/claims_parts.csv")
+    boot = pd.concat([pd.read_csv(p) for p in [study / "results/bootstrap.csv",
+                                               *(study / "results/bootstrap/claims").rglob("*.csv")]])
+    boot = boot[boot["kind"] == "3d"].set_index(["detector", "experiment", "baseline", "region", "class"])
+    expects = {c.claim: c.expects for c in claims}
+    ran = parts.dropna(subset=["ours"])
+    assert len(ran) >= 10 and set(parts["verdict"]) >= {"not run"}
+    for row in ran.to_dict("records"):
+        cell = boot.loc[(row["detector"], row["experiment"], row["baseline"], row["region"], row["class"])]
+        ours = (row["ours"], row["ci_low"], row["ci_high"])
+        assert ours == pytest.approx((cell["diff"], cell["ci_low"], cell["ci_high"]))
+        assert row["verdict"] == part_verdict(expects[row["claim"]], Effect(*ours, 1), margin)
+    assert set(parts[parts["ours"].isna()]["verdict"]) == {"not run"}
+    assert set(parts[parts["detector"] != "pointpillars"]["verdict"]) == {"not run"}
+    md = (study / "results/paper/claims.md").read_text()
+    assert md.startswith("**Reproduction verdicts") and f"of {len(claims)} claims" in md
+
+
+def test_a_report_of_another_configuration_says_what_to_pass_once(study, tmp_path):
+    done = snakemake(study, "--report", str(tmp_path / "report.html"), check=False,
+                     snakefile=study.parent / "Snakefile", configfile=REPO / "config/config.yaml")
+    out = done.stdout + done.stderr
+    assert done.returncode != 0 and not (tmp_path / "report.html").exists()
+    assert "Missing metadata" not in out
+    assert ("the results were made by another configuration (data.synth.frames, detectors, "
+            "experiments.kd.config, experiments.kd.teachers and") in out
+    assert "make their report with --configfile results/study.yaml" in out

@@ -16,7 +16,7 @@ from lerojd.report.figures import chosen_frame, dataset_name
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data-root", "--root", type=Path, required=True, dest="data_root",
                         help="VoD root (lidar/, radar*/ inside)")
-    parser.add_argument("--frame", help="5-digit frame id, e.g. 00042 (default: the first frame of --frames)")
+    parser.add_argument("--frame", help="5-digit frame id, e.g. 00042; 'first' or none: the first frame of --frames")
     parser.add_argument("--frames", "--test", type=Path, dest="frames",
                         help="image set (the test split) whose first frame is shown without --frame")
     parser.add_argument("--out-png", "--out", type=Path, required=True, dest="out_png", help="the figure as PNG")

@@ -17,6 +17,7 @@ from lerojd.report.aggregate import load_manifest
 from lerojd.report.fig_qualitative import render_detections
 from lerojd.report.notation import notation
 
+BUSIEST = "busiest"  # --frame busiest: the default choice, a word no frame id can be (the report shows it)
 
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data-root", type=Path, required=True, help=DATA_ROOT_HELP)
@@ -27,7 +28,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--models", nargs="+", required=True, metavar="EXPERIMENT=PRED_DIR",
                         help="experiment id and its test prediction folder, one per column")
     parser.add_argument("--frame", nargs="*", default=[], dest="frame",
-                        help="frame ids to show (default: two chosen from --frames)")
+                        help="frame ids to show; 'busiest' or none: the busiest test frame of each half of --frames")
     parser.add_argument("--score-threshold", type=float, default=0.3, help="detections drawn from this score up")
     parser.add_argument("--out-png", type=Path, required=True, help="the figure as PNG")
     parser.add_argument("--out-pdf", type=Path, required=True, help="the figure as PDF")
@@ -50,7 +51,7 @@ def main(args: argparse.Namespace) -> None:
         models.append((name, Path(folder)))
     layout = VodLayout(args.data_root, radar_scans=5)
     test = read_frame_ids(args.frames)
-    frames = args.frame or busiest_frames(layout, test)
+    frames = [f for f in args.frame if f != BUSIEST] or busiest_frames(layout, test)
     for frame in frames:
         if frame not in test:
             raise DataError(f"{args.frames}: frame {frame} is not a test frame")
@@ -71,7 +72,8 @@ def main(args: argparse.Namespace) -> None:
                 det = det.select(np.asarray(det.score) >= args.score_threshold)
                 boxes = label_boxes_in_radar(det, calib)
                 names = list(det.name)
-            row.append({"radar": radar, "gt": gt, "boxes": boxes, "names": names})
+            row.append({"radar": radar, "gt": gt, "gt_names": list(labels.select(keep).name), "boxes": boxes,
+                        "names": names})
         panels.append(row)
     by_id = {e["id"]: e for e in load_manifest(args.experiments)["experiments"]}
     missing = [n for n, _ in models if n not in by_id]

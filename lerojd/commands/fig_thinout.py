@@ -14,7 +14,7 @@ from lerojd.data.indexsets import IndexSet
 from lerojd.data.vod import VodLayout, read_lidar, read_radar
 from lerojd.errors import ConfigError
 from lerojd.report.fig_thinout import render_thinout_examples
-from lerojd.report.figures import chosen_frame, dataset_name
+from lerojd.report.figures import FIRST_FRAME, chosen_frame, dataset_name
 
 
 def parse_thin_arg(text: str) -> tuple[str, int, Path]:
@@ -32,9 +32,10 @@ def add_args(parser: argparse.ArgumentParser) -> None:
                         help="a thinned index set to show (repeat); D = 1 needs no file")
     parser.add_argument("--strategies", nargs="+", default=["random", "knn", "voxel"],
                         help="strategies shown, one row each, in this order")
-    parser.add_argument("--plugin", type=Path, action="append", default=[],
-                        help="Python file registering thin-out strategies (lerojd.data.thinout.register); repeatable")
-    parser.add_argument("--frame", help="frame id to show (default: the first frame of --frames, else of the base set)")
+    parser.add_argument("--plugin", type=Path, nargs="*", action="extend", default=[],
+                        help="Python files registering thin-out strategies (lerojd.data.thinout.register)")
+    parser.add_argument("--frame", help="frame id to show; 'first' or none: the first frame of --frames, else of the "
+                        "base set")
     parser.add_argument("--frames", "--test", type=Path, dest="frames",
                         help="image set (the test split) whose first frame is shown without --frame")
     parser.add_argument("--out-png", type=Path, required=True, help="the figure as PNG")
@@ -45,7 +46,8 @@ def main(args: argparse.Namespace) -> None:
     for plugin in args.plugin:
         thinout.load_plugin(plugin)
     base = IndexSet.load(args.base)
-    frame = chosen_frame(args.frame, args.frames) if args.frame or args.frames else base.frames[0]
+    given = args.frame not in (None, FIRST_FRAME)
+    frame = chosen_frame(args.frame, args.frames) if given or args.frames else base.frames[0]
     layout = VodLayout(args.data_root)
     lidar = read_lidar(layout.lidar_bin(frame))[base[frame], :3]
     radar = transform_points(layout.calib(frame).T_lidar_radar, read_radar(layout.radar_bin(frame))[:, :3])

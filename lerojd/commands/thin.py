@@ -19,8 +19,8 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--parent", type=Path, help="index set of fraction 2/D (omit for D = 2)")
     parser.add_argument("--strategy", required=True,
                         help=f"one of {', '.join(thinout.STRATEGIES)}, or one a --plugin file registers")
-    parser.add_argument("--plugin", type=Path, action="append", default=[],
-                        help="Python file registering thin-out strategies (lerojd.data.thinout.register); repeatable")
+    parser.add_argument("--plugin", type=Path, nargs="*", action="extend", default=[],
+                        help="Python files registering thin-out strategies (lerojd.data.thinout.register)")
     parser.add_argument("--denominator", type=int, required=True, help="D of the fraction 1/D (2, 4, ..., 256)")
     parser.add_argument("--seed", type=int, default=0, help="global thin-out seed (per-frame seeds derive from it)")
     parser.add_argument("--voxel-size", type=float, default=1.0, help="voxel strategy: cube edge in m")

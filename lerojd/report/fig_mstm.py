@@ -88,14 +88,19 @@ def figure(data: pd.DataFrame) -> Figure:
         set(data["strategy"]) - set(PANEL_ORDER))
     fig = Figure(figsize=(4.0 * len(strategies) + 0.6, 3.1 * len(ROWS) + 0.6), layout="constrained")
     axes = fig.subplots(len(ROWS), len(strategies), squeeze=False, sharex=True, sharey="row")
-    dens = [2**k for k in range(9)]
+    # The axis spans the study's own fractions (a quick study stops at 1/4); the paper's curves are cut there.
+    dens = sorted({int(d) for d in data["fraction"]}) or [2**k for k in range(9)]
     for r, region in enumerate(ROWS):
         for c, strategy in enumerate(strategies):
             ax = axes[r, c]
             for modality, method, fractions, values in _paper_lines(region, strategy):
-                ax.plot(np.log2(fractions), values, color=COLOURS[method], ls=":", lw=0.9, alpha=0.9,
-                        marker=PAPER_MARKERS[modality], ms=3, mew=0.6, mfc="none")
+                shown = [(f, v) for f, v in zip(fractions, values, strict=True) if f <= dens[-1]]
+                ax.plot(np.log2([f for f, _ in shown]), [v for _, v in shown], color=COLOURS[method], ls=":",
+                        lw=0.9, alpha=0.9, marker=PAPER_MARKERS[modality], ms=3, mew=0.6, mfc="none")
             panel = data[(data["region"] == region) & (data["strategy"] == strategy)]
+            if panel.empty:
+                ax.text(0.5, 0.5, "no run of this study", transform=ax.transAxes, ha="center", va="center",
+                        fontsize=8, color="0.4")
             for (modality, method), line in panel.groupby(["modality", "method"]):
                 line = line.sort_values("fraction")
                 x = np.log2(line["fraction"].to_numpy(dtype=float))
@@ -105,7 +110,8 @@ def figure(data: pd.DataFrame) -> Figure:
                 if np.isfinite(std).any():
                     ax.fill_between(x, mean - np.nan_to_num(std), mean + np.nan_to_num(std), color=COLOURS[method],
                                     alpha=0.12, linewidth=0)
-            ax.set_xticks(np.log2(dens), ["1"] + [f"1/{d}" for d in dens[1:]], fontsize=7)
+            ax.set_xticks(np.log2(dens), [f"1/{d}" if d > 1 else "1" for d in dens], fontsize=7)
+            ax.set_xlim(-0.25, np.log2(dens[-1]) + 0.25)
             ax.grid(alpha=0.3)
             ax.set_ylim(bottom=0)
             ax.set_ylim(top=max(ax.get_ylim()[1], 1.0))  # all-zero curves (a tiny study) get a readable 0-1 % axis

@@ -78,8 +78,11 @@ def thinout_figure(lidar: np.ndarray, radar: np.ndarray, cells: dict[tuple[str, 
             ax.tick_params(labelsize=6)
             if r == 0:
                 ax.set_title(f"1/{denominator}" if denominator > 1 else "full cloud", fontsize=9)
-            if c == 0:
-                ax.set_ylabel(f"{STRATEGY_LABELS.get(strategy, strategy)}\nx [m]", fontsize=8)
+            if c == 0:  # the row's strategy, bold and set apart to the left of the axis label (never run into it)
+                ax.set_ylabel("x [m]", fontsize=8)
+                ax.annotate(STRATEGY_LABELS.get(strategy, strategy), xy=(0, 0.5), xycoords="axes fraction",
+                            xytext=(-40, 0), textcoords="offset points", rotation=90, ha="center", va="center",
+                            fontsize=9, fontweight="bold")
             if r == n_rows - 1:
                 ax.set_xlabel("y [m]", fontsize=8)
             index = cells.get((strategy, denominator))

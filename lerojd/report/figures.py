@@ -21,7 +21,6 @@ from lerojd.io import atomic_path
 
 CLASS_COLOURS = {"Car": "tab:blue", "Pedestrian": "tab:green", "Cyclist": "tab:red"}
 OTHER_COLOUR = "0.45"  # classes the evaluation ignores
-GT_COLOUR = "tab:orange"  # ground truth beside detections (the paper's qualitative figures)
 
 
 def dataset_name(root: str | Path) -> str:
@@ -34,9 +33,12 @@ def dataset_name(root: str | Path) -> str:
     return "View-of-Delft"
 
 
+FIRST_FRAME = "first"  # --frame first: the first frame of the image set (the workflow's `figures.frame: null`)
+
+
 def chosen_frame(frame: str | None, test: Path | None) -> str:
-    """The frame given, else the first frame of the test image set (the workflow's `figures.frame: null`)."""
-    if frame:
+    """The frame given, else (None or "first") the first frame of the test image set."""
+    if frame and frame != FIRST_FRAME:
         return frame
     if test is None:
         raise LerojdError("no frame given and no image set to take the first frame of (--frame or --frames)")

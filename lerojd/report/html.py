@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 from html import escape
 
 STYLE = """
-body { font-family: system-ui, sans-serif; margin: 1.2em; color: #111; }
+body { font-family: system-ui, sans-serif; margin: 1.2em 1.2em 1.2em 3.4em; color: #111; }
+/* the left margin keeps the title clear of the report's menu button, which floats over the viewer's corner */
 h1 { font-size: 1.05em; margin: 0 0 0.3em 0; }
 p.caption { font-size: 0.85em; max-width: 60em; margin: 0 0 0.8em 0; color: #333; }
 table { border-collapse: collapse; font-size: 0.85em; }
@@ -25,7 +26,22 @@ thead tr:last-child th { border-bottom: 1px solid #111; }
 thead th.group { border-bottom: 1px solid #888; text-align: center; }
 tbody tr:last-child td { border-bottom: 2px solid #111; }
 tbody tr.break td { border-top: 1px solid #111; }
-code { font-size: 0.9em; color: #555; }
+/* "monospace, monospace": without a second family browsers shrink monospace text to 13/16 of the table's size */
+code { font-family: ui-monospace, Menlo, Consolas, monospace, monospace; font-size: 0.95em; color: #444; }
+table.wrap td { white-space: normal; min-width: 6em; max-width: 36em; text-align: left; vertical-align: top; }
+table.wrap th { text-align: left; }
+.nowrap { white-space: nowrap; }
+span.verdict { padding: 0.05em 0.4em; border-radius: 0.3em; font-weight: 600; white-space: nowrap; }
+span.reproduced { background: #cdeccd; } span.contradicted { background: #f6cccc; }
+span.inconclusive { background: #e8e8e8; } span.not-run { color: #666; font-weight: 400; }
+/* A table wider than the window scrolls inside this box; shadows at its edges say there is more to see. */
+div.scroll { overflow-x: auto; max-width: 100%;
+  background: linear-gradient(to right, #fff 30%, rgba(255,255,255,0)),
+              linear-gradient(to left, #fff 30%, rgba(255,255,255,0)) 100% 0,
+              radial-gradient(farthest-side at 0 50%, rgba(0,0,0,.25), rgba(0,0,0,0)),
+              radial-gradient(farthest-side at 100% 50%, rgba(0,0,0,.25), rgba(0,0,0,0)) 100% 0;
+  background-repeat: no-repeat; background-size: 40px 100%, 40px 100%, 14px 100%, 14px 100%;
+  background-attachment: local, local, scroll, scroll; }
 """
 
 
@@ -40,6 +56,7 @@ class HtmlTable:
     rows: list[tuple[str, list[str]]]  # (row label, cells)
     groups: list[tuple[str, int]] = field(default_factory=list)  # a header row above: (name, columns spanned)
     breaks: list[int] = field(default_factory=list)  # row indices before which a rule is drawn
+    wrap: bool = False  # cells of long text wrap (and align left); numeric tables keep each cell on one line
 
 
 def render_page(table: HtmlTable) -> str:
@@ -54,11 +71,12 @@ def render_page(table: HtmlTable) -> str:
     for i, (label, cells) in enumerate(table.rows):
         css = ' class="break"' if i in table.breaks and i > 0 else ""
         body.append(f"<tr{css}><td>{label}</td>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    table_tag = '<table class="wrap">' if table.wrap else "<table>"
     return ("<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
             f"<title>{re.sub('<[^>]+>', '', table.title)}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
             f"<h1>{table.title}</h1>\n<p class=\"caption\">{table.caption}</p>\n"
-            "<table>\n<thead>\n" + "\n".join(head) + "\n</thead>\n<tbody>\n" + "\n".join(body)
-            + "\n</tbody>\n</table>\n</body>\n</html>\n")
+            f"<div class=\"scroll\">\n{table_tag}\n<thead>\n" + "\n".join(head)
+            + "\n</thead>\n<tbody>\n" + "\n".join(body) + "\n</tbody>\n</table>\n</div>\n</body>\n</html>\n")
 
 
 def code(text: str) -> str:

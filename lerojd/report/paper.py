@@ -28,13 +28,13 @@ def paper_label(name: str) -> str | None:
     return paper_numbers()["tables"].get(name, {}).get("label")
 
 
-def paper_source(name: str) -> str:
+def paper_source(name: str) -> str | None:
     """Where a reader finds the paper's numbers of a table: its number and the first sentence of its
     caption ('the paper's Table 2 ("3D object detection results ...")'; the supplementary tables have no
-    number), or that the paper has no such table."""
+    number); for a table the paper lacks, where its rows come from (`rows_from`), else None."""
     block = paper_numbers()["tables"].get(name, {})
     if not block.get("label"):
-        return "the paper publishes no such table"
+        return block.get("rows_from")
     return f'the paper\'s {block["paper_table"]} ("{plain_tex(block["paper_caption"])}")'
 
 

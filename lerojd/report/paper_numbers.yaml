@@ -69,8 +69,11 @@ tables:
     label: null
     caption: lidar-only SSTM at every thin-out step of voxel sampling (supplementary)
     # The source's supplementary text announces Tables MSTM1 to MSTM3 but holds only knn (tab:MSTM1) and
-    # random (tab:MSTM3); no voxel table exists there, so this companion has no published numbers.
-    rows: {}
+    # random (tab:MSTM3); no voxel table exists there. Its one published row is L_1, the full-lidar training that
+    # heads every strategy's table (the same numbers in knn's and random's); the thinned rows stay '-'.
+    rows_from: the L_1 row of the paper's supplementary knn and random tables (the same training heads every strategy's table; the paper publishes no voxel table)
+    rows:
+      sstm-L-f1: [56.3, 34.0, 59.8, 46.3, 42.2, 17.5, 66.7, 38.3]
 
   table4_kd:
     label: tab:KnowledgeDistillation

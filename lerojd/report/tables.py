@@ -293,8 +293,10 @@ def vs_paper_frame(built: dict) -> pd.DataFrame:
 
 def vs_paper_note(seeds: int, name: str) -> str:
     """What a companion's cell is and where the paper's number comes from."""
+    source = paper_source(name)
+    where = f"paper numbers from {source}" if source else "the paper publishes no such table"
     return (f"Each cell: ours, test 3D AP [%] ({statistic(seeds)}), and in parentheses the paper's published "
-            f"number ('-' where it has none); paper numbers from {paper_source(name)}.")
+            f"number ('-' where it has none); {where}.")
 
 
 def _pairs(built: dict, exp: str) -> list[tuple[str, str]]:

@@ -86,6 +86,15 @@ def describe_differences(record_path: str | Path, diffs: list[tuple[str, object,
             f"  (outputs that depend on them are re-made; --configfile {record_path} plans the recorded study)")
 
 
+def report_mismatch(record_path: str | Path, diffs: list[tuple[str, object, object]], shown: int = 4) -> str:
+    """One line for `snakemake --report` under another configuration than the record's: a report of this one
+    would list outputs the tree does not hold (Snakemake warns once per file), so say what to pass instead."""
+    keys = ", ".join(key for key, _, _ in diffs[:shown]) + (f" and {len(diffs) - shown} more" if len(diffs) > shown
+                                                            else "")
+    return (f"lerojd: the results were made by another configuration ({keys} differ from the study of record "
+            f"{record_path}); make their report with --configfile {record_path}")
+
+
 def _short(value: object, width: int = 60) -> str:
     text = repr(value) if isinstance(value, str) else yaml.safe_dump(value, default_flow_style=True).strip()
     text = text.removesuffix("\n...").removesuffix(" ...")

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import yaml
+from snakemake.exceptions import WorkflowError
 
 from lerojd.commands.check_config import check_files
 from lerojd.data.vod import check_layout
@@ -15,6 +16,7 @@ from lerojd.errors import DataError
 from lerojd.kd.terms import offered_variants, unsupported_terms
 from lerojd.report.paper import detector_tables
 from lerojd.runtime.code import command_code
+from lerojd.study import claims as study_claims
 from lerojd.study import record as study_record
 
 # Rules call `lerojd`: the one installed beside the Python that runs Snakemake (.venv/bin), even when
@@ -119,12 +121,11 @@ def fig2_inputs(wildcards):
     return [thin_path(s, d) for s in config["thinout"]["strategies"] for d in f["thinout_denominators"] if d > 1]
 
 
-def example_frame_flag():
-    """`--frame <figures.frame>`, or nothing: the figure command then shows the first test frame. A plain
-    value, so that Snakemake records it and re-runs the figures when it changes (a param computed from
-    `input` is not recorded: docs/snakemake.md, section 1)."""
-    frame = config["figures"]["frame"]
-    return f"--frame {frame}" if frame else ""
+def example_frame():
+    """figures.frame, or "first" (the figure commands then show the first test frame): never empty, so that the
+    report's job parameters read "frame=first". A plain value, so that Snakemake records it and re-runs the
+    figures when it changes (a param computed from `input` is not recorded: docs/snakemake.md, section 1)."""
+    return config["figures"]["frame"] or "first"
 
 
 def split_files():
@@ -506,6 +507,17 @@ def detector_experiments_listed(detector):
 COMPARISONS = {d: comparisons(d) for d in DETECTORS}  # detector -> {experiment: (comparison, baseline)}
 
 
+# The paper's claims (lerojd/study/claims.yaml): each part the study runs needs the bootstrap CI of its pair;
+# pairs the tables' comparisons do not already bootstrap get their own job (rule claim_bootstrap).
+CLAIMS_FILE = str(study_claims.CLAIMS_FILE)
+CLAIM_PAIRS = [(d, e, b) for d, e, b in study_claims.needed_pairs(study_claims.load_claims(CLAIMS_FILE)[1], {
+    d: set(RUNS_OF[d]) for d in DETECTORS}) if COMPARISONS[d].get(e, (None, None))[1] != b]
+
+
+def claim_bootstrap_csvs():
+    return [f"results/bootstrap/claims/{d}/{e}/{b}.csv" for d, e, b in CLAIM_PAIRS]
+
+
 def run_dir(detector, experiment, seed):
     return f"{RUNS}/{detector}/{experiment}/seed{seed}"
 
@@ -639,6 +651,36 @@ def paper_tables():
             for ext in ("md", "tex", "csv", "html")]
 
 
+# What the report lists each result as (its `labels`, sorted by the report): the paper's name and a few words,
+# never the file name; a table's `_vs_paper` companion sorts right below it.
+REPORT_TITLES = {
+    "claims": "Claims of the paper: reproduction verdicts",
+    "table2_mstm_to_radar": "Table 2: MSTM with a last radar-only step",
+    "table3_teachers": "Table 3: the KD teachers",
+    "table4_kd": "Table 4: KD students per teacher",
+    "table5_dsvt_p": "Table 5: DSVT-P on radar",
+    "tableS_kd_per_class": "Table S (supp.): KD students per class",
+    "tableS_lidar_sstm_knn": "Table S (supp.): lidar-only SSTM, knn thin-out",
+    "tableS_lidar_sstm_random": "Table S (supp.): lidar-only SSTM, random thin-out",
+    "tableS_lidar_sstm_voxel": "Table S (supp.): lidar-only SSTM, voxel thin-out",
+    "tableS_voxel_rcnn": "Table S (supp.): Voxel R-CNN on radar",
+    "fig3_mstm_vs_sstm_differences": "Fig. 3's differences: MSTM - SSTM with 95 % CIs",
+    "fig2_thinout_examples": "Fig. 2: thin-out examples",
+    "fig3_mstm_vs_sstm": "Fig. 3: MSTM vs SSTM over the lidar fractions",
+    "example_frame": "Example frame: lidar, radar and boxes in BEV",
+    "qualitative_bev": "Qualitative: ground truth and radar-only detections",
+    "metrics": "All test and val AP (metrics.csv)",
+}
+
+
+def report_labels(path):
+    """The report's label of a result: its title; a `_vs_paper` companion's says so."""
+    name = Path(path).stem
+    base = name.removesuffix("_vs_paper")
+    title = REPORT_TITLES.get(base, base)  # a table added later shows its name until it gets a title here
+    return {"title": f"{title}, beside the paper" if name != base else title}
+
+
 def table_caption(path):
     """The report caption (workflow/report/<table>.rst) of a table file and of its `_vs_paper` companion;
     one for the lidar-SSTM tables of every strategy."""
@@ -680,7 +722,12 @@ def all_targets():
         + ["results/metrics.csv", "results/runs.csv"]
         + paper_tables()
         + result_figures()
+        + claims_outputs()
     )
+
+
+def claims_outputs():
+    return [f"{PAPER}/claims.{ext}" for ext in ("csv", "md", "html")] + [f"{PAPER}/claims_parts.csv"]
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -702,6 +749,8 @@ def record_differences():
         print(f"lerojd: warning: {err}; rule study_record writes it anew", file=sys.stderr)
         return []
     diffs = [] if recorded is None else study_record.differences(recorded, config)
+    if diffs and "--report" in sys.argv:  # the report of a study the tree does not hold: say what to pass, once
+        raise WorkflowError(study_record.report_mismatch(STUDY_RECORD, diffs))
     if diffs:
         print(study_record.describe_differences(STUDY_RECORD, diffs), file=sys.stderr)
     return diffs

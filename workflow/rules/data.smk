@@ -108,7 +108,6 @@ rule thin:
     params:
         strategy_args=thin_params,
         parent=thin_parent_arg,
-        plugins=lambda wc, input: " ".join(f"--plugin {p}" for p in input.plugins),
     # One thread locally: a thin-out takes seconds, and with 2 it waited for two free cores while one-core
     # trainings kept starting (the Voxel R-CNN rows ran with one core idle for minutes). SLURM sets 8.
     threads: 1
@@ -120,7 +119,7 @@ rule thin:
         f"{BENCH}/thin/{{strategy}}_f{{den}}.tsv"
     shell:
         "lerojd thin --data-root {input.root} --base {input.base} {params.parent}"
-        " --strategy {wildcards.strategy} --denominator {wildcards.den} {params.strategy_args} {params.plugins}"
+        " --strategy {wildcards.strategy} --denominator {wildcards.den} {params.strategy_args} --plugin {input.plugins}"
         " --workers {threads} --out {output.indices} --manifest {output.manifest} > {log} 2>&1"
 
 
@@ -133,15 +132,15 @@ rule fig_thinout:
         code=code("fig_thinout"),
         plugins=PLUGINS,
     output:
-        png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst"),
+        png=report(f"{PAPER}/fig2_thinout_examples.png", category="Figures", caption="../report/fig2.rst",
+                   labels=report_labels("fig2_thinout_examples")),
         pdf=f"{PAPER}/fig2_thinout_examples.pdf",
     params:
         thin=lambda wc, input: " ".join(
             f"--thin {Path(p).parts[-3]}:{Path(p).parts[-2][1:]}:{p}" for p in input.thin
         ),
         strategies=" ".join(config["thinout"]["strategies"]),
-        plugins=lambda wc, input: " ".join(f"--plugin {p}" for p in input.plugins),
-        frame=example_frame_flag(),
+        frame=example_frame(),
     threads: 1
     resources:
         mem_mb=2000,
@@ -150,8 +149,8 @@ rule fig_thinout:
     benchmark:
         f"{BENCH}/fig_thinout.tsv"
     shell:
-        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} {params.frame}"
-        " --frames {input.test} --strategies {params.strategies} {params.plugins}"
+        "lerojd fig-thinout --data-root {input.root} --base {input.base} {params.thin} --frame {params.frame}"
+        " --frames {input.test} --strategies {params.strategies} --plugin {input.plugins}"
         " --out-png {output.png} --out-pdf {output.pdf}"
         " > {log} 2>&1"
 
@@ -162,10 +161,11 @@ rule fig_frame:
         test=f"{DATA}/split/test.txt",
         code=code("fig_frame"),
     output:
-        png=report(f"{PAPER}/example_frame.png", category="Figures", caption="../report/example_frame.rst"),
+        png=report(f"{PAPER}/example_frame.png", category="Figures", caption="../report/example_frame.rst",
+                   labels=report_labels("example_frame")),
         pdf=f"{PAPER}/example_frame.pdf",
     params:
-        frame=example_frame_flag(),
+        frame=example_frame(),
     threads: 1
     resources:
         mem_mb=2000,
@@ -174,6 +174,6 @@ rule fig_frame:
     benchmark:
         f"{BENCH}/fig_frame.tsv"
     shell:
-        "lerojd fig-frame --data-root {input.root} {params.frame} --frames {input.test} --out-png {output.png}"
+        "lerojd fig-frame --data-root {input.root} --frame {params.frame} --frames {input.test} --out-png {output.png}"
         " --out-pdf {output.pdf}"
         " > {log} 2>&1"

@@ -49,7 +49,8 @@ rule aggregate:
         train=all_runs("metrics.json"),
         code=code("aggregate"),
     output:
-        metrics=report("results/metrics.csv", category="Data", caption="../report/metrics.rst"),
+        metrics=report("results/metrics.csv", category="Data", caption="../report/metrics.rst",
+                       labels=report_labels("metrics")),
         runs="results/runs.csv",
     threads: 1
     resources:
@@ -95,6 +96,66 @@ rule bootstrap:
         " --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"
 
 
+# A claim's pair that no table compares (lerojd/study/claims.yaml): the same bootstrap, under its own name.
+rule claim_bootstrap:
+    input:
+        runs=lambda wc: [f"{run_dir(wc.detector, wc.experiment, s)}/predictions/test" for s in SEEDS],
+        baseline_runs=lambda wc: [f"{run_dir(wc.detector, wc.baseline, s)}/predictions/test" for s in SEEDS],
+        root=f"{DATA}/vod",
+        test=f"{DATA}/split/test.txt",
+        regions=f"{DATA}/evaluation_regions.json",
+        code=code_digest("bootstrap"),
+    output:
+        "results/bootstrap/claims/{detector}/{experiment}/{baseline}.csv",
+    wildcard_constraints:
+        baseline=one_of(sorted(EXPERIMENTS, key=len, reverse=True)),
+    params:
+        resamples=config["report"]["bootstrap_resamples"],
+        seed=config["report"]["bootstrap_seed"],
+        recall_points=config["evaluation"]["recall_points"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+    log:
+        f"{LOGS}/bootstrap/claims/{{detector}}_{{experiment}}_{{baseline}}.log",
+    benchmark:
+        f"{BENCH}/bootstrap/claims/{{detector}}_{{experiment}}_{{baseline}}.tsv"
+    shell:
+        "lerojd bootstrap --comparison claim --detector {wildcards.detector}"
+        " --experiment {wildcards.experiment} --baseline {wildcards.baseline}"
+        " --runs {input.runs} --baseline-runs {input.baseline_runs} --gt-dir {input.root}/lidar/training/label_2"
+        " --frames {input.test} --regions-file {input.regions} --recall-points {params.recall_points}"
+        " --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"
+
+
+# The reproduction verdicts, first in the report (lerojd.study.claims: the rule; docs/protocol.md, section 9).
+rule claims:
+    input:
+        manifest="results/experiments.json",
+        bootstrap="results/bootstrap.csv",
+        pairs=claim_bootstrap_csvs(),
+        claims=CLAIMS_FILE,
+        code=code("claims"),
+    output:
+        csv=f"{PAPER}/claims.csv",
+        md=f"{PAPER}/claims.md",
+        html=report(f"{PAPER}/claims.html", category="Claims", caption="../report/claims.rst",
+                    labels=report_labels("claims")),
+        parts=f"{PAPER}/claims_parts.csv",
+    params:
+        out_dir=lambda wc, output: Path(output.csv).parent,
+    threads: 1
+    resources:
+        mem_mb=1000,
+    log:
+        f"{LOGS}/claims.log",
+    benchmark:
+        f"{BENCH}/claims.tsv"
+    shell:
+        "lerojd claims --experiments {input.manifest} --bootstrap {input.bootstrap} {input.pairs}"
+        " --claims {input.claims} --out-dir {params.out_dir} > {log} 2>&1"
+
+
 rule bootstrap_table:
     input:
         parts=[f"results/bootstrap/{d}/{e}.csv" for d in DETECTORS for e in COMPARISONS[d]],
@@ -121,7 +182,7 @@ if paper_tables():
             bootstrap="results/bootstrap.csv",
             code=code("tables"),
         output:  # the report shows each table's HTML page (its viewer offers Markdown only as a download)
-            [report(p, category="Tables", caption=f"../report/{table_caption(p)}.rst")
+            [report(p, category="Tables", caption=f"../report/{table_caption(p)}.rst", labels=report_labels(p))
              if p.endswith(".html") else p for p in paper_tables()],
         params:
             out_dir=lambda wc, output: Path(output[0]).parent,
@@ -146,11 +207,13 @@ if "fig3_mstm_vs_sstm" in " ".join(result_figures()):
             bootstrap="results/bootstrap.csv",
             code=code("fig_mstm"),
         output:
-            png=report(f"{PAPER}/fig3_mstm_vs_sstm.png", category="Figures", caption="../report/fig3.rst"),
+            png=report(f"{PAPER}/fig3_mstm_vs_sstm.png", category="Figures", caption="../report/fig3.rst",
+                       labels=report_labels("fig3_mstm_vs_sstm")),
             pdf=f"{PAPER}/fig3_mstm_vs_sstm.pdf",
             diff=f"{PAPER}/fig3_mstm_vs_sstm_differences.md",
             diff_html=report(f"{PAPER}/fig3_mstm_vs_sstm_differences.html", category="Tables",
-                             caption="../report/fig3_differences.rst"),
+                             caption="../report/fig3_differences.rst",
+                             labels=report_labels("fig3_mstm_vs_sstm_differences")),
         threads: 1
         resources:
             mem_mb=1000,
@@ -175,11 +238,12 @@ if qualitative_experiments():
             test=f"{DATA}/split/test.txt",
             code=code("fig_qualitative"),
         output:
-            png=report(f"{PAPER}/qualitative_bev.png", category="Figures", caption="../report/qualitative.rst"),
+            png=report(f"{PAPER}/qualitative_bev.png", category="Figures", caption="../report/qualitative.rst",
+                       labels=report_labels("qualitative_bev")),
             pdf=f"{PAPER}/qualitative_bev.pdf",
         params:
             experiments=qualitative_experiments(),  # for the caption
-            frames=lambda wc: " ".join(config["report"]["qualitative_frames"] or []),
+            frames=lambda wc: " ".join(config["report"]["qualitative_frames"] or ["busiest"]),
             models=lambda wc, input: " ".join(f"{e}={p}" for e, p in zip(qualitative_experiments(), input.predictions)),
         threads: 1
         resources:
