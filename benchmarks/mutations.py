@@ -1457,8 +1457,8 @@ M("fig-thinout-radar-in-the-radar-frame", "lerojd/commands/fig_thinout.py",
   "transform_points(layout.calib(frame).T_lidar_radar,", "transform_points(layout.calib(frame).T_radar_lidar,",
   ("tests/test_fig_thinout_command.py",), "the figure's radar points are moved by the inverse transform")
 M("fig-thinout-frame-of-the-last", "lerojd/commands/fig_thinout.py",
-  "frame = chosen_frame(args.frame, args.frames) if args.frame or args.frames else base.frames[0]",
-  "frame = chosen_frame(args.frame, args.frames) if args.frame or args.frames else base.frames[-1]",
+  "frame = chosen_frame(args.frame, args.frames) if given or args.frames else base.frames[0]",
+  "frame = chosen_frame(args.frame, args.frames) if given or args.frames else base.frames[-1]",
   ("tests/test_fig_thinout_command.py",), "without --frame, the last frame is drawn instead of the first")
 M("fig-thinout-thin-arg-split-at-every-colon", "lerojd/commands/fig_thinout.py",
   'parts = text.split(":", 2)', 'parts = text.split(":")', ("tests/test_fig_thinout_command.py",),
@@ -1581,15 +1581,15 @@ M("bootstrap-difference-reversed", "lerojd/report/bootstrap.py",
   '{"diff": point_a[key] - point_b[key],', '{"diff": point_b[key] - point_a[key],', (REP,),
   "the point estimate is B - A")
 
-# --- lerojd/report/notation.py ------------------------------------------------------------------------------
-M("notation-mstm-share-of-the-first-stage", "lerojd/report/notation.py",
+# --- lerojd/study/notation.py ------------------------------------------------------------------------------
+M("notation-mstm-share-of-the-first-stage", "lerojd/study/notation.py",
   'share = f"1-{_fraction(max(lidar_dens), style)}"', 'share = f"1-{_fraction(min(lidar_dens), style)}"',
   (REP,), "an MSTM chain is named by its first lidar fraction, not its last")
-M("notation-knn-abbreviated", "lerojd/report/notation.py",
+M("notation-knn-abbreviated", "lerojd/study/notation.py",
   'SHORT = {"random": "rand", "knn": "knn", "voxel": "vox"}',
   'SHORT = {"random": "rand", "knn": "kNN", "voxel": "vox"}',
   (REP,), "knn is written kNN, not as the paper's knn")
-M("notation-dataset-needs-no-f", "lerojd/report/notation.py",
+M("notation-dataset-needs-no-f", "lerojd/study/notation.py",
   'parts[2].startswith("f") and parts[2][1:].isdigit()', "parts[2][1:].isdigit()", (REP, "tests/test_report_units.py"),
   "a dataset id with x16 for f16 is accepted")
 
@@ -1736,8 +1736,9 @@ M("qualitative-radar-x-across", "lerojd/report/fig_qualitative.py",
   "ax.scatter(radar[:, 1], radar[:, 0], s=2.0", "ax.scatter(radar[:, 0], radar[:, 1], s=2.0", (FIG,),
   "radar points drawn with x across and y up")
 M("qualitative-gt-in-detection-blue", "lerojd/report/fig_qualitative.py",
-  '[GT_COLOUR] * len(panel["gt"])', '[DET_COLOURS["Car"]] * len(panel["gt"])', (FIG,),
-  "ground truth drawn in the cars' blue, not orange")
+  "[CLASS_COLOURS.get(n, OTHER_COLOUR)\n" + " " * 65 + 'for n in panel["gt_names"]]',
+  '[CLASS_COLOURS["Car"]\n' + " " * 65 + 'for n in panel["gt_names"]]', (FIG,),
+  "every ground-truth box drawn in the cars' blue, whatever its class")
 
 
 # --- mutants of omission (issue 31): an input dropped from a key, a key from a rule, an option from a factory,
@@ -1748,7 +1749,8 @@ M("omit-train-rule-recall-points", "workflow/rules/train.smk",
   '" --regions-file {input.regions} --recall-points {params.recall_points}"', '" --regions-file {input.regions}"',
   (CK,), "key not passed on: the training rule drops evaluation.recall_points (its val / test use 11)")
 M("omit-bootstrap-rule-resamples", "workflow/rules/report.smk",
-  '" --resamples {params.resamples} --seed {params.seed}', '" --seed {params.seed}', (CK,),
+  '" --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"\n\n\n# A claim',
+  '" --seed {params.seed} --out {output} > {log} 2>&1"\n\n\n# A claim', (CK,),
   "key not passed on: report.bootstrap_resamples never reaches lerojd bootstrap")
 M("omit-train-command-recall-points", "lerojd/commands/train.py",
   "recall_points=args.recall_points, regions_file=args.regions_file,", "regions_file=args.regions_file,",
@@ -1811,6 +1813,51 @@ M("record-flatten-empty-mapping-dropped", "lerojd/study/record.py",
 M("record-list-truncation-off-by-one", "lerojd/study/record.py",
   "if len(diffs) > shown:", "if len(diffs) > shown + 1:", (REC,),
   "one key past the shown ones is neither shown nor counted")
+
+# --- the reproduction verdicts (issue 33) ----------------------------------------------------------------
+CLAIMS_T = "tests/test_claims.py"
+M("claims-no-effect-ignores-the-margin", "lerojd/study/claims.py",
+  "if -margin <= low and high <= margin:", "if low > 0 or high < 0:", (CLAIMS_T,),
+  "a no-effect claim is never reproduced: an effect inside the margin counts as excluding 0 or not")
+M("claims-gain-touching-zero-excludes-it", "lerojd/study/claims.py",
+  "above, below = low > 0, high < 0", "above, below = low >= 0, high <= 0", (CLAIMS_T,),
+  "a CI that touches 0 is taken to exclude it")
+M("claims-all-ignores-not-run", "lerojd/study/claims.py",
+  '        if "not run" in verdicts:\n            return "not run"\n        return "reproduced" if all(',
+  '        return "reproduced" if all(', (CLAIMS_T,),
+  "a claim tested only in part is judged on the parts that ran")
+M("claims-deciding-part-most-favourable", "lerojd/study/claims.py",
+  "deciding = max(ran, key=lambda p: _unfavourable(claim.expects, p.effect)) if ran else None",
+  "deciding = min(ran, key=lambda p: _unfavourable(claim.expects, p.effect)) if ran else None", (CLAIMS_T,),
+  "the row shows the part most in the claim's favour, hiding the one that failed")
+M("claims-needed-pairs-one-experiment-enough", "lerojd/study/claims.py",
+  "if part.experiment in ids and part.baseline in ids and part.pair not in out:",
+  "if part.experiment in ids and part.pair not in out:", (CLAIMS_T,),
+  "a pair whose baseline the study does not run is bootstrapped (and its claim never not run)")
+M("claims-effects-take-bev-rows", "lerojd/report/claims.py",
+  'for r in rows[rows["kind"] == "3d"].to_dict("records")}', 'for r in rows.to_dict("records")}', (CLAIMS_T,),
+  "the BEV rows of the bootstrap overwrite the 3D ones a claim rests on")
+M("claims-row-paper-of-the-first-part", "lerojd/report/claims.py",
+  '"expects": r.claim.expects, "paper": (d or r.parts[0]).part.paper,',
+  '"expects": r.claim.expects, "paper": r.parts[0].part.paper,', (CLAIMS_T,),
+  "a claim's row puts the first part's paper number beside the deciding part's effect")
+M("claims-rounded-zero-loses-its-side", "lerojd/report/claims.py",
+  'return f"{value:+.2f}" if value != 0 and text in ("+0.0", "-0.0") else text', "return text", (CLAIMS_T,),
+  "a CI bound of -0.02 prints as -0.0, as if it touched 0")
+M("claims-command-skips-the-lacking-pair-check", "lerojd/commands/claims.py",
+  "    if lacking:\n", "    if False:\n", (CLAIMS_T,),
+  "a pair the study ran without bootstrap rows is judged not run instead of refused")
+M("claims-command-reads-the-first-detector-only", "lerojd/commands/claims.py",
+  '        for detector in exp.get("detectors", []):', '        for detector in exp.get("detectors", [])[:1]:',
+  (CLAIMS_T,), "the other detectors' runs never reach the claims (their parts stay not run)")
+M("claims-command-writes-the-parts-as-claims", "lerojd/commands/claims.py",
+  'for name, frame in (("claims.csv", claims_frame(results, manifest)),',
+  'for name, frame in (("claims.csv", parts_frame(results, manifest)),', (CLAIMS_T,),
+  "claims.csv holds one row per part instead of one per claim")
+M("claims-rule-drops-the-claim-pairs", "workflow/rules/report.smk",
+  '"lerojd claims --experiments {input.manifest} --bootstrap {input.bootstrap} {input.pairs}"',
+  '"lerojd claims --experiments {input.manifest} --bootstrap {input.bootstrap}"', ("tests/test_workflow_dag.py",),
+  "the claims' own bootstrap CSVs never reach lerojd claims")
 
 # --- lerojd/runtime/code.py, lerojd/ops/shapes.py (issue 32) ------------------------------------------------
 CODE_ID, SHAPES = "tests/test_code_identity.py", "tests/test_sparse_conv.py"

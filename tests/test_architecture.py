@@ -25,7 +25,7 @@ LAYERS = [
     ("lerojd.training.config", "lerojd.training.schedule", "lerojd.training.ema", "lerojd.training.checkpoint"),
     ("lerojd.kd",),  # distillation: a student's objective, its teacher
     ("lerojd.training",),  # the engine and the hand-over of its test results
-    ("lerojd.study",),  # the study's record and verify
+    ("lerojd.study",),  # the study's ids and notation, the paper's claims, the study of record, verify
     ("lerojd.report",),  # tables, figures, the bootstrap
     ("lerojd.commands",),  # one module per `lerojd <stage>`
     ("lerojd.cli",),

@@ -64,3 +64,13 @@ def test_profile_train_names_the_config_it_cannot_profile(monkeypatch, tmp_path)
     monkeypatch.syspath_prepend(str(REPO))
     with pytest.raises(SystemExit, match=r"voxel_rcnn\.yaml: profile_train\.py times PointPillars' stages only"):
         runpy.run_path(str(REPO / "benchmarks/profile_train.py"), run_name="__main__")
+
+
+def test_every_mutant_still_applies_to_the_code_it_names():
+    """benchmarks/mutations.py --check: each mutant's snippet occurs exactly once in its file, and every module
+    with logic has its mutants (a move or an edit that leaves a mutant stale fails here, not in a benchmark run)."""
+    import subprocess
+
+    done = subprocess.run([sys.executable, str(REPO / "benchmarks/mutations.py"), "--check"], capture_output=True,
+                          text=True, cwd=REPO)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]

@@ -15,7 +15,7 @@ from matplotlib.image import imread
 from lerojd.errors import LerojdError
 from lerojd.report import fig_frame, fig_mstm, fig_qualitative, fig_thinout
 from lerojd.report.figures import CLASS_COLOURS, chosen_frame, dataset_name, fit_legend
-from lerojd.report.notation import notation
+from lerojd.study.notation import notation
 
 
 def _inside(fig, artist) -> bool:

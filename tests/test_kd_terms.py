@@ -21,3 +21,13 @@ def test_dsvt_p_has_feature_kd_only():
 
 def test_an_unknown_detector_offers_only_the_plain_fine_tuning():
     assert offered_variants("second") == ["init"]
+
+
+def test_the_schemas_variants_are_the_packages_in_its_order():
+    from pathlib import Path
+
+    import yaml
+
+    schema = yaml.safe_load((Path(__file__).resolve().parents[1] / "workflow/schemas/config.schema.yaml").read_text())
+    enum = schema["properties"]["experiments"]["properties"]["kd"]["properties"]["variants"]["items"]["enum"]
+    assert tuple(enum) == VARIANTS

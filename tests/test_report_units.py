@@ -8,7 +8,7 @@ import pytest
 
 from lerojd.errors import DataError
 from lerojd.report.fig_thinout import render_thinout_examples
-from lerojd.report.notation import parse_dataset
+from lerojd.study.notation import parse_dataset
 
 
 @pytest.mark.parametrize("bad", ["RL-voxel-x16", "L-knn-16", "RL-voxel-F16", "L-random-f"])
@@ -24,3 +24,12 @@ def test_a_kept_index_equal_to_the_cloud_size_is_outside(tmp_path):
         render_thinout_examples(lidar, np.zeros((0, 3)), {("random", 2): [0, 50]}, tmp_path / "f.png",
                                 tmp_path / "f.pdf")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_dataset_id_inverts_parse_dataset():
+    from lerojd.study.notation import dataset_id
+
+    for dataset in ("R", "L-f1", "RL-f1", "L-knn-f2", "RL-voxel-f256", "RL-mine-f8"):
+        assert dataset_id(*parse_dataset(dataset)) == dataset
+    modality, strategy, den = parse_dataset("RL-voxel-f4")  # a tuple: the workflow unpacks it
+    assert (modality, strategy, den) == ("RL", "voxel", 4)

@@ -11,9 +11,9 @@ from lerojd.data.vod import Labels
 from lerojd.evaluation.folder import evaluate
 from lerojd.report.bootstrap import paired_bootstrap
 from lerojd.report.cells import ranks
-from lerojd.report.notation import notation, parse_dataset
 from lerojd.report.table_kd import build_kd, kd_table_spec, to_latex_kd, to_markdown_kd, vs_paper_frame_kd
 from lerojd.report.tables import build, table_specs, to_html, to_latex, to_markdown
+from lerojd.study.notation import notation, parse_dataset
 
 
 @pytest.mark.parametrize(
@@ -330,7 +330,7 @@ def test_tables_command_writes_each_detectors_table_and_companion(tmp_path):
                for i, e in enumerate(manifest["experiments"]) for d in e["detectors"] for r in ("sr", "mr")
                for c in ("mAP", "Car", "Pedestrian", "Cyclist")]
     pd.DataFrame(records, columns=METRIC_COLUMNS).to_csv(tmp_path / "metrics.csv", index=False)
-    args = argparse.Namespace(manifest=tmp_path / "experiments.json", metrics=tmp_path / "metrics.csv",
+    args = argparse.Namespace(experiments=tmp_path / "experiments.json", metrics=tmp_path / "metrics.csv",
                               bootstrap=None, detector="pointpillars", out_dir=tmp_path / "paper")
     tables.main(args)
     written = sorted(p.name for p in (tmp_path / "paper").iterdir())

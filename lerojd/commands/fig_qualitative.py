@@ -15,7 +15,7 @@ from lerojd.data.vod import DETECTION_CLASSES, VodLayout, read_frame_ids, read_l
 from lerojd.errors import ConfigError, DataError
 from lerojd.report.aggregate import load_manifest
 from lerojd.report.fig_qualitative import render_detections
-from lerojd.report.notation import notation
+from lerojd.study.notation import notation
 
 BUSIEST = "busiest"  # --frame busiest: the default choice, a word no frame id can be (the report shows it)
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import pandas as pd
 
 from lerojd.errors import DataError
-from lerojd.report.notation import notation
+from lerojd.study.notation import notation
 
 METRIC_COLUMNS = ["experiment", "detector", "method", "stage", "modality", "strategy", "fraction", "seed", "split",
                   "region", "class", "kind", "AP"]

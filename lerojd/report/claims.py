@@ -14,8 +14,8 @@ import pandas as pd
 
 from lerojd.report.cells import REGION_NAMES
 from lerojd.report.html import HtmlTable, render_page
-from lerojd.report.notation import notation
 from lerojd.study.claims import VERDICTS, ClaimResult, Effect, Part
+from lerojd.study.notation import notation
 
 COLUMNS = ["claim", "section", "quote", "comparison", "expects", "paper", "ours", "ci_low", "ci_high", "seeds",
            "verdict", "parts"]

@@ -7,7 +7,7 @@ filled, translucent box and a detection as a thin outline, so that the class of 
 can be read (the paper draws every ground-truth box in one colour). The legend lists the classes drawn
 only. Everything in the
 radar frame, x forward (up), y left. Column titles are the models' names in the paper's notation, typeset
-by matplotlib's mathtext (lerojd.report.notation, style "mathtext").
+by matplotlib's mathtext (lerojd.study.notation, style "mathtext").
 """
 
 from __future__ import annotations

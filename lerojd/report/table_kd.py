@@ -18,14 +18,14 @@ from html import escape
 import numpy as np
 import pandas as pd
 
+from lerojd.kd.terms import VARIANTS  # the paper's column order
 from lerojd.report.cells import REGION_NAMES, fmt, mark, ranks, seeds_of, statistic, tex_comment
 from lerojd.report.html import HtmlTable, code, render_page
-from lerojd.report.notation import notation
 from lerojd.report.paper import paper_label, paper_numbers, paper_reference
 from lerojd.report.tables import OURS_PAPER, cell_stats, vs_paper_note
+from lerojd.study.notation import notation
 
 NAME = "table4_kd"
-VARIANTS = ("init", "logit", "feature", "label", "joint")  # the paper's column order (lerojd.kd.VARIANTS)
 VARIANT_NAMES = {"init": "Init only", "logit": "Logit-KD", "feature": "Feature-KD", "label": "Label-KD",
                  "joint": "Joint-KD"}
 REGIONS = ("sr", "mr")

@@ -21,8 +21,8 @@ import pandas as pd
 
 from lerojd.report.cells import REGION_NAMES, fmt, mark, ranks, seeds_of, statistic, tex_comment
 from lerojd.report.html import HtmlTable, code, render_page
-from lerojd.report.notation import notation
 from lerojd.report.paper import detector_name, detector_tables, paper_label, paper_reference, paper_source, paper_table
+from lerojd.study.notation import notation
 
 COLUMNS = [("mAP", "sr"), ("mAP", "mr"), ("Car", "sr"), ("Car", "mr"), ("Pedestrian", "sr"),
            ("Pedestrian", "mr"), ("Cyclist", "sr"), ("Cyclist", "mr")]

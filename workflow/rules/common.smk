@@ -13,10 +13,11 @@ from snakemake.exceptions import WorkflowError
 from lerojd.commands.check_config import check_files
 from lerojd.data.vod import check_layout
 from lerojd.errors import DataError
-from lerojd.kd.terms import offered_variants, unsupported_terms
+from lerojd.kd.terms import VARIANTS, offered_variants, unsupported_terms
 from lerojd.report.paper import detector_tables
 from lerojd.runtime.code import command_code
 from lerojd.study import claims as study_claims
+from lerojd.study.notation import dataset_id, parse_dataset
 from lerojd.study import record as study_record
 
 # Rules call `lerojd`: the one installed beside the Python that runs Snakemake (.venv/bin), even when
@@ -59,9 +60,7 @@ STRATEGIES = thinout_strategies(config, repo_path)
 PLUGINS = [repo_path(p) for p in config["thinout"]["plugins"]]  # files registering strategies, rule inputs
 DENOMINATORS = tuple(2**k for k in range(9))  # fractions 2^-k, k = 0..8, written by their denominator
 MODALITIES = ("L", "RL", "R")
-# The KD student variants (lerojd.kd.VARIANTS; the schema's enum of experiments.kd.variants).
-KD_VARIANTS = tuple(yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
-    "experiments"]["properties"]["kd"]["properties"]["variants"]["items"]["enum"])
+KD_VARIANTS = VARIANTS  # the KD student variants (lerojd.kd.terms; the schema's enum is tested equal to them)
 # The experiment families (the schema's enum of experiments.families).
 FAMILIES = tuple(yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
     "experiments"]["properties"]["families"]["items"]["enum"])
@@ -81,16 +80,6 @@ wildcard_constraints:
     strategy=one_of(STRATEGIES),
     den=one_of(THIN_DENOMINATORS),
     seed=r"\d+",
-
-
-def parse_dataset(dataset):
-    """'RL-voxel-f4' -> ('RL', 'voxel', 4); 'L-f1' -> ('L', None, 1); 'R' -> ('R', None, 1)."""
-    parts = dataset.split("-")
-    if parts == ["R"]:
-        return "R", None, 1
-    if len(parts) == 2:
-        return parts[0], None, 1
-    return parts[0], parts[1], int(parts[2][1:])
 
 
 def thin_path(strategy, den, name="indices.npz"):
@@ -246,12 +235,6 @@ class Experiment:
                 "modality": modality,
                 "strategy": next(iter(strategies)) if strategies else None,
                 "fraction": den if modality != "R" else None}
-
-
-def dataset_id(modality, strategy, den):
-    if modality == "R":
-        return "R"
-    return f"{modality}-f1" if den == 1 else f"{modality}-{strategy}-f{den}"
 
 
 def chain_denominators(last):

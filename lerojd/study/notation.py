@@ -1,4 +1,5 @@
-"""The paper's notation for an experiment (its Table 1): T^{TM}_{LS / TO} -> T, from the stage chain.
+"""The study's dataset ids (one parser, `parse_dataset`, and its inverse, `dataset_id`) and the paper's notation for
+an experiment (its Table 1): T^{TM}_{LS / TO} -> T, from the stage chain. Torch-free: the workflow plans with it.
 
 A chain is the list of dataset ids its stages train on, first to last: `R`, `L-f1`, `RL-f1`,
 `L-<strategy>-f<D>`, `RL-<strategy>-f<D>` (lidar thinned to 1/D). Examples (paper Table 1):
@@ -12,14 +13,13 @@ A KD student (method = its variant) is its teacher's name, then `-> R^<KD>` (pap
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 SHORT = {"random": "rand", "knn": "knn", "voxel": "vox"}  # the paper's thin-out abbreviations
 KD_SHORT = {"init": "", "logit": "log", "feature": "feat", "label": "lab", "joint": "joint"}  # the paper's KD names
 
 
-@dataclass(frozen=True)
-class Dataset:
+class Dataset(NamedTuple):  # a tuple, so that the workflow unpacks it: modality, strategy, den = parse_dataset(d)
     modality: str  # "L", "RL" or "R"
     strategy: str | None  # None for R and the full cloud
     den: int  # lidar fraction 1/den (1 for R and the full cloud)
@@ -35,6 +35,13 @@ def parse_dataset(dataset: str) -> Dataset:
     if len(parts) == 3 and parts[0] in ("L", "RL") and parts[2].startswith("f") and parts[2][1:].isdigit():
         return Dataset(parts[0], parts[1], int(parts[2][1:]))
     raise ValueError(f"not a dataset id: {dataset!r} (R, L-f1, RL-f1, L-<strategy>-f<D>, RL-<strategy>-f<D>)")
+
+
+def dataset_id(modality: str, strategy: str | None, den: int) -> str:
+    """The inverse of parse_dataset: ('RL', 'voxel', 4) -> 'RL-voxel-f4'; ('L', _, 1) -> 'L-f1'; ('R', _, _) -> 'R'."""
+    if modality == "R":
+        return "R"
+    return f"{modality}-f1" if den == 1 else f"{modality}-{strategy}-f{den}"
 
 
 def _fraction(den: int, style: str) -> str:
