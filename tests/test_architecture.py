@@ -91,7 +91,7 @@ def test_the_package_top_holds_few_modules():
 
 @pytest.mark.parametrize("module", ["lerojd.training.config", "lerojd.kd.config", "lerojd.kd.terms",
                                     "lerojd.models.registry", "lerojd.commands.check_config",
-                                    "lerojd.study.record"])
+                                    "lerojd.study.record", "lerojd.study.claims", "lerojd.study.notation"])
 def test_configs_and_the_planning_checks_load_without_torch(module):
     code = (f"import sys, {module}; from lerojd.models.registry import load_model_config; "
             "[load_model_config(f'config/models/{d}.yaml', 'small') "

@@ -285,3 +285,18 @@ def test_a_bound_that_rounds_to_zero_keeps_its_side():
 
     assert _ours(Effect(-4.6, -7.04, -0.02, 1)) == "-4.6 [-7.0, -0.02]"
     assert _ours(Effect(0.0, -1.0, 0.04, 1)) == "+0.0 [-1.0, +0.04]"
+
+
+def test_every_detector_of_an_experiment_counts_as_having_run_it(tmp_path, capsys):
+    import json
+
+    manifest = _manifest(tmp_path, ["sstm-R", "mstm-RL-voxel-f16-R"])
+    data = json.loads(manifest.read_text())
+    data["detectors"] = ["pointpillars", "dsvt_p"]
+    for exp in data["experiments"]:
+        exp["detectors"] = ["pointpillars", "dsvt_p"]
+    manifest.write_text(json.dumps(data))
+    boot = _bootstrap(tmp_path, [("sr", "3d", 4.0, 1.0, 7.0), ("mr", "3d", 1.0, -2.0, 4.0)])  # PointPillars' only
+    assert _command(["--experiments", manifest, "--bootstrap", boot, "--claims", _claims_file(tmp_path),
+                     "--out-dir", tmp_path / "paper"]) == 2
+    assert "no bootstrap rows for mstm-RL-voxel-f16-R - sstm-R (dsvt_p)" in capsys.readouterr().err

@@ -19,6 +19,7 @@ from lerojd.kd.losses import merge_teacher_boxes
 from lerojd.models import build_detector
 from lerojd.training import checkpoint
 from lerojd.training.config import TrainConfig
+from tests.field_changes import changed
 from tests.test_config_fields import fields_of, get
 from tests.test_kd_losses import random_batch, tiny_model_config
 
@@ -46,17 +47,6 @@ ALTERNATIVES = {
     "epochs": (7, "schedule"),
     "lr": (0.01, "schedule"),
 }
-
-
-def changed(cfg: KDConfig, name: str, value) -> KDConfig:
-    """`cfg` with the (dotted) field `name` set to `value`, through the loader's path (from_dict)."""
-    data = cfg.to_dict()
-    *parents, leaf = name.split(".")
-    node = data
-    for p in parents:
-        node = node[p]
-    node[leaf] = list(value) if isinstance(value, tuple) else value
-    return KDConfig.from_dict(data)
 
 
 @pytest.fixture(scope="module")

@@ -24,6 +24,7 @@ from lerojd.training import checkpoint, handoff
 from lerojd.training import engine as engine
 from lerojd.training.config import TrainConfig
 from lerojd.training.engine import RunSpec, train
+from tests.field_changes import changed
 from tests.learnable import write_configs, write_learnable_vod
 from tests.test_config_fields import fields_of, get
 from tests.test_handoff import assert_same_detections
@@ -48,17 +49,6 @@ ALTERNATIVES = {
     "augment.flip_prob": 0.0, "augment.scale_min": 0.8, "augment.scale_max": 1.3, "augment.shuffle_points": False,
     "data.radar_scans": 1, "data.fov_only": False,
 }
-
-
-def changed(cfg: TrainConfig, name: str, value) -> TrainConfig:
-    """`cfg` with the (dotted) field `name` set to `value`, through the loader's path (from_dict)."""
-    data = cfg.to_dict()
-    *parents, leaf = name.split(".")
-    node = data
-    for p in parents:
-        node = node[p]
-    node[leaf] = list(value) if isinstance(value, tuple) else value
-    return TrainConfig.from_dict(data)
 
 
 @pytest.fixture(scope="module")
