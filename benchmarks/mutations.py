@@ -1749,8 +1749,8 @@ M("omit-train-rule-recall-points", "workflow/rules/train.smk",
   '" --regions-file {input.regions} --recall-points {params.recall_points}"', '" --regions-file {input.regions}"',
   (CK,), "key not passed on: the training rule drops evaluation.recall_points (its val / test use 11)")
 M("omit-bootstrap-rule-resamples", "workflow/rules/report.smk",
-  '" --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"\n\n\n# A claim',
-  '" --seed {params.seed} --out {output} > {log} 2>&1"\n\n\n# A claim', (CK,),
+  '" --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"',
+  '" --seed {params.seed} --out {output} > {log} 2>&1"', (CK,),
   "key not passed on: report.bootstrap_resamples never reaches lerojd bootstrap")
 M("omit-train-command-recall-points", "lerojd/commands/train.py",
   "recall_points=args.recall_points, regions_file=args.regions_file,", "regions_file=args.regions_file,",

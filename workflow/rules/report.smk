@@ -64,6 +64,16 @@ rule aggregate:
         " > {log} 2>&1"
 
 
+# One comparison's paired bootstrap (rules bootstrap and claim_bootstrap): A = the experiment, B = params.baseline.
+BOOTSTRAP_COMMAND = (
+    "lerojd bootstrap --comparison {params.comparison} --detector {wildcards.detector}"
+    " --experiment {wildcards.experiment} --baseline {params.baseline}"
+    " --runs {input.runs} --baseline-runs {input.baseline_runs} --gt-dir {input.root}/lidar/training/label_2"
+    " --frames {input.test} --regions-file {input.regions} --recall-points {params.recall_points}"
+    " --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"
+)
+
+
 rule bootstrap:
     input:
         runs=lambda wc: [f"{run_dir(wc.detector, wc.experiment, s)}/predictions/test" for s in SEEDS],
@@ -89,11 +99,7 @@ rule bootstrap:
     benchmark:
         f"{BENCH}/bootstrap/{{detector}}_{{experiment}}.tsv"
     shell:
-        "lerojd bootstrap --comparison {params.comparison} --detector {wildcards.detector}"
-        " --experiment {wildcards.experiment} --baseline {params.baseline}"
-        " --runs {input.runs} --baseline-runs {input.baseline_runs} --gt-dir {input.root}/lidar/training/label_2"
-        " --frames {input.test} --regions-file {input.regions} --recall-points {params.recall_points}"
-        " --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"
+        BOOTSTRAP_COMMAND
 
 
 # A claim's pair that no table compares (lerojd/study/claims.yaml): the same bootstrap, under its own name.
@@ -110,6 +116,8 @@ rule claim_bootstrap:
     wildcard_constraints:
         baseline=one_of(sorted(EXPERIMENTS, key=len, reverse=True)),
     params:
+        comparison="claim",
+        baseline=lambda wc: wc.baseline,
         resamples=config["report"]["bootstrap_resamples"],
         seed=config["report"]["bootstrap_seed"],
         recall_points=config["evaluation"]["recall_points"],
@@ -121,11 +129,7 @@ rule claim_bootstrap:
     benchmark:
         f"{BENCH}/bootstrap/claims/{{detector}}_{{experiment}}_{{baseline}}.tsv"
     shell:
-        "lerojd bootstrap --comparison claim --detector {wildcards.detector}"
-        " --experiment {wildcards.experiment} --baseline {wildcards.baseline}"
-        " --runs {input.runs} --baseline-runs {input.baseline_runs} --gt-dir {input.root}/lidar/training/label_2"
-        " --frames {input.test} --regions-file {input.regions} --recall-points {params.recall_points}"
-        " --resamples {params.resamples} --seed {params.seed} --out {output} > {log} 2>&1"
+        BOOTSTRAP_COMMAND
 
 
 # The reproduction verdicts, first in the report (lerojd.study.claims: the rule; docs/protocol.md, section 9).
