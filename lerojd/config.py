@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 
 from lerojd.errors import ConfigError
-from lerojd.io import plain
+from lerojd.io import plain, safe_load_yaml
 
 
 def _coerce(value: Any, kind: Any, key: str) -> Any:
@@ -66,9 +66,9 @@ def build_dataclass(cls, data: Any, where: str):
 
 
 def read_config_yaml(path: str | Path, what: str) -> Any:
-    """The parsed YAML document of a config file (`yaml.safe_load`); unreadable files are a ConfigError."""
+    """The parsed YAML document of a config file (a safe loader, `safe_load_yaml`); unreadable files: ConfigError."""
     try:
-        return yaml.safe_load(Path(path).read_text())
+        return safe_load_yaml(Path(path).read_text())
     except (OSError, yaml.YAMLError) as err:
         raise ConfigError(f"{path}: cannot read the {what}: {err}") from None
 

@@ -11,7 +11,18 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+import yaml
+
 from lerojd.errors import DataError
+
+# PyYAML's safe loader in C where the wheel has libyaml (the same documents, the same safety: no Python objects);
+# the pure-Python one took most of the YAML time of each planning.
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def safe_load_yaml(text: str):
+    """yaml.safe_load, with the C loader when there is one."""
+    return yaml.load(text, Loader=SAFE_LOADER)  # noqa: S506 - a safe loader, like yaml.safe_load
 
 FOLDER_MANIFEST = "SHA256SUMS.json"  # {file name: sha256} of a folder output (e.g. prediction files)
 # What rebuilds a corrupt output, appended to every message that refuses one. Deleting it does not: Snakemake

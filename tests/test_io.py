@@ -70,3 +70,15 @@ def test_folder_manifest_names_a_changed_missing_or_added_file(tmp_path):
         verify_folder_manifest(folder)
     (folder / FOLDER_MANIFEST).unlink()
     verify_folder_manifest(folder)  # a folder without a manifest is not checked
+
+
+def test_the_yaml_loader_is_safe_and_reads_what_safe_load_reads():
+    import pytest
+    import yaml
+
+    from lerojd.io import safe_load_yaml
+
+    text = "a: [1, 2.5, null]\nb: {c: 'x'}\nd: 1e-4\n"
+    assert safe_load_yaml(text) == yaml.safe_load(text)
+    with pytest.raises(yaml.YAMLError):
+        safe_load_yaml("!!python/object/apply:os.system ['true']")

@@ -28,6 +28,7 @@ from typing import Any
 import yaml
 
 from lerojd.errors import ConfigError
+from lerojd.io import safe_load_yaml
 
 DETECTORS = {  # name -> (config module, config class, detector module)
     "pointpillars": ("lerojd.models.config", "ModelConfig", "lerojd.models.pointpillars"),
@@ -69,7 +70,7 @@ def load_model_config(path: str | Path, scale: str) -> Any:
     """Read `path` (optional `detector`, a `base` block and per-scale overrides) -> the config of `scale`."""
     path = Path(path)
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = safe_load_yaml(path.read_text())
     except (OSError, yaml.YAMLError) as err:
         raise ConfigError(f"{path}: cannot read the model config: {err}") from None
     if not isinstance(doc, dict) or not {"base", "scales"} <= set(doc) <= {"detector", "base", "scales"}:

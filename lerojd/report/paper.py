@@ -6,14 +6,14 @@ import re
 from functools import cache
 from pathlib import Path
 
-import yaml
+from lerojd.io import safe_load_yaml
 
 PAPER_NUMBERS = Path(__file__).with_name("paper_numbers.yaml")
 
 
 @cache
 def paper_numbers(path: str | Path = PAPER_NUMBERS) -> dict:
-    return yaml.safe_load(Path(path).read_text())
+    return safe_load_yaml(Path(path).read_text())
 
 
 def paper_table(name: str) -> dict[str, dict[tuple[str, str], float]]:

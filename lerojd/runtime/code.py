@@ -12,8 +12,8 @@ command really imports.
 
 from __future__ import annotations
 
-import ast
 import hashlib
+import re
 from functools import cache
 from pathlib import Path
 
@@ -32,19 +32,29 @@ def module_file(name: str) -> Path | None:
     return None
 
 
+# Read with patterns, not ast.parse: parsing every module took most of a second of each planning. A line that
+# only looks like an import (in a docstring) can add a module, never lose one; the closure is checked against
+# the modules a command really imports (tests/test_workflow_dag.py).
+IMPORT = re.compile(r"^[ \t]*import[ \t]+([\w.]+(?:[ \t]+as[ \t]+\w+)?(?:[ \t]*,[ \t]*[\w.]+(?:[ \t]+as[ \t]+\w+)?)*)",
+                    re.M)
+FROM_IMPORT = re.compile(r"^[ \t]*from[ \t]+(lerojd[\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n#]+)", re.M)
+MODULE_STRING = re.compile(r"[\"'](lerojd(?:\.\w+)+)[\"']")
+
+
+def _names(imported: str) -> list[str]:
+    """'a, b as c' or '(a,\n b)' -> ['a', 'b']."""
+    return [part.split()[0] for part in imported.strip("() \t\n\\").replace("\n", " ").split(",") if part.split()]
+
+
 @cache
 def direct_imports(name: str) -> frozenset[str]:
     """The package modules module `name` names: its imports and the strings that are exactly a module name."""
-    path = module_file(name)
-    out = set()
-    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
-        if isinstance(node, ast.Import):
-            out |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
-            out.add(node.module)
-            out |= {f"{node.module}.{a.name}" for a in node.names}  # `from pkg import module`
-        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value.startswith("lerojd."):
-            out.add(node.value)
+    text = module_file(name).read_text()
+    out = {m for match in IMPORT.finditer(text) for m in _names(match.group(1))}
+    for match in FROM_IMPORT.finditer(text):
+        out.add(match.group(1))
+        out |= {f"{match.group(1)}.{n}" for n in _names(match.group(2))}  # `from pkg import module`
+    out |= set(MODULE_STRING.findall(text))
     return frozenset(m for m in out if module_file(m) is not None)
 
 

@@ -32,6 +32,7 @@ from pathlib import Path
 import yaml
 
 from lerojd.errors import ConfigError
+from lerojd.io import safe_load_yaml
 
 CLAIMS_FILE = Path(__file__).with_name("claims.yaml")
 EXPECTS = ("gain", "loss", "no effect")
@@ -143,7 +144,7 @@ def parse_claims(doc, where: str = "claims") -> list[Claim]:
 def load_claims(path: str | Path = CLAIMS_FILE) -> tuple[float, list[Claim]]:
     """(no-effect margin in AP points, claims) of a claims file: {no_effect_margin: M, claims: [...]}."""
     try:
-        doc = yaml.safe_load(Path(path).read_text())
+        doc = safe_load_yaml(Path(path).read_text())
     except (OSError, yaml.YAMLError) as err:
         raise ConfigError(f"{path}: cannot read the claims: {err}") from None
     if not isinstance(doc, dict) or set(doc) != {"no_effect_margin", "claims"}:

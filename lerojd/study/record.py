@@ -18,7 +18,7 @@ from pathlib import Path
 import yaml
 
 from lerojd.errors import DataError
-from lerojd.io import write_text
+from lerojd.io import safe_load_yaml, write_text
 
 RECORD = "study.yaml"  # inside the results folder: results/study.yaml
 
@@ -45,7 +45,7 @@ def read_record(path: str | Path) -> dict | None:
     if not path.is_file():
         return None
     try:
-        config = yaml.safe_load(path.read_text())
+        config = safe_load_yaml(path.read_text())
     except (OSError, yaml.YAMLError) as err:
         raise DataError(f"{path}: not a study record ({err})") from None
     if not isinstance(config, dict):

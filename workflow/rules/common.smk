@@ -13,6 +13,7 @@ from snakemake.exceptions import WorkflowError
 from lerojd.commands.check_config import check_files
 from lerojd.data.vod import check_layout
 from lerojd.errors import DataError
+from lerojd.io import safe_load_yaml
 from lerojd.kd.terms import VARIANTS, offered_variants, unsupported_terms
 from lerojd.report.paper import detector_tables
 from lerojd.runtime.code import command_code
@@ -62,7 +63,7 @@ DENOMINATORS = tuple(2**k for k in range(9))  # fractions 2^-k, k = 0..8, writte
 MODALITIES = ("L", "RL", "R")
 KD_VARIANTS = VARIANTS  # the KD student variants (lerojd.kd.terms; the schema's enum is tested equal to them)
 # The experiment families (the schema's enum of experiments.families).
-FAMILIES = tuple(yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
+FAMILIES = tuple(safe_load_yaml((REPO / "workflow/schemas/config.schema.yaml").read_text())["properties"][
     "experiments"]["properties"]["families"]["items"]["enum"])
 # A thinned file exists for every D >= 2 a chain passes through, whatever the config lists.
 THIN_DENOMINATORS = tuple(d for d in DENOMINATORS if d > 1)
@@ -351,7 +352,7 @@ def setting_key(detector, key):
 def model_config_detector(path):
     """The `detector` a model YAML names (lerojd.models.registry: PointPillars when it names none)."""
     try:
-        doc = yaml.safe_load(Path(path).read_text())
+        doc = safe_load_yaml(Path(path).read_text())
     except (OSError, yaml.YAMLError) as err:
         raise ValueError(f"cannot read the model config {path}: {err}") from None
     return str((doc or {}).get("detector", "pointpillars")), bool(((doc or {}).get("base") or {}).get("anchors"))

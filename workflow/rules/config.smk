@@ -11,6 +11,8 @@ from pathlib import Path
 import jsonschema
 import yaml
 
+from lerojd.io import safe_load_yaml
+
 _BOOLEANS = {"true": True, "false": False}
 _NULLS = {"null", "~", "none", ""}
 
@@ -68,7 +70,7 @@ def coerce_to_schema(value, schema):
 def prepare_config(config, schema_path):
     """Type `--config` strings, then apply the top-level `vod_root` (the way to name a VoD root on the
     command line: `--config vod_root=/path`)."""
-    schema = yaml.safe_load(Path(schema_path).read_text())
+    schema = safe_load_yaml(Path(schema_path).read_text())
     typed = coerce_to_schema(dict(config), schema)
     config.clear()
     config.update(typed)
