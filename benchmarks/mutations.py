@@ -1862,8 +1862,12 @@ M("claims-rule-drops-the-claim-pairs", "workflow/rules/report.smk",
 # --- lerojd/runtime/code.py, lerojd/ops/shapes.py (issue 32) ------------------------------------------------
 CODE_ID, SHAPES = "tests/test_code_identity.py", "tests/test_sparse_conv.py"
 M("closure-skips-module-names-in-strings", "lerojd/runtime/code.py",
-  'elif isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value.startswith("lerojd."):',
-  "elif False:", (CODE_ID,), "the detectors the registry loads by name are not part of the training's code")
+  "    out |= set(MODULE_STRING.findall(text))\n", "", (CODE_ID,),
+  "the detectors the registry loads by name are not part of the training's code")
+M("closure-misses-parenthesised-imports", "lerojd/runtime/code.py",
+  r'import[ \t]+(\([^)]*\)|[^\n#]+)", re.M)', r'import[ \t]+([^\n#(]+)", re.M)',
+  (CODE_ID, "tests/test_workflow_dag.py::test_each_code_digest_covers_every_module_its_jobs_import"),
+  "the names of a `from lerojd.x import (a, b)` spread over lines are not part of the code")
 M("closure-skips-enclosing-packages", "lerojd/runtime/code.py",
   'return {".".join(parts[:i]) for i in range(1, len(parts) + 1)}', "return {name}", (CODE_ID,),
   "a package's __init__, run before its modules, is not part of the code")
