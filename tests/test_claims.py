@@ -300,3 +300,17 @@ def test_every_detector_of_an_experiment_counts_as_having_run_it(tmp_path, capsy
     assert _command(["--experiments", manifest, "--bootstrap", boot, "--claims", _claims_file(tmp_path),
                      "--out-dir", tmp_path / "paper"]) == 2
     assert "no bootstrap rows for mstm-RL-voxel-f16-R - sstm-R (dsvt_p)" in capsys.readouterr().err
+
+
+def test_a_study_without_comparisons_gathers_an_empty_table_that_the_claims_read(tmp_path):
+    import pandas as pd
+
+    from lerojd.cli import main
+
+    empty = tmp_path / "bootstrap.csv"
+    assert main(["bootstrap", "--gather", "--out", str(empty)]) == 0  # no comparison CSVs at all
+    assert list(pd.read_csv(empty).columns)[:3] == ["comparison", "detector", "experiment"] and not len(
+        pd.read_csv(empty))
+    assert _command(["--experiments", _manifest(tmp_path, ["sstm-R"]), "--bootstrap", empty,
+                     "--claims", _claims_file(tmp_path), "--out-dir", tmp_path / "paper"]) == 0
+    assert set(pd.read_csv(tmp_path / "paper/claims.csv")["verdict"]) == {"not run"}

@@ -18,7 +18,7 @@ from snakemake.utils import update_config
 from tests.workflow_helpers import REPO
 
 CAPTIONS = sorted((REPO / "workflow/report").glob("*.rst"))
-RESULTS = {"Data": ["metrics.csv"],
+RESULTS = {"Claims": ["claims.html"], "Data": ["metrics.csv"],
            "Figures": ["example_frame.png", "fig2_thinout_examples.png", "fig3_mstm_vs_sstm.png",
                        "qualitative_bev.png"],
            "Tables": ["fig3_mstm_vs_sstm_differences.html", "table2_mstm_to_radar.html", "table5_dsvt_p.html"]}
@@ -31,12 +31,20 @@ def config(*files: str) -> dict:
     return out
 
 
+def title(name: str) -> str:
+    return f"Title of {name.split('.')[0]}"
+
+
+def result(name: str) -> SimpleNamespace:
+    """A result as the report hands it to a caption: its file name and its labels (the rules give a title)."""
+    return SimpleNamespace(target=name, labels={"title": title(name)})
+
+
 def render(caption: Path, cfg: dict) -> str:
     """The caption's HTML, as snakemake.report renders it (its Jinja environment, the link targets it
     appends for every category and result, docutils' html writer), any docutils warning an error."""
-    files = [SimpleNamespace(target=name) for names in RESULTS.values() for name in names]
-    categories = {Category(cat): {Category(None): [SimpleNamespace(target=n) for n in names]}
-                  for cat, names in RESULTS.items()}
+    files = [result(name) for names in RESULTS.values() for name in names]
+    categories = {Category(cat): {Category(None): [result(n) for n in names]} for cat, names in RESULTS.items()}
     links = "\n\n" + "".join(f".. _{c}: javascript:app.showCategory('{c}')\n" for c in RESULTS) + "".join(
         f".. _{f.target}: javascript:app.showResultInfo('{f.target}')\n" for f in files)
     snakemake = SimpleNamespace(config=cfg, params=SimpleNamespace(experiments=["sstm-R", "mstm-RL-voxel-f16-R"]))
@@ -80,8 +88,9 @@ def test_the_landing_text_links_every_result():
     html = render(REPO / "workflow/report/workflow.rst", config("config/config.yaml"))
     for category, names in RESULTS.items():
         assert f"javascript:app.showCategory('{category}')" in html
-        for name in names:
-            assert f"javascript:app.showResultInfo('{name}')" in html
+        for name in names:  # linked under its title, not its file name
+            link = rf"""<a [^>]*href="javascript:app.showResultInfo\('{re.escape(name)}'\)"[^>]*>{title(name)}</a>"""
+            assert re.search(link, html), name
     assert "PointPillars, DSVT-P, Voxel R-CNN on the generated mini-VoD (400 frames)" in text_of(html)
 
 

@@ -320,7 +320,9 @@ def test_report_gathers_figures_and_tables(study):
     assert all(entry["labels"]["title"] != name for name, entry in shown.items())
     assert shown["table2_mstm_to_radar_vs_paper.html"]["labels"]["title"] == (
         "Table 2: MSTM with a last radar-only step, beside the paper")
-    assert sorted({e["category"] for e in shown.values()})[0] == shown["claims.html"]["category"] == "Claims"
+    categories = json.loads(re.search(r"^\s*var categories = (\{.*\});$", html, flags=re.M).group(1))
+    assert sorted(categories)[0] == "Claims"
+    assert [Path(p).name for sub in categories["Claims"].values() for p in sub] == ["claims.html"]
     # tables are HTML pages (shown in the report, not offered as a download), each with its own caption
     tables = {n: e for n, e in shown.items() if n.startswith("table")}
     assert tables and all(e["mime_type"] == "text/html" for e in tables.values())

@@ -25,8 +25,9 @@ COLUMNS = ["comparison", "detector", "experiment", "baseline", "region", "class"
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--gather", nargs="+", type=Path,
-                        help="concatenate these comparison CSVs into --out (instead of computing one)")
+    parser.add_argument("--gather", nargs="*", type=Path,
+                        help="concatenate these comparison CSVs into --out (instead of computing one); none: a CSV "
+                        "with the header only (a study without comparisons)")
     parser.add_argument("--comparison", help="name of the comparison (table2, fig3, ...); a column of the CSV")
     parser.add_argument("--detector", default="pointpillars", help="detector of both experiments; a column of the CSV")
     parser.add_argument("--experiment", help="experiment id (A of A - B)")
@@ -51,7 +52,7 @@ def _write(path: Path, frame: pd.DataFrame) -> None:
 
 
 def main(args: argparse.Namespace) -> None:
-    if args.gather:
+    if args.gather is not None:
         frames = [pd.read_csv(p) for p in args.gather]
         _write(args.out, pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=COLUMNS))
         print(f"bootstrap: {len(args.gather)} comparisons gathered -> {args.out}")

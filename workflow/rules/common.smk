@@ -41,8 +41,9 @@ def code(command):
     return command_code(command)
 
 
-# The per-run rules' code, each behind one digest file (rule code_digest, workflow/rules/code.smk): their
-# hundreds of jobs then share one input instead of a hundred files each.
+# The per-run rules' code, each behind one digest file (made by the code_digest rule of workflow/rules/code.smk),
+# so that their hundreds of jobs share one input instead of a hundred files each. (No "rule <name>" and a colon
+# on one line here: snakemake --lint would take this file for one that mixes rules and functions.)
 RUN_CODE = {name: code(name) for name in ("train", "predict", "evaluate", "bootstrap")}
 
 
