@@ -1582,6 +1582,10 @@ M("bootstrap-difference-reversed", "lerojd/report/bootstrap.py",
   "the point estimate is B - A")
 
 # --- lerojd/study/notation.py ------------------------------------------------------------------------------
+M("experiment-chain-skips-the-full-cloud", "lerojd/study/notation.py",
+  "for k in range(first.den.bit_length())]", "for k in range(1, first.den.bit_length())]",
+  ("tests/test_workflow_dag.py::test_every_planned_experiment_id_reads_back_as_its_chain_and_method",),
+  "an MSTM id read back as a chain without its first, full-cloud stage")
 M("notation-mstm-share-of-the-first-stage", "lerojd/study/notation.py",
   'share = f"1-{_fraction(max(lidar_dens), style)}"', 'share = f"1-{_fraction(min(lidar_dens), style)}"',
   (REP,), "an MSTM chain is named by its first lidar fraction, not its last")

@@ -314,3 +314,21 @@ def test_a_study_without_comparisons_gathers_an_empty_table_that_the_claims_read
     assert _command(["--experiments", _manifest(tmp_path, ["sstm-R"]), "--bootstrap", empty,
                      "--claims", _claims_file(tmp_path), "--out-dir", tmp_path / "paper"]) == 0
     assert set(pd.read_csv(tmp_path / "paper/claims.csv")["verdict"]) == {"not run"}
+
+
+def test_a_part_the_study_does_not_run_is_named_in_the_papers_notation_too():
+    from lerojd.report.claims import part_name
+
+    part = Part("mstm-L-random-f8-RL-f16-R", "sstm-R", "pointpillars", "mr", "mAP")
+    ran = {"experiments": [{"id": "sstm-R", "chain": ["R"], "method": "sstm"}]}
+    assert part_name(part, ran) == "L^MSTM_{1-1/16 / rand} -> R − R^SSTM, PointPillars, MR, mAP"
+
+
+def test_every_part_of_the_package_claims_names_an_experiment_of_the_grammar():
+    from lerojd.study.notation import experiment_chain
+
+    _, claims = load_claims(CLAIMS_FILE)
+    for claim in claims:
+        for part in claim.parts:
+            for exp_id in (part.experiment, part.baseline):
+                experiment_chain(exp_id)  # raises for an id no study can run

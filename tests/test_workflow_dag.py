@@ -380,3 +380,30 @@ def test_a_string_that_is_no_number_still_fails_validation(tmp_path):
 def test_schema_rejects_unknown_top_level_key():
     with pytest.raises(WorkflowError, match="Error validating config"):
         validate({"bogus": 1}, str(SCHEMA), set_default=True)
+
+
+def test_every_planned_experiment_id_reads_back_as_its_chain_and_method(tmp_path):
+    """lerojd.study.notation.experiment_chain, the id grammar the report reads (e.g. for a claim's experiment the
+    study does not run), against the grid the workflow builds: every experiment of the default and the paper
+    study (their manifests as planned), and the quick study's other detector lists."""
+    import json
+
+    from lerojd.study.notation import experiment_chain
+    from tests.planning import plans
+
+    vod_like_root(tmp_path / "vod")
+    default, paper, quick = plans(tmp_path / "plan", REPO / "config/config.yaml", [
+        {}, {**yaml.safe_load((REPO / "config/paper.yaml").read_text()), "vod_root": str(tmp_path / "vod")},
+        yaml.safe_load((REPO / "config/quick.yaml").read_text())])
+    seen = 0
+    for planned in (default, paper, quick):
+        assert isinstance(planned, dict), planned
+        manifest = json.loads(planned["results/experiments.json"]["params"]["manifest"])
+        for exp in manifest["experiments"]:
+            assert experiment_chain(exp["id"]) == (exp["chain"], exp["method"]), exp["id"]
+            seen += 1
+    assert seen > 2 * TRAININGS_PER_SEED
+    with pytest.raises(ValueError, match="not an experiment id: 'mstm-L-voxel'"):
+        experiment_chain("mstm-L-voxel")
+    with pytest.raises(ValueError, match="kd-<teacher dataset>"):
+        experiment_chain("kd-RL-f1-distil")

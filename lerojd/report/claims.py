@@ -15,7 +15,7 @@ import pandas as pd
 from lerojd.report.cells import REGION_NAMES
 from lerojd.report.html import HtmlTable, render_page
 from lerojd.study.claims import VERDICTS, ClaimResult, Effect, Part
-from lerojd.study.notation import notation
+from lerojd.study.notation import experiment_chain, notation
 
 COLUMNS = ["claim", "section", "quote", "comparison", "expects", "paper", "ours", "ci_low", "ci_high", "seeds",
            "verdict", "parts"]
@@ -47,8 +47,8 @@ def part_name(part: Part, manifest: dict, style: str = "text") -> str:
     by_id = {e["id"]: e for e in manifest["experiments"]}
 
     def name(exp_id: str) -> str:
-        exp = by_id.get(exp_id)
-        return notation(exp["chain"], exp["method"], style) if exp else exp_id
+        exp = by_id.get(exp_id)  # an experiment the study does not run: its chain from the id's grammar
+        return notation(*((exp["chain"], exp["method"]) if exp else experiment_chain(exp_id)), style)
 
     return (f"{name(part.experiment)} − {name(part.baseline)}, {DETECTOR_NAMES[part.detector]}, "
             f"{REGION_NAMES[part.region]}, {part.cls}")

@@ -44,6 +44,45 @@ def dataset_id(modality: str, strategy: str | None, den: int) -> str:
     return f"{modality}-f1" if den == 1 else f"{modality}-{strategy}-f{den}"
 
 
+def experiment_chain(experiment: str) -> tuple[list[str], str]:
+    """(stage chain, method) of an experiment id, the inverse of the workflow's grid (workflow/rules/common.smk):
+    'sstm-RL-voxel-f4' -> (['RL-voxel-f4'], 'sstm'); 'mstm-L-voxel-f4' -> (['L-f1', 'L-voxel-f2', 'L-voxel-f4'],
+    'mstm'); '...-RL-f16' and '-R' add a stage on another modality (the strategy stays the chain's);
+    'kd-RL-f1-logit' -> (['RL-f1', 'R'], 'logit'). ValueError for anything else."""
+    tokens = experiment.split("-")
+    head, rest = tokens[0], tokens[1:]
+
+    def take_dataset() -> str:
+        if rest[:1] == ["R"]:
+            return rest.pop(0)
+        if len(rest) >= 2 and rest[0] in ("L", "RL") and rest[1] == "f1":
+            return f"{rest.pop(0)}-{rest.pop(0)}"
+        if len(rest) >= 3 and rest[0] in ("L", "RL") and rest[2][:1] == "f" and rest[2][1:].isdigit():
+            return f"{rest.pop(0)}-{rest.pop(0)}-{rest.pop(0)}"
+        raise ValueError(f"not an experiment id: {experiment!r} (no dataset where one is due)")
+
+    if head not in ("sstm", "mstm", "kd") or not rest:
+        raise ValueError(f"not an experiment id: {experiment!r} (sstm-, mstm- or kd-<dataset>...)")
+    first = parse_dataset(take_dataset())
+    if head == "kd":
+        if len(rest) != 1 or rest[0] not in KD_SHORT:
+            raise ValueError(f"not an experiment id: {experiment!r} (kd-<teacher dataset>-<{'|'.join(KD_SHORT)}>)")
+        return [dataset_id(*first), "R"], rest[0]
+    if head == "mstm":  # the chain through every halving up to the named fraction
+        chain = [dataset_id(first.modality, first.strategy, 2**k) for k in range(first.den.bit_length())]
+    else:
+        chain = [dataset_id(*first)]
+    while rest:
+        if rest[0] == "R":
+            chain.append(rest.pop(0))
+        elif len(rest) >= 2 and rest[0] in ("L", "RL") and rest[1][:1] == "f" and rest[1][1:].isdigit():
+            modality, den = rest.pop(0), int(rest.pop(0)[1:])
+            chain.append(dataset_id(modality, first.strategy, den))
+        else:
+            raise ValueError(f"not an experiment id: {experiment!r} (a step is -R or -<L|RL>-f<D>)")
+    return chain, "mstm" if head == "mstm" or len(chain) > 1 else head
+
+
 def _fraction(den: int, style: str) -> str:
     if den == 1:
         return "1"
