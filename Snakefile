@@ -2,6 +2,8 @@
 # every rule calls `lerojd <stage>` (the package knows nothing of Snakemake).
 from snakemake.utils import min_version, validate
 
+from lerojd.study.schema import prepare_config
+
 min_version("9.0")
 
 
@@ -15,9 +17,8 @@ if not workflow.overwrite_configfiles:
     configfile: f"{workflow.basedir}/config/config.yaml"
 
 
-include: "workflow/rules/config.smk"
-
-
+# `--config` strings typed against the schema, one line per violation, the `vod_root` shortcut; then the
+# schema's defaults (Snakemake's validate).
 prepare_config(config, f"{workflow.basedir}/workflow/schemas/config.schema.yaml")
 validate(config, "workflow/schemas/config.schema.yaml", set_default=True)
 

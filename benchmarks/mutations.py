@@ -67,8 +67,10 @@ MODULES_WITHOUT_LOGIC = ("lerojd/commands/aggregate.py", "lerojd/commands/bootst
                          "lerojd/commands/tables.py", "lerojd/commands/train.py",
                          "lerojd/commands/fig_frame.py", "lerojd/commands/fig_mstm.py",
                          "lerojd/commands/record_study.py")
-# Modules with logic but fewer than three distinct behaviours to break: path -> why (none at present).
-FEWER_MUTANTS: dict[str, str] = {}
+# Modules with logic but fewer than three distinct behaviours to break: path -> why.
+FEWER_MUTANTS: dict[str, str] = {
+    "lerojd/commands/check_config.py": "parses KEY=PATH only; its checks are lerojd/study/validate.py's mutants",
+}
 
 
 @dataclass(frozen=True)
@@ -1127,15 +1129,86 @@ M("check-config-path-split-at-the-last-equals", "lerojd/commands/check_config.py
   "KEY=PATH is split at the last '=': a path that holds one is cut")
 M("check-config-empty-key-or-path-accepted", "lerojd/commands/check_config.py",
   "if not sep or not key or not path:", "if not sep:", (CC,), "'=PATH' and 'KEY=' are accepted")
-M("check-config-model-scale-ignored", "lerojd/commands/check_config.py",
-  "check(key, load_model_config, path, scale)", 'check(key, load_model_config, path, "small")', (CC,),
+M("check-config-model-scale-ignored", "lerojd/study/validate.py",
+  "check_file(key, load_model_config, path, scale)", 'check_file(key, load_model_config, path, "small")', (CC,),
   "model configs are read at the small scale whatever --scale says")
-M("check-config-kd-read-as-training-config", "lerojd/commands/check_config.py",
-  "check(key, load_kd_config, path)", "check(key, load_train_config, path)", (CC,),
+M("check-config-kd-read-as-training-config", "lerojd/study/validate.py",
+  "check_file(key, load_kd_config, path)", "check_file(key, load_train_config, path)", (CC,),
   "KD config files are read with the training config's loader")
-M("check-config-error-without-its-key", "lerojd/commands/check_config.py",
+M("check-config-error-without-its-key", "lerojd/study/validate.py",
   'raise ConfigError(f"config {key}: {err}") from None', "raise ConfigError(str(err)) from None", (CC,),
   "a bad file's message does not name the workflow config key that names the file")
+
+# --- lerojd/study/grid.py, plan.py, layout.py, validate.py; lerojd/report/titles.py ---------------------------------
+SG = ("tests/test_study_grid.py",)
+M("grid-mstm-chain-stops-one-halving-short", "lerojd/study/grid.py",
+  "return [2**k for k in range(last.bit_length()) if 2**k <= last]",
+  "return [2**k for k in range(last.bit_length() - 1)]", SG, "an MSTM chain stops one fraction before the one it names")
+M("grid-shared-stage-keeps-one-family", "lerojd/study/grid.py",
+  "if family not in self.families.setdefault(exp.id, []):", "if not self.families.setdefault(exp.id, []):", SG,
+  "a stage several families share lists only the first that added it")
+M("grid-lidar-to-radar-skips-the-mixed-step", "lerojd/study/grid.py",
+  'exp = grid.step(exp, dataset_id("RL", strategy, last), "mstm_to_radar")', "pass", SG,
+  "L^MSTM -> R goes from lidar straight to radar, without the RL_{1/D} step")
+M("grid-fraction-one-teacher-per-strategy", "lerojd/study/grid.py",
+  "            if dataset not in out:\n                out.append(dataset)", "            out.append(dataset)", SG,
+  "a fraction-1 teacher template is trained once per strategy")
+M("grid-needed-stages-last-to-first", "lerojd/study/grid.py",
+  "return (needed_stages(grid, init) if init is not None else []) + [exp_id]",
+  "return [exp_id] + (needed_stages(grid, init) if init is not None else [])", SG,
+  "a listed experiment's stages are planned before the stages they start from")
+M("plan-listed-detector-drops-needed-stages", "lerojd/study/plan.py",
+  "out += [e for e in needed_stages(grid, exp_id) if e not in out]", "out += [exp_id] if exp_id not in out else []",
+  SG, "a detector with a list trains its ids without the earlier stages and teachers they start from")
+M("plan-file-setting-always-shared-key", "lerojd/study/plan.py",
+  'return f"per_detector.{detector}.{name}" if name in self.explicit else SHARED_FILE_KEYS[name]',
+  "return SHARED_FILE_KEYS[name]", SG, "a bad per-detector file is reported under the shared key")
+M("plan-fig3-against-the-radar-baseline", "lerojd/study/plan.py",
+  'out[exp.id] = ("fig3", f"sstm-{exp.dataset}")', 'out[exp.id] = ("fig3", "sstm-R")', SG,
+  "Fig. 3's MSTM stages are compared with R^SSTM instead of the SSTM on the same data")
+M("plan-claim-pairs-keep-table-pairs", "lerojd/study/plan.py",
+  "if self.comparisons[d].get(e, (None, None))[1] != b]", "]", SG,
+  "claim pairs the tables already bootstrap get a second bootstrap job")
+M("plan-manifest-lists-every-run-as-all", "lerojd/study/plan.py",
+  '"detector_experiments": {d: None if self.settings[d].runs_all else self.listed(d)',
+  '"detector_experiments": {d: None', SG, "the manifest forgets which experiments a listing detector's table has")
+M("layout-run-folder-without-seed-prefix", "lerojd/study/layout.py",
+  'return f"{RUNS}/{detector}/{experiment}/seed{seed}"', 'return f"{RUNS}/{detector}/{experiment}/{seed}"', SG,
+  "run folders are named by the bare seed number")
+M("layout-tables-without-their-html-view", "lerojd/study/layout.py",
+  'for ext in ("md", "tex", "csv", "html")]', 'for ext in ("md", "tex", "csv")]', SG,
+  "the tables' HTML views are no target (the report shows none)")
+M("layout-claims-without-their-parts", "lerojd/study/layout.py",
+  ' + [f"{PAPER}/claims_parts.csv"]', "", SG, "the claims' per-part table is no target")
+M("titles-companion-not-named", "lerojd/report/titles.py",
+  'return f"{title}, beside the paper" if name != base else title', "return title", SG,
+  "a table and its _vs_paper companion get the same title")
+M("titles-lidar-sstm-caption-per-strategy", "lerojd/report/titles.py",
+  'return "tableS_lidar_sstm" if name.startswith("tableS_lidar_sstm_") else name', "return name", SG,
+  "the lidar-SSTM tables ask for a caption file per strategy, which does not exist")
+M("titles-unknown-table-without-name", "lerojd/report/titles.py",
+  "title = TITLES.get(base, base)", 'title = TITLES.get(base, "")', SG, "a table without a title is listed blank")
+M("validate-ranges-split-without-ranges", "lerojd/study/validate.py",
+  'if config["split"]["method"] == "ranges" and not config["split"]["ranges"]:', "if False:", SG,
+  "a ranges split without ranges is planned")
+M("validate-fraction-one-asked-as-missing", "lerojd/study/validate.py",
+  "if d > 1 and d not in configured:", "if d not in configured:", SG,
+  "fraction 1 (the whole cloud) is refused when thinout.denominators leaves it out")
+
+SS = ("tests/test_study_schema.py",)
+M("schema-enum-number-stays-a-string", "lerojd/study/schema.py",
+  "if not isinstance(option, str) and str(option) == value:", "if False:", SS,
+  "`--config 'thinout={\"denominators\": [4]}'` keeps '4' a string, which the enum of numbers refuses")
+M("schema-integer-before-number-dropped", "lerojd/study/schema.py",
+  '    if "integer" in types:\n        try:\n            return int(text)',
+  '    if False:\n        try:\n            return int(text)', SS,
+  "an integer key typed on the command line stays a string")
+M("schema-unknown-key-without-suggestion", "lerojd/study/schema.py",
+  "close = difflib.get_close_matches(key, known, n=2)", "close = []", SS,
+  "a misspelt key is named without the keys it may have meant")
+M("schema-vod-root-keeps-synth", "lerojd/study/schema.py",
+  'data["vod_root"], data["source"] = config["vod_root"], "vod"', 'data["vod_root"] = config["vod_root"]', SS,
+  "`--config vod_root=/path` keeps data.source synth and generates the mini-VoD instead")
 
 # --- lerojd/runtime/parallel.py -------------------------------------------------------------------------------------
 M("map-frames-pool-out-of-order", "lerojd/runtime/parallel.py",

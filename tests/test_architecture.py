@@ -91,7 +91,9 @@ def test_the_package_top_holds_few_modules():
 
 @pytest.mark.parametrize("module", ["lerojd.training.config", "lerojd.kd.config", "lerojd.kd.terms",
                                     "lerojd.models.registry", "lerojd.commands.check_config",
-                                    "lerojd.study.record", "lerojd.study.claims", "lerojd.study.notation"])
+                                    "lerojd.study.record", "lerojd.study.claims", "lerojd.study.notation",
+                                    "lerojd.study.grid", "lerojd.study.plan", "lerojd.study.layout",
+                                    "lerojd.study.schema", "lerojd.study.validate"])
 def test_configs_and_the_planning_checks_load_without_torch(module):
     code = (f"import sys, {module}; from lerojd.models.registry import load_model_config; "
             "[load_model_config(f'config/models/{d}.yaml', 'small') "

@@ -99,7 +99,7 @@ def test_every_report_caption_of_the_rules_exists():
     named = set(re.findall(r'caption=f?"\.\./report/([\w{}()]+)\.rst"', rules))
     fixed = {n for n in named if "{" not in n}
     assert fixed and all((REPO / f"workflow/report/{n}.rst").is_file() for n in fixed)
-    # the tables' captions are chosen per table (common.smk, table_caption): one per paper table
+    # the tables' captions are chosen per table (lerojd.report.titles.caption_name): one per paper table
     for table in ("table2_mstm_to_radar", "table3_teachers", "table4_kd", "tableS_kd_per_class",
                   "tableS_lidar_sstm", "table5_dsvt_p", "tableS_voxel_rcnn"):
         assert (REPO / f"workflow/report/{table}.rst").is_file(), table

@@ -5,18 +5,15 @@ would print hours later, prefixed by the workflow config key that names the file
     lerojd check-config --scale small --train-config training.config=config/train/small.yaml \
         --model-config per_detector.dsvt_p.model_config=config/models/dsvt_p.yaml
 
-The workflow calls `check_files` in-process while it plans (workflow/rules/common.smk), for every file a job
-would read: the loaders are torch-free (lerojd.config), so this costs a few milliseconds per file.
+The workflow runs the same checks (`lerojd.study.validate.check_files`) in-process while it plans, for every
+file a job would read: the loaders are torch-free (lerojd.config), so this costs a few milliseconds per file.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from lerojd.errors import ConfigError, LerojdError
-from lerojd.kd.config import load_kd_config
-from lerojd.models.registry import load_model_config
-from lerojd.training.config import load_train_config
+from lerojd.study.validate import check_files
 
 
 def keyed_path(text: str) -> tuple[str, str]:
@@ -32,25 +29,6 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     for kind in ("train", "kd", "model"):
         parser.add_argument(f"--{kind}-config", type=keyed_path, action="append", default=[], metavar="KEY=PATH",
                             help=f"a {kind} config file and the workflow config key that names it; repeatable")
-
-
-def check(key: str, load, *args) -> None:
-    """Run one loader; its LerojdError again, naming the config key first."""
-    try:
-        load(*args)
-    except LerojdError as err:
-        raise ConfigError(f"config {key}: {err}") from None
-
-
-def check_files(scale: str, train: list[tuple[str, str]], kd: list[tuple[str, str]],
-                model: list[tuple[str, str]]) -> None:
-    """Load every (config key, path) with its loader; the first bad one is a ConfigError naming its key."""
-    for key, path in train:
-        check(key, load_train_config, path)
-    for key, path in kd:
-        check(key, load_kd_config, path)
-    for key, path in model:
-        check(key, load_model_config, path, scale)
 
 
 def main(args: argparse.Namespace) -> None:

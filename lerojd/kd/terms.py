@@ -1,6 +1,6 @@
 """Which KD terms each student variant uses (paper Sec. 3.1, Table 4) and which terms each detector offers.
 
-Torch-free, because the workflow reads it while it plans (workflow/rules/common.smk refuses a study that
+Torch-free, because the workflow reads it while it plans (lerojd.study.validate refuses a study that
 asks a detector for a variant it cannot train) and `lerojd.kd` checks the same table before a run.
 
 - logit-KD compares anchor-head maps (`cls`, `box` on the same anchor grid): PointPillars' head and Voxel

@@ -22,7 +22,7 @@ import pandas as pd
 from lerojd.report.cells import REGION_NAMES, fmt, mark, ranks, seeds_of, statistic, tex_comment
 from lerojd.report.html import HtmlTable, code, render_page
 from lerojd.report.paper import detector_name, detector_tables, paper_label, paper_reference, paper_source, paper_table
-from lerojd.study.notation import notation
+from lerojd.study.notation import notation, parse_dataset
 
 COLUMNS = [("mAP", "sr"), ("mAP", "mr"), ("Car", "sr"), ("Car", "mr"), ("Pedestrian", "sr"),
            ("Pedestrian", "mr"), ("Cyclist", "sr"), ("Cyclist", "mr")]
@@ -90,8 +90,8 @@ def table_specs(manifest: dict, detector: str = "pointpillars") -> list[Table]:
     out = []
     finals = [e for e in exps if "mstm_to_radar" in e["families"] and e["modality"] == "R" and e["method"] == "mstm"]
     if finals and "sstm-R" in ids:
-        lidar = sorted((e for e in finals if e["chain"][0].startswith("L-")), key=_strategy_key)
-        mixed = sorted((e for e in finals if e["chain"][0].startswith("RL-")), key=_strategy_key)
+        lidar = sorted((e for e in finals if parse_dataset(e["chain"][0]).modality == "L"), key=_strategy_key)
+        mixed = sorted((e for e in finals if parse_dataset(e["chain"][0]).modality == "RL"), key=_strategy_key)
         rows = ["sstm-R"] + [e["id"] for e in lidar + mixed]
         name = "table2_mstm_to_radar"
         out.append(Table(name, f"MSTM with a last radar-only step ({paper_reference(name)})", rows,

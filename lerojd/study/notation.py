@@ -45,7 +45,7 @@ def dataset_id(modality: str, strategy: str | None, den: int) -> str:
 
 
 def experiment_chain(experiment: str) -> tuple[list[str], str]:
-    """(stage chain, method) of an experiment id, the inverse of the workflow's grid (workflow/rules/common.smk):
+    """(stage chain, method) of an experiment id, the inverse of the study's grid (lerojd.study.grid):
     'sstm-RL-voxel-f4' -> (['RL-voxel-f4'], 'sstm'); 'mstm-L-voxel-f4' -> (['L-f1', 'L-voxel-f2', 'L-voxel-f4'],
     'mstm'); '...-RL-f16' and '-R' add a stage on another modality (the strategy stays the chain's);
     'kd-RL-f1-logit' -> (['RL-f1', 'R'], 'logit'). ValueError for anything else."""

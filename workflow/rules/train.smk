@@ -17,7 +17,7 @@ if MEASURED_DETECTORS:
         input:
             root=f"{DATA}/vod",
             train=f"{DATA}/split/train.txt",
-            model_config=lambda wc: repo_path(detector_setting(wc.detector)["model_config"]),
+            model_config=lambda wc: repo_path(detector_setting(wc.detector).model_config),
             code=code("anchor_heights"),
         output:
             measured_model_config("{detector}"),

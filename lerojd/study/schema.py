@@ -1,15 +1,21 @@
-# Configuration before validation: `--config` values typed against the schema, and the top-level
-# `vod_root` shortcut. Included by the Snakefile before `validate`.
-#
-# Snakemake parses nested `--config` values with YAML's BaseLoader, so `--config seeds=[0,1,2]` or
-# `--config 'thinout={"seed": 1}'` arrive as strings ('0', '1'); a dotted key (`data.vod_root=...`) is
-# refused outright. `coerce_to_schema` converts such strings where the schema asks for an integer, a
-# number, a boolean or null, and leaves everything else to the validator (which then names the key).
+"""A study configuration before validation, torch-free: `--config` values typed against the schema, one line
+per schema violation naming its key, and the top-level `vod_root` shortcut. The Snakefile calls
+`prepare_config` before Snakemake's own `validate` (which fills in the schema's defaults).
+
+Snakemake parses nested `--config` values with YAML's BaseLoader, so `--config seeds=[0,1,2]` or
+`--config 'thinout={"seed": 1}'` arrive as strings ('0', '1'); a dotted key (`data.vod_root=...`) is
+refused outright. `coerce_to_schema` converts such strings where the schema asks for an integer, a number,
+a boolean or null, and leaves everything else to the validator (which then names the key). Snakemake's
+`validate` prints the whole schema under the first violation (about 1000 lines for one misspelt key), so
+`check_against_schema` reports each violation in one line first.
+"""
+
+from __future__ import annotations
+
 import difflib
 from pathlib import Path
 
 import jsonschema
-import yaml
 
 from lerojd.io import safe_load_yaml
 
@@ -108,22 +114,3 @@ def apply_vod_root(config):
     if config.get("vod_root") is not None:
         data = config.setdefault("data", {})
         data["vod_root"], data["source"] = config["vod_root"], "vod"
-
-
-def thinout_strategies(config, repo_path):
-    """The registered thin-out strategies once `thinout.plugins` are loaded; every configured strategy must be
-    one (the schema checks the name's form only: the registry in lerojd.data.thinout is the list)."""
-    from lerojd.data import thinout
-
-    for plugin in config["thinout"]["plugins"]:
-        if not Path(repo_path(plugin)).is_file():
-            raise ValueError(f"config thinout.plugins: {plugin!r} is not a file (a Python file of strategies)")
-        thinout.load_plugin(repo_path(plugin))
-    for name in config["thinout"]["strategies"]:
-        if name not in thinout.REGISTRY:
-            raise ValueError(
-                f"config thinout.strategies: {name!r} is not a registered thin-out strategy (registered: "
-                f"{', '.join(thinout.STRATEGIES)}); register one with @lerojd.data.thinout.register in lerojd/data/thinout.py "
-                "or in a Python file listed in thinout.plugins"
-            )
-    return tuple(thinout.STRATEGIES)
