@@ -37,7 +37,7 @@ from lerojd.data.dataset import epoch_batches
 from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, load_kd_config, student_train_config
 from lerojd.kd.losses import confident_anchors, logit_cls_loss, logit_reg_loss, merge_teacher_boxes
 from lerojd.models import build_detector, load_model_config
-from lerojd.models.losses import anchor_targets
+from lerojd.models.parts.losses import anchor_targets
 from lerojd.runtime.precision import resolve_precision
 from lerojd.training import checkpoint
 from lerojd.training.config import load_train_config

@@ -103,7 +103,7 @@ ISSUE7 = (
            'val = evaluate_split(evaluated, data["val"], val_gt, device,',
            'val = evaluate_split(evaluated, data["test"], ground_truth(data["test"]), device,',
            TRAIN_TESTS, "model selection scores the test split instead of val"),
-    Mutant("direction-bin-flipped", "lerojd/models/postprocess.py",
+    Mutant("direction-bin-flipped", "lerojd/models/parts/postprocess.py",
            "+ dir_offset + period * dir_labels", "+ dir_offset + period * (1 - dir_labels)",
            (OVERFIT,), "decoding takes the other direction bin: every heading off by pi"),
     Mutant("ry-sign-flipped", "lerojd/data/boxes.py",
@@ -113,11 +113,11 @@ ISSUE7 = (
     Mutant("sensor-yaw-ignored", "lerojd/data/boxes.py",
            "yaw = np.arctan2(heading[:, 1], heading[:, 0])", "yaw = -ry - np.pi / 2",
            (OVERFIT,), "labels -> sensor boxes keep the lidar-frame yaw, ignoring the sensor's yaw against the lidar"),
-    Mutant("anchor-z-offset", "lerojd/models/anchors.py",
+    Mutant("anchor-z-offset", "lerojd/models/parts/anchors.py",
            "out[..., 2] = (bottom_heights + sizes[:, 2] / 2).view(1, 1, k, 1).float()",
            "out[..., 2] = bottom_heights.view(1, 1, k, 1).float()",
            (OVERFIT,), "anchor centres at the anchor bottom instead of half a height above it"),
-    Mutant("code-weights-after-smooth-l1", "lerojd/models/losses.py",
+    Mutant("code-weights-after-smooth-l1", "lerojd/models/parts/losses.py",
            "loc = smooth_l1((pred_s - tgt_s) * code_weights, smooth_l1_beta)",
            "loc = smooth_l1(pred_s - tgt_s, smooth_l1_beta) * code_weights",
            ("tests/test_models_losses.py",), "box-regression code weights applied after the smooth-L1"),
@@ -178,7 +178,7 @@ ISSUE7 = (
     Mutant("patience-off-by-one", "lerojd/training/engine.py",
            "epochs_done - best_epoch < cfg.patience", "epochs_done - best_epoch <= cfg.patience",
            TRAIN_TESTS, "early stopping waits one epoch too many"),
-    Mutant("direction-target-offset-sign", "lerojd/models/losses.py",
+    Mutant("direction-target-offset-sign", "lerojd/models/parts/losses.py",
            "offset_rot = limit_period(yaw - dir_offset, 0.0, 2 * math.pi)",
            "offset_rot = limit_period(yaw + dir_offset, 0.0, 2 * math.pi)",
            ("tests/test_models_losses.py", OVERFIT), "direction targets binned about the wrong offset"),
@@ -366,207 +366,207 @@ M("scale-includes-the-yaw", "lerojd/data/augment.py",
   "out[:, :6] *= np.float32(params.scale)", "out[:, :7] *= np.float32(params.scale)",
   (DS,), "global scaling also scales the box yaw")
 
-# --- lerojd/models/pillars.py -------------------------------------------------------------------------------
+# --- lerojd/models/parts/pillars.py -------------------------------------------------------------------------------
 PIL = "tests/test_models_pillars.py"
-M("pillar-top-edge-inside", "lerojd/models/pillars.py",
+M("pillar-top-edge-inside", "lerojd/models/parts/pillars.py",
   "inside = ((cell >= 0) & (cell < torch.tensor(grid, device=device))).all(dim=1)",
   "inside = ((cell >= 0) & (cell <= torch.tensor(grid, device=device))).all(dim=1)",
   (PIL,), "points on the grid's top edge are kept")
-M("pillar-lidar-before-radar", "lerojd/models/pillars.py",
+M("pillar-lidar-before-radar", "lerojd/models/parts/pillars.py",
   '(feats[:, COLUMN["is_radar"]] < 0.5).long()', '(feats[:, COLUMN["is_radar"]] > 0.5).long()',
   (PIL,), "lidar points fill a pillar before radar points")
-M("pillar-limit-one-too-many", "lerojd/models/pillars.py",
+M("pillar-limit-one-too-many", "lerojd/models/parts/pillars.py",
   "keep_pillar[by_first] = rank_sorted < max_pillars", "keep_pillar[by_first] = rank_sorted <= max_pillars",
   (PIL,), "max_pillars + 1 pillars kept per sample")
-M("pillar-coords-x-and-y-swapped", "lerojd/models/pillars.py",
+M("pillar-coords-x-and-y-swapped", "lerojd/models/parts/pillars.py",
   "(kept_key // nx) % ny, kept_key % nx], dim=1)", "kept_key % nx, (kept_key // nx) % ny], dim=1)",
   (PIL,), "pillar coords come out (sample, ix, iy)")
-M("pillar-capacity-one-too-many", "lerojd/models/pillars.py",
+M("pillar-capacity-one-too-many", "lerojd/models/parts/pillars.py",
   "keep = keep_pillar[pid] & (slot < max_points)", "keep = keep_pillar[pid] & (slot <= max_points)",
   (PIL,), "a pillar keeps max_points + 1 points")
 
-# --- lerojd/models/vfe.py -----------------------------------------------------------------------------------
+# --- lerojd/models/pointpillars/vfe.py ----------------------------------------------------------------------------
 VFE = "tests/test_models_vfe.py"
-M("vfe-centre-x-from-the-row", "lerojd/models/vfe.py",
+M("vfe-centre-x-from-the-row", "lerojd/models/pointpillars/vfe.py",
   "c[:, 2].to(xyz.dtype) * dx", "c[:, 1].to(xyz.dtype) * dx",
   (VFE,), "the pillar centre's x is taken from the pillar's row")
-M("vfe-mean-over-the-capacity", "lerojd/models/vfe.py",
+M("vfe-mean-over-the-capacity", "lerojd/models/pointpillars/vfe.py",
   "padded.sum(dim=1) / pillars.num_points.clamp(min=1).to(xyz.dtype)[:, None]",
   "padded.sum(dim=1) / float(pillars.max_points)",
   (VFE,), "the cluster mean divides by the pillar capacity, not the point count")
-M("vfe-variance-without-padding", "lerojd/models/vfe.py",
+M("vfe-variance-without-padding", "lerojd/models/pointpillars/vfe.py",
   "var = (((y - mean) ** 2).sum(dim=0) + (n_rows - y.shape[0]) * mean ** 2) / n_rows",
   "var = ((y - mean) ** 2).sum(dim=0) / n_rows",
   (VFE,), "BatchNorm's batch variance leaves out the padded slots")
-M("vfe-running-variance-biased", "lerojd/models/vfe.py",
+M("vfe-running-variance-biased", "lerojd/models/pointpillars/vfe.py",
   "mom * var * n_rows / max(n_rows - 1, 1)", "mom * var",
   (VFE,), "the running variance is updated with the biased variance")
-M("vfe-full-pillars-get-the-pad-value", "lerojd/models/vfe.py",
+M("vfe-full-pillars-get-the-pad-value", "lerojd/models/pointpillars/vfe.py",
   "not_full = (pillars.num_points < p)[:, None]", "not_full = (pillars.num_points <= p)[:, None]",
   (VFE,), "full pillars also take ReLU(BN(0)) into their max")
 
-# --- lerojd/models/scatter.py -------------------------------------------------------------------------------
-M("scatter-column-major", "lerojd/models/scatter.py",
+# --- lerojd/models/parts/scatter.py -------------------------------------------------------------------------------
+M("scatter-column-major", "lerojd/models/parts/scatter.py",
   "canvas[coords[:, 0], coords[:, 1] * self.nx + coords[:, 2]] = features.to(dtype)",
   "canvas[coords[:, 0], coords[:, 2] * self.ny + coords[:, 1]] = features.to(dtype)",
   (f"{VFE}::test_scatter_places_pillars_at_row_y_column_x",), "pillars scattered column-major (transposed canvas)")
-M("scatter-grid-axes-swapped", "lerojd/models/scatter.py",
+M("scatter-grid-axes-swapped", "lerojd/models/parts/scatter.py",
   "self.nx, self.ny = grid_size[0], grid_size[1]", "self.ny, self.nx = grid_size[0], grid_size[1]",
   (f"{VFE}::test_scatter_places_pillars_at_row_y_column_x",), "the canvas is (nx, ny) instead of (ny, nx)")
-M("scatter-into-the-first-frame", "lerojd/models/scatter.py",
+M("scatter-into-the-first-frame", "lerojd/models/parts/scatter.py",
   "canvas[coords[:, 0], coords[:, 1] * self.nx + coords[:, 2]] = features.to(dtype)",
   "canvas[torch.zeros_like(coords[:, 0]), coords[:, 1] * self.nx + coords[:, 2]] = features.to(dtype)",
   (f"{VFE}::test_scatter_places_pillars_at_row_y_column_x",), "every frame's pillars land on frame 0's canvas")
 
-# --- lerojd/models/backbone.py ------------------------------------------------------------------------------
+# --- lerojd/models/parts/backbone.py ------------------------------------------------------------------------------
 DET = "tests/test_models_detector.py"
-M("backbone-one-conv-short", "lerojd/models/backbone.py",
+M("backbone-one-conv-short", "lerojd/models/parts/backbone.py",
   "        for _ in range(layer_num):\n            layers +=",
   "        for _ in range(layer_num - 1):\n            layers +=",
   (DET,), "every block has one 3x3 conv fewer than layer_nums says")
-M("backbone-strides-ignored", "lerojd/models/backbone.py",
+M("backbone-strides-ignored", "lerojd/models/parts/backbone.py",
   "layers = _conv_bn_relu(c_in, c_out, stride, eps, momentum)", "layers = _conv_bn_relu(c_in, c_out, 1, eps, momentum)",
   (DET,), "the blocks' first convs do not downsample")
-M("backbone-input-channels-of-the-upsampled-map", "lerojd/models/backbone.py",
+M("backbone-input-channels-of-the-upsampled-map", "lerojd/models/parts/backbone.py",
   "            c_in = c\n", "            c_in = c_up\n",
   (DET,), "each block reads as many channels as the previous block's upsampled map")
 
-# --- lerojd/models/head.py ----------------------------------------------------------------------------------
-M("head-prior-sign-flipped", "lerojd/models/head.py",
+# --- lerojd/models/parts/head.py ----------------------------------------------------------------------------------
+M("head-prior-sign-flipped", "lerojd/models/parts/head.py",
   "-math.log((1 - cls_prior) / cls_prior)", "math.log((1 - cls_prior) / cls_prior)",
   (DET,), "the initial class probability is 1 - cls_prior (0.99), not cls_prior")
-M("head-transposes-the-map", "lerojd/models/head.py",
+M("head-transposes-the-map", "lerojd/models/parts/head.py",
   "out = F.linear(x.permute(0, 2, 3, 1), weight, bias)", "out = F.linear(x.permute(0, 3, 2, 1), weight, bias)",
   (DET,), "head maps come out (B, W, H, C): anchors read the transposed location")
-M("head-biases-misassigned", "lerojd/models/head.py",
+M("head-biases-misassigned", "lerojd/models/parts/head.py",
   "bias = torch.cat([c.bias for c in convs])", "bias = torch.cat([c.bias for c in reversed(convs)])",
   (DET,), "the three convs' biases are concatenated in reverse order")
 
-# --- lerojd/models/box_coder.py -----------------------------------------------------------------------------
+# --- lerojd/models/parts/box_coder.py -----------------------------------------------------------------------------
 BCT = "tests/test_models_box_coder.py"
-M("coder-z-over-the-diagonal", "lerojd/models/box_coder.py",
+M("coder-z-over-the-diagonal", "lerojd/models/parts/box_coder.py",
   "(zg - za) / ha,", "(zg - za) / diag,", (BCT,), "the z residual is normalised by the BEV diagonal")
-M("coder-decodes-l-and-w-swapped", "lerojd/models/box_coder.py",
+M("coder-decodes-l-and-w-swapped", "lerojd/models/parts/box_coder.py",
   "torch.exp(dl) * la, torch.exp(dw) * wa", "torch.exp(dl) * wa, torch.exp(dw) * la", (BCT,),
   "decoding scales l by the anchor's w and w by its l")
-M("coder-yaw-residual-reversed", "lerojd/models/box_coder.py",
+M("coder-yaw-residual-reversed", "lerojd/models/parts/box_coder.py",
   "rg - ra], dim=-1)", "ra - rg], dim=-1)", (BCT,), "the yaw residual is anchor minus ground truth")
 
-# --- lerojd/models/anchors.py -------------------------------------------------------------------------------
+# --- lerojd/models/parts/anchors.py -------------------------------------------------------------------------------
 ANC = "tests/test_models_anchors.py"
-M("anchor-classes-rotation-major", "lerojd/models/anchors.py",
+M("anchor-classes-rotation-major", "lerojd/models/parts/anchors.py",
   "return ids.expand(h * w, num_classes, num_rotations).reshape(-1)",
   "return ids.expand(h * w, num_classes, num_rotations).transpose(1, 2).reshape(-1)",
   (f"{ANC}::test_layout_positions_and_heights", f"{ANC}::test_detector_anchors_match_the_head_layout"),
   "anchor class ids in (rotation, class) order, not the anchors' (class, rotation)")
-M("anchor-bottom-from-the-length", "lerojd/models/anchors.py",
+M("anchor-bottom-from-the-length", "lerojd/models/parts/anchors.py",
   "bottom = boxes[:, 2] - boxes[:, 5] / 2", "bottom = boxes[:, 2] - boxes[:, 3] / 2",
   (f"{ANC}::test_bottom_heights_are_per_class_medians",), "a box's bottom is its z minus half its length")
-M("anchor-bottom-mean", "lerojd/models/anchors.py",
+M("anchor-bottom-mean", "lerojd/models/parts/anchors.py",
   "np.median(bottom[labels == c])", "np.mean(bottom[labels == c])",
   (f"{ANC}::test_bottom_heights_are_per_class_medians",), "anchor heights are per-class means, not medians")
-M("anchor-y-over-the-x-range", "lerojd/models/anchors.py",
+M("anchor-y-over-the-x-range", "lerojd/models/parts/anchors.py",
   "ys = torch.linspace(point_cloud_range[1], point_cloud_range[4], h,",
   "ys = torch.linspace(point_cloud_range[0], point_cloud_range[3], h,",
   (f"{ANC}::test_layout_positions_and_heights",), "anchor rows spread over the x range")
 
-# --- lerojd/models/targets.py -------------------------------------------------------------------------------
+# --- lerojd/models/parts/targets.py -------------------------------------------------------------------------------
 TGT = "tests/test_models_targets.py"
-M("nearest-bev-swaps-at-a-right-angle", "lerojd/models/targets.py",
+M("nearest-bev-swaps-at-a-right-angle", "lerojd/models/parts/targets.py",
   "swap = (yaw >= math.pi / 4)[:, None]", "swap = (yaw >= math.pi / 2)[:, None]",
   (TGT,), "nearest-BEV boxes swap l and w only at 90 degrees")
-M("targets-no-ignore-band", "lerojd/models/targets.py",
+M("targets-no-ignore-band", "lerojd/models/parts/targets.py",
   "neg = anchor_max < unmatched[cand_cls]", "neg = anchor_max < matched[cand_cls]",
   (TGT,), "batched assignment: anchors between the thresholds become background, not ignored")
-M("targets-unmatched-gt-forces-anchors", "lerojd/models/targets.py",
+M("targets-unmatched-gt-forces-anchors", "lerojd/models/parts/targets.py",
   '"amax")\n    gt_max = torch.where(gt_max > 0,', '"amax")\n    gt_max = torch.where(gt_max >= 0,',
   (TGT,), "batched assignment: a GT box that overlaps nothing forces every zero-IoU candidate positive")
-M("targets-class-ids-not-shifted", "lerojd/models/targets.py",
+M("targets-class-ids-not-shifted", "lerojd/models/parts/targets.py",
   "classes = gt_boxes[..., :7], (gt_boxes[..., 7].long() - 1).clamp(min=0)",
   "classes = gt_boxes[..., :7], gt_boxes[..., 7].long().clamp(min=0)",
   (TGT,), "batched assignment reads class id + 1 as the class: cars match pedestrian anchors")
-M("targets-candidate-reach-too-short", "lerojd/models/targets.py",
+M("targets-candidate-reach-too-short", "lerojd/models/parts/targets.py",
   "reach = torch.stack([half[slot_class == c].max() for c in range(k)]) + 1e-3",
   "reach = torch.stack([half[slot_class == c].min() for c in range(k)]) + 1e-3",
   (TGT,), "candidate anchors searched within the smallest half-extent of the class's anchors")
 
-# --- lerojd/models/losses.py (two more mutants in the issue-7 block above) ----------------------------------
+# --- lerojd/models/parts/losses.py (two more mutants in the issue-7 block above) ----------------------------------
 LOSS = "tests/test_models_losses.py"
-M("focal-alpha-on-the-negatives", "lerojd/models/losses.py",
+M("focal-alpha-on-the-negatives", "lerojd/models/parts/losses.py",
   "alpha_t = (1 - alpha) + targets * (2 * alpha - 1)", "alpha_t = alpha + targets * (1 - 2 * alpha)",
   (LOSS,), "focal alpha weighs the negatives, 1 - alpha the positives")
-M("loss-normalised-by-cared-anchors", "lerojd/models/losses.py",
+M("loss-normalised-by-cared-anchors", "lerojd/models/parts/losses.py",
   "normaliser = positives.sum(dim=1, keepdim=True).clamp(min=1)",
   "normaliser = cared.sum(dim=1, keepdim=True).clamp(min=1)",
   (LOSS,), "losses divided by the non-ignored anchors instead of the positives")
-M("sin-difference-cancels", "lerojd/models/losses.py",
+M("sin-difference-cancels", "lerojd/models/parts/losses.py",
   "target = torch.cat([target[..., :6], torch.cos(p) * torch.sin(t)], dim=-1)",
   "target = torch.cat([target[..., :6], torch.sin(p) * torch.cos(t)], dim=-1)",
   (LOSS,), "both angle slots hold sin(p)cos(t): no angle loss")
-M("ignored-anchors-weighed", "lerojd/models/losses.py",
+M("ignored-anchors-weighed", "lerojd/models/parts/losses.py",
   "cls_w = cared.to(cls_preds.dtype) / normaliser",
   "cls_w = torch.ones_like(labels, dtype=cls_preds.dtype) / normaliser",
   (LOSS,), "ignored anchors (-1) count in the classification loss")
-M("direction-loss-scaled-by-lambda-cls", "lerojd/models/losses.py",
+M("direction-loss-scaled-by-lambda-cls", "lerojd/models/parts/losses.py",
   "dir_weight=c.dir_weight * lambda_reg)", "dir_weight=c.dir_weight * lambda_cls)",
   ("tests/test_kd_losses.py::test_weighted_loss_scales_the_parts_of_the_plain_detection_loss",),
   "KD's lambda_cls scales the direction loss, not lambda_reg")
 
-# --- lerojd/models/postprocess.py ---------------------------------------------------------------------------
+# --- lerojd/models/parts/postprocess.py ---------------------------------------------------------------------------
 NMS = "tests/test_models_nms.py"
-M("score-threshold-strict", "lerojd/models/postprocess.py",
+M("score-threshold-strict", "lerojd/models/parts/postprocess.py",
   "mask = scores >= score_thresh", "mask = scores > score_thresh",
   (NMS,), "a detection scoring exactly score_thresh is dropped")
-M("nms-keeps-one-too-many", "lerojd/models/postprocess.py",
+M("nms-keeps-one-too-many", "lerojd/models/parts/postprocess.py",
   "if len(keep) >= max_keep:", "if len(keep) > max_keep:", (NMS,), "NMS keeps max_keep + 1 boxes")
-M("nms-lowest-score-first", "lerojd/models/postprocess.py",
+M("nms-lowest-score-first", "lerojd/models/parts/postprocess.py",
   "order = torch.sort(scores, descending=True, stable=True).indices",
   "order = torch.sort(scores, descending=False, stable=True).indices", (NMS,), "NMS walks the boxes lowest score first")
-M("direction-period-halved", "lerojd/models/postprocess.py",
+M("direction-period-halved", "lerojd/models/parts/postprocess.py",
   "period = 2 * math.pi / num_dir_bins", "period = math.pi / num_dir_bins", (NMS,),
   "decoding folds the yaw into a quarter-turn")
 
-# --- lerojd/models/batch.py ---------------------------------------------------------------------------------
-M("collate-class-ids-not-shifted", "lerojd/models/batch.py",
+# --- lerojd/models/parts/batch.py ---------------------------------------------------------------------------------
+M("collate-class-ids-not-shifted", "lerojd/models/parts/batch.py",
   "(lab + 1).astype(np.float32)", "lab.astype(np.float32)",
   (f"{DET}::test_collate_pads_boxes_and_prefixes_the_sample_index",), "class 0 (Car) looks like padding")
-M("collate-sample-index-zero", "lerojd/models/batch.py",
+M("collate-sample-index-zero", "lerojd/models/parts/batch.py",
   "np.full((len(p), 1), i, dtype=np.float32)", "np.full((len(p), 1), 0, dtype=np.float32)",
   (f"{DET}::test_collate_pads_boxes_and_prefixes_the_sample_index",), "every point is tagged as sample 0")
-M("collate-padding-first", "lerojd/models/batch.py",
+M("collate-padding-first", "lerojd/models/parts/batch.py",
   "gt[i, : len(b)] = b", "gt[i, g_max - len(b):] = b",
   (f"{DET}::test_collate_pads_boxes_and_prefixes_the_sample_index",), "ground-truth padding rows come first")
 
-# --- lerojd/models/config.py --------------------------------------------------------------------------------
+# --- lerojd/models/pointpillars/config.py -------------------------------------------------------------------------
 MCFG = "tests/test_models_config.py"
-M("feature-map-width-and-height-swapped", "lerojd/models/config.py",
+M("feature-map-width-and-height-swapped", "lerojd/models/pointpillars/config.py",
   "return ny // self.feature_stride, nx // self.feature_stride",
   "return nx // self.feature_stride, ny // self.feature_stride",
   (MCFG, DET), "the head's map is (W, H): anchors and maps disagree on a non-square range")
-M("anchor-thresholds-checked-the-wrong-way", "lerojd/models/config.py",
+M("anchor-thresholds-checked-the-wrong-way", "lerojd/models/pointpillars/config.py",
   "if not 0.0 < a.unmatched_threshold <= a.matched_threshold <= 1.0:",
   "if not 0.0 < a.matched_threshold <= a.unmatched_threshold <= 1.0:",
   (MCFG,), "the shipped anchors (matched 0.6 > unmatched 0.45) are refused")
-M("config-integers-truncated", "lerojd/models/config.py",
+M("config-integers-truncated", "lerojd/models/pointpillars/config.py",
   "if kind is int and (isinstance(value, bool) or float(value) != int(float(value))):",
   "if kind is int and isinstance(value, bool):",
   (MCFG,), "a non-integer count (layer_nums 2.5) is truncated to 2 silently")
-M("config-z-pillar-check-off", "lerojd/models/config.py",
+M("config-z-pillar-check-off", "lerojd/models/pointpillars/config.py",
   "if cfg.grid_size[2] != 1:", "if cfg.grid_size[2] < 1:",
   (MCFG,), "a pillar size that cuts z into several layers is accepted")
 
-# --- lerojd/models/config_io.py -----------------------------------------------------------------------------
-M("grid-size-truncated", "lerojd/models/config_io.py",
+# --- lerojd/models/parts/config_io.py -----------------------------------------------------------------------------
+M("grid-size-truncated", "lerojd/models/parts/config_io.py",
   "int(round((r[i + 3] - r[i]) / s[i]))", "int((r[i + 3] - r[i]) / s[i])",
   (MCFG,), "51.2 / 0.16 = 319.99... gives 319 cells")
-M("anchors-per-location-summed", "lerojd/models/config_io.py",
+M("anchors-per-location-summed", "lerojd/models/parts/config_io.py",
   "return len(self.anchors) * len(self.anchor_rotations)", "return len(self.anchors) + len(self.anchor_rotations)",
   (ANC,), "classes + rotations anchors per location")
-M("config-dict-keeps-the-layout", "lerojd/models/config_io.py",
+M("config-dict-keeps-the-layout", "lerojd/models/parts/config_io.py",
   '        d.pop("feature_columns", None)\n', "",
   (MCFG,), "to_dict writes the fixed point layout, which from_dict refuses")
 
-# --- lerojd/models/registry.py ------------------------------------------------------------------------------
+# --- lerojd/models/registry.py ------------------------------------------------------------------------------------
 M("scale-overridden-by-base", "lerojd/models/registry.py",
   'merged = {**(doc["base"] or {}), **(scales[scale] or {})}',
   'merged = {**(scales[scale] or {}), **(doc["base"] or {})}',
@@ -579,21 +579,21 @@ M("registry-scale-check-inverted", "lerojd/models/registry.py",
   "if scale not in scales:", "if scale in scales:",
   (MCFG,), "every known scale is refused")
 
-# --- lerojd/models/pointpillars.py --------------------------------------------------------------------------
-M("decode-every-frame-with-frame-0", "lerojd/models/pointpillars.py",
+# --- lerojd/models/pointpillars/detector.py -----------------------------------------------------------------------
+M("decode-every-frame-with-frame-0", "lerojd/models/pointpillars/detector.py",
   "select_detections(boxes[i], cls_preds[i].float(),", "select_detections(boxes[i], cls_preds[0].float(),",
   (DET,), "every frame of a batch is scored with frame 0's class map")
-M("pillar-limits-swapped", "lerojd/models/pointpillars.py",
+M("pillar-limits-swapped", "lerojd/models/pointpillars/detector.py",
   "cfg.max_pillars_train, cfg.max_pillars_eval, cfg.radar_priority)",
   "cfg.max_pillars_eval, cfg.max_pillars_train, cfg.radar_priority)",
   (DET,), "training uses the eval pillar limit and evaluation the training one")
-M("detector-loss-weights-swapped", "lerojd/models/pointpillars.py",
+M("detector-loss-weights-swapped", "lerojd/models/pointpillars/detector.py",
   "return anchor_head_loss(self, preds, gt_boxes, lambda_cls, lambda_reg)",
   "return anchor_head_loss(self, preds, gt_boxes, lambda_reg, lambda_cls)",
   ("tests/test_kd_losses.py::test_weighted_loss_scales_the_parts_of_the_plain_detection_loss",),
   "KD's lambda_cls and lambda_reg swapped")
 
-# --- lerojd/models/dsvt/sets.py -----------------------------------------------------------------------------
+# --- lerojd/models/dsvt/sets.py -----------------------------------------------------------------------------------
 DSVT = "tests/test_models_dsvt.py"
 M("dsvt-windows-mix-samples", "lerojd/models/dsvt/sets.py",
   "window_id = (coords[:, 0] * per_x + x // wx) * per_y + y // wy", "window_id = (x // wx) * per_y + y // wy",
@@ -612,7 +612,7 @@ M("dsvt-pool-position-y-major", "lerojd/models/dsvt/sets.py",
   "position = (coords[:, 2] % sx) * sy + coords[:, 1] % sy", "position = (coords[:, 1] % sy) * sx + coords[:, 2] % sx",
   (DSVT,), "a fine pillar's cell in its coarse pillar counted y-major")
 
-# --- lerojd/models/dsvt/attention.py ------------------------------------------------------------------------
+# --- lerojd/models/dsvt/attention.py ------------------------------------------------------------------------------
 M("dsvt-position-from-the-window-corner", "lerojd/models/dsvt/attention.py",
   "pos = local.to(torch.float32) - half", "pos = local.to(torch.float32)",
   (DSVT,), "in-window positions measured from the corner, not the window centre")
@@ -627,7 +627,7 @@ M("encoder-drops-the-outer-residual", "lerojd/models/dsvt/attention.py",
   "return self.norm_out(y + x)", "return self.norm_out(y)", (DSVT,),
   "the encoder layer loses its outer residual add")
 
-# --- lerojd/models/dsvt/transformer.py ----------------------------------------------------------------------
+# --- lerojd/models/dsvt/transformer.py ----------------------------------------------------------------------------
 M("dsvt-blocks-all-on-partition-0", "lerojd/models/dsvt/transformer.py",
   "positions, sets = parts[b % 2]", "positions, sets = parts[0]", (DSVT,),
   "the shifted hybrid partition is never used")
@@ -637,7 +637,7 @@ M("dsvt-hybrid-window-not-scaled-in-y", "lerojd/models/dsvt/transformer.py",
   "return (wx, wy), (wx * hx, wy * hy)", "return (wx, wy), (wx * hx, wy)", (DSVT,),
   "the hybrid windows grow along x only")
 
-# --- lerojd/models/dsvt/vfe.py ------------------------------------------------------------------------------
+# --- lerojd/models/dsvt/vfe.py ------------------------------------------------------------------------------------
 M("dsvt-vfe-centre-x-from-the-row", "lerojd/models/dsvt/vfe.py",
   "centre = torch.stack([c[:, 2].to(xyz.dtype) * dx", "centre = torch.stack([c[:, 1].to(xyz.dtype) * dx",
   (DSVT,), "the dynamic VFE's pillar centre x is taken from the row")
@@ -653,7 +653,7 @@ M("dsvt-vfe-mean-is-a-max", "lerojd/models/dsvt/vfe.py",
   'mean = torch.segment_reduce(xyz, "max", lengths=pillars.counts, unsafe=True)',
   (DSVT,), "the cluster offset is taken from the pillar's max, not its mean")
 
-# --- lerojd/models/dsvt/center_targets.py -------------------------------------------------------------------
+# --- lerojd/models/dsvt/center_targets.py -------------------------------------------------------------------------
 M("center-sigma-too-wide", "lerojd/models/dsvt/center_targets.py",
   "sigma = (2 * r + 1).double() / 6", "sigma = (2 * r + 1).double() / 3", (DSVT,), "gaussians twice as wide")
 M("center-heatmap-transposed", "lerojd/models/dsvt/center_targets.py",
@@ -666,7 +666,7 @@ M("center-codes-offsets-swapped", "lerojd/models/dsvt/center_targets.py",
 M("center-keeps-one-object-too-many", "lerojd/models/dsvt/center_targets.py",
   "real &= rank < num_max_objs", "real &= rank <= num_max_objs", (DSVT,), "num_max_objs + 1 objects kept per frame")
 
-# --- lerojd/models/dsvt/center_head.py ----------------------------------------------------------------------
+# --- lerojd/models/dsvt/center_head.py ----------------------------------------------------------------------------
 M("center-focal-squared-penalty", "lerojd/models/dsvt/center_head.py",
   "* (1 - target) ** 4", "* (1 - target) ** 2", (DSVT,), "the penalty reduction is (1 - t)^2, not ^4")
 M("center-decode-yaw-swapped", "lerojd/models/dsvt/center_head.py",
@@ -683,7 +683,7 @@ M("center-labels-from-the-wrong-division", "lerojd/models/dsvt/center_head.py",
   'labels = torch.div(which, top, rounding_mode="floor")', "labels = which % k", (DSVT,),
   "a candidate's class taken from its rank within the class, not its class block")
 
-# --- lerojd/models/dsvt/detector.py -------------------------------------------------------------------------
+# --- lerojd/models/dsvt/detector.py -------------------------------------------------------------------------------
 M("dsvt-loss-lambdas-swapped", "lerojd/models/dsvt/detector.py",
   'lambda_cls if k == "hm" else lambda_reg', 'lambda_reg if k == "hm" else lambda_cls', (DSVT,),
   "KD's lambda_cls scales the regression terms, lambda_reg the heatmap")
@@ -694,7 +694,7 @@ M("dsvt-rectification-always-off", "lerojd/models/dsvt/detector.py",
   "iou_rectifier=self.iou_rectifier if c.use_iou_to_rectify_score else None",
   "iou_rectifier=None", (DSVT,), "scores are never rectified by the IoU map")
 
-# --- lerojd/models/dsvt/config.py ---------------------------------------------------------------------------
+# --- lerojd/models/dsvt/config.py ---------------------------------------------------------------------------------
 M("dsvt-feature-map-transposed", "lerojd/models/dsvt/config.py",
   "return ny // self.feature_stride, nx // self.feature_stride",
   "return nx // self.feature_stride, ny // self.feature_stride", (DSVT,),
@@ -707,7 +707,7 @@ M("dsvt-heads-need-not-divide", "lerojd/models/dsvt/config.py",
   "if any(cfg.d_model % h for h in cfg.num_heads) or min(cfg.num_heads) < 1:",
   "if min(cfg.num_heads) < 1:", (DSVT,), "a head count that does not divide d_model is accepted")
 
-# --- lerojd/models/dsvt/bev_backbone.py ---------------------------------------------------------------------
+# --- lerojd/models/dsvt/bev_backbone.py ---------------------------------------------------------------------------
 M("resblock-no-final-relu", "lerojd/models/dsvt/bev_backbone.py",
   "return torch.relu(self.body(x) + self.shortcut(x))", "return self.body(x) + self.shortcut(x)", (DSVT,),
   "a residual block returns negative values (no ReLU after the add)")
@@ -719,7 +719,7 @@ M("resblock-shortcut-unprojected", "lerojd/models/dsvt/bev_backbone.py",
   "blocks = [BasicBlock(c_in, c_out, stride, c_in != c_out, eps, momentum)]", (DSVT,),
   "a level's first block projects its shortcut only when the width changes (not for the stride)")
 
-# --- lerojd/models/voxel_rcnn/backbone3d.py -----------------------------------------------------------------
+# --- lerojd/models/voxel_rcnn/backbone3d.py -----------------------------------------------------------------------
 VR = "tests/test_models_voxel_rcnn.py"
 M("voxel-z-from-y", "lerojd/models/voxel_rcnn/backbone3d.py",
   "z = torch.floor((vox.features[first, 2] - lo) / dz).long()",
@@ -738,7 +738,7 @@ M("mean-vfe-voxel-limits-swapped", "lerojd/models/voxel_rcnn/backbone3d.py",
   "limit = self.max_voxels_eval if self.training else self.max_voxels_train",
   (VR,), "training uses the eval voxel limit and evaluation the training one")
 
-# --- lerojd/models/voxel_rcnn/roi_head.py -------------------------------------------------------------------
+# --- lerojd/models/voxel_rcnn/roi_head.py -------------------------------------------------------------------------
 M("refined-centre-turned-backwards", "lerojd/models/voxel_rcnn/roi_head.py",
   "centre = rotate_z(local[:, None, 0:3], rois[:, 6])[:, 0] + rois[:, 0:3]",
   "centre = rotate_z(local[:, None, 0:3], -rois[:, 6])[:, 0] + rois[:, 0:3]",
@@ -754,7 +754,7 @@ M("local-anchors-keep-the-yaw", "lerojd/models/voxel_rcnn/roi_head.py",
   "return torch.cat([torch.zeros_like(rois[:, :3]), rois[:, 3:6], rois[:, 6:]], dim=1)", (VR,),
   "the canonical reference keeps the RoI's yaw")
 
-# --- lerojd/models/voxel_rcnn/proposals.py ------------------------------------------------------------------
+# --- lerojd/models/voxel_rcnn/proposals.py ------------------------------------------------------------------------
 M("nms-bound-extents-swapped", "lerojd/models/voxel_rcnn/proposals.py",
   "half = torch.stack([boxes[:, 3] * c + boxes[:, 4] * s, boxes[:, 3] * s + boxes[:, 4] * c], dim=1) / 2",
   "half = torch.stack([boxes[:, 3] * s + boxes[:, 4] * c, boxes[:, 3] * c + boxes[:, 4] * s], dim=1) / 2",
@@ -781,7 +781,7 @@ M("iou3d-height-overlap-from-the-bottoms", "lerojd/models/voxel_rcnn/proposals.p
   "top = torch.minimum((a[:, 2] + a[:, 5])[:, None], (b[:, 2] + b[:, 5])[None, :])", (VR,),
   "box tops at z + h instead of z + h / 2 (z taken as the bottom)")
 
-# --- lerojd/models/voxel_rcnn/detector.py -------------------------------------------------------------------
+# --- lerojd/models/voxel_rcnn/detector.py -------------------------------------------------------------------------
 M("rcnn-decode-every-frame-from-frame-0", "lerojd/models/voxel_rcnn/detector.py",
   'm = (preds["roi_batch"] == i) & (scores >= c.score_thresh)',
   'm = (preds["roi_batch"] == 0) & (scores >= c.score_thresh)',
@@ -793,7 +793,7 @@ M("rcnn-corner-loss-scaled-by-lambda-cls", "lerojd/models/voxel_rcnn/detector.py
   '"rcnn_corner": rcnn["rcnn_corner"] * lambda_reg}', '"rcnn_corner": rcnn["rcnn_corner"] * lambda_cls}',
   (VR,), "KD's lambda_cls scales the corner loss, not lambda_reg")
 
-# --- lerojd/models/voxel_rcnn/config.py ---------------------------------------------------------------------
+# --- lerojd/models/voxel_rcnn/config.py ---------------------------------------------------------------------------
 M("sparse-shape-without-the-extra-layer", "lerojd/models/voxel_rcnn/config.py",
   "return nz + 1, ny, nx", "return nz, ny, nx", (VR,), "the backbone grid lacks OpenPCDet's extra z layer")
 M("rcnn-feature-map-transposed", "lerojd/models/voxel_rcnn/config.py",

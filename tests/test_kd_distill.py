@@ -20,7 +20,7 @@ from lerojd.kd import Distiller, KDConfig, Teacher, collate_with_teacher, kd_los
 from lerojd.kd.losses import gt_rois, logit_reg_loss, merge_teacher_boxes
 from lerojd.kd.terms import VARIANTS, offered_variants
 from lerojd.models import build_detector, load_model_config
-from lerojd.models.losses import anchor_targets
+from lerojd.models.parts.losses import anchor_targets
 from lerojd.training import checkpoint
 from tests.test_kd_losses import identity_adapter, random_batch, tiny_model_config
 from tests.tiny_vod import write_tiny_vod

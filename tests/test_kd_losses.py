@@ -27,9 +27,9 @@ from lerojd.kd import (
 )
 from lerojd.kd.losses import confident_anchors, positive_anchors
 from lerojd.models import build_detector, collate
-from lerojd.models.config import ModelConfig
-from lerojd.models.losses import add_sin_difference, detection_loss, flat_anchor_maps, smooth_l1
-from lerojd.models.targets import assign_targets
+from lerojd.models.parts.losses import add_sin_difference, detection_loss, flat_anchor_maps, smooth_l1
+from lerojd.models.parts.targets import assign_targets
+from lerojd.models.pointpillars.config import ModelConfig
 from lerojd.training.config import TrainConfig
 
 REPO = Path(__file__).resolve().parents[1]

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from lerojd.models import build_detector, load_model_config
-from lerojd.models.anchors import anchor_bottom_heights_from_boxes, anchor_class_ids, generate_anchors
+from lerojd.models.parts.anchors import anchor_bottom_heights_from_boxes, anchor_class_ids, generate_anchors
 
 YAML = Path(__file__).resolve().parents[1] / "config/models/pointpillars.yaml"
 RANGE = (0.0, -25.6, -3.0, 51.2, 25.6, 2.0)

@@ -6,7 +6,7 @@ import math
 
 import torch
 
-from lerojd.models.box_coder import decode_boxes, encode_boxes
+from lerojd.models.parts.box_coder import decode_boxes, encode_boxes
 
 
 def random_boxes(n, g):

@@ -68,7 +68,7 @@ def test_unknown_scale_is_a_config_error():
 
 def test_grid_size_rounds_a_quotient_just_below_an_integer():
     # (25.6 + 40.0) / 0.16 is 409.99999999999994 in floating point: 410 cells, not 409
-    from lerojd.models.config_io import grid_size
+    from lerojd.models.parts.config_io import grid_size
 
     assert grid_size((0.0, -40.0, -3.0, 51.2, 25.6, 2.0), (0.16, 0.16, 5.0)) == (320, 410, 1)
     assert grid_size((0.0, -25.6, -3.0, 51.2, 25.6, 2.0), (0.036, 0.032, 0.125)) == (1422, 1600, 40)

@@ -7,7 +7,7 @@ import math
 import torch
 import torch.nn.functional as F
 
-from lerojd.models.losses import (
+from lerojd.models.parts.losses import (
     add_sin_difference,
     detection_loss,
     direction_targets,
@@ -98,7 +98,7 @@ def test_a_frame_without_objects_only_has_a_classification_loss():
 
 
 def test_focal_loss_per_anchor_equals_the_elementwise_definition_summed_over_classes():
-    from lerojd.models.losses import focal_loss_per_anchor
+    from lerojd.models.parts.losses import focal_loss_per_anchor
 
     gen = torch.Generator().manual_seed(0)
     logits = (torch.randn(2, 50, 3, generator=gen) * 4).requires_grad_(True)

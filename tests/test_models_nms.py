@@ -6,9 +6,9 @@ import math
 
 import torch
 
-from lerojd.models.losses import direction_targets
-from lerojd.models.postprocess import decode_with_direction, rotated_nms, select_detections
-from lerojd.models.targets import iou_aligned_2d
+from lerojd.models.parts.losses import direction_targets
+from lerojd.models.parts.postprocess import decode_with_direction, rotated_nms, select_detections
+from lerojd.models.parts.targets import iou_aligned_2d
 
 
 def standup(boxes):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import torch
 
-from lerojd.models.pillars import pillarize
+from lerojd.models.parts.pillars import pillarize
 
 RANGE = (0.0, -4.0, -3.0, 8.0, 4.0, 2.0)
 SIZE = (1.0, 1.0, 5.0)

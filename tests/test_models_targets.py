@@ -6,9 +6,9 @@ import math
 
 import torch
 
-from lerojd.models.anchors import anchor_class_ids, generate_anchors
-from lerojd.models.box_coder import decode_boxes
-from lerojd.models.targets import assign_targets, assign_targets_single, iou_aligned_2d, nearest_bev
+from lerojd.models.parts.anchors import anchor_class_ids, generate_anchors
+from lerojd.models.parts.box_coder import decode_boxes
+from lerojd.models.parts.targets import assign_targets, assign_targets_single, iou_aligned_2d, nearest_bev
 
 MATCHED, UNMATCHED = torch.tensor([0.6, 0.5, 0.5]), torch.tensor([0.45, 0.35, 0.35])
 SIZES = torch.tensor([[3.9, 1.6, 1.56], [0.8, 0.6, 1.73], [1.76, 0.6, 1.73]])

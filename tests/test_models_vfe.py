@@ -7,9 +7,9 @@ import copy
 import pytest
 import torch
 
-from lerojd.models.pillars import pillarize
-from lerojd.models.scatter import PointPillarScatter
-from lerojd.models.vfe import PillarVFE, decorate, dense_pfn
+from lerojd.models.parts.pillars import pillarize
+from lerojd.models.parts.scatter import PointPillarScatter
+from lerojd.models.pointpillars.vfe import PillarVFE, decorate, dense_pfn
 
 RANGE = (0.0, -5.0, -3.0, 10.0, 5.0, 2.0)
 SIZE = (0.5, 0.5, 5.0)

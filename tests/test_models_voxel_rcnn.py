@@ -16,8 +16,8 @@ from lerojd.kd.config import KDConfig
 from lerojd.kd.distill import Distiller
 from lerojd.kd.teacher import Teacher
 from lerojd.models import build_detector, collate, load_model_config, model_config_from_dict
-from lerojd.models.box_coder import encode_boxes
-from lerojd.models.postprocess import rotated_nms
+from lerojd.models.parts.box_coder import encode_boxes
+from lerojd.models.parts.postprocess import rotated_nms
 from lerojd.models.voxel_rcnn import VoxelRCNNConfig
 from lerojd.models.voxel_rcnn.proposals import (
     bounded_rotated_nms,

@@ -1,4 +1,4 @@
-# PointPillars for lerojd (lerojd/models/config.py documents every key; unknown keys are errors).
+# PointPillars for lerojd (lerojd/models/pointpillars/config.py documents every key; unknown keys are errors).
 #
 # `base` is the paper scale: the View-of-Delft / OpenPCDet PointPillars configuration that the LEROjD
 # paper adopted (docs/pointpillars.md, section 4.1) with the paper's hyper-parameter table (0.16 x 0.16
@@ -11,7 +11,7 @@
 # about 0.94 m below VoD's lidar. The mini-VoD rig (lerojd/data/synth/sensors.py) mounts the lidar 1.8 m
 # and the radar 0.86 m above the ground, so the road is at z = -0.86 in the radar frame (a little lower
 # far ahead: the radar is pitched up 0.4 deg) and pavements about 0.15 m higher. The per-class medians of
-# the ground-truth bottom z, `lerojd.models.anchors.anchor_bottom_heights_from_boxes` over a 250-frame
+# the ground-truth bottom z, `lerojd.models.parts.anchors.anchor_bottom_heights_from_boxes` over a 250-frame
 # mini-VoD (seed 0), are Car -0.82, Pedestrian -0.71, Cyclist -0.81 m; the values below are those, rounded
 # to 0.05 m. `tests/test_models_anchors.py` re-measures them on a freshly generated mini-VoD. On the real
 # VoD, measure them the same way over the train split before a paper-scale run (its rig is not known

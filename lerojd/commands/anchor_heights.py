@@ -20,7 +20,7 @@ from lerojd.data.boxes import label_boxes_in_radar
 from lerojd.data.vod import VodLayout, read_frame_ids, read_labels
 from lerojd.errors import ConfigError, DataError
 from lerojd.io import write_text
-from lerojd.models.anchors import anchor_bottom_heights_from_boxes
+from lerojd.models.parts.anchors import anchor_bottom_heights_from_boxes
 
 STEP = 0.05  # m: the rounding of the shipped values
 

@@ -30,19 +30,19 @@ from lerojd.kd.losses import (
 from lerojd.kd.teacher import FeatureAdapter, Teacher
 from lerojd.kd.terms import offered_variants, unsupported_terms
 from lerojd.models import Detector
-from lerojd.models.config import ModelConfig
-from lerojd.models.losses import anchor_targets
+from lerojd.models.parts.losses import anchor_targets
+from lerojd.models.registry import DetectorConfig
 
 
 def kd_losses(student_preds: dict[str, Tensor], teacher_preds: dict[str, Tensor], batch: dict[str, Any],
-              cfg: KDConfig, adapter: nn.Module | None, model_cfg: ModelConfig,
+              cfg: KDConfig, adapter: nn.Module | None, model_cfg: DetectorConfig,
               student_labels: Tensor | None = None) -> dict[str, Tensor]:
     """The weighted logit- and feature-KD terms of `cfg.variant` (label-KD acts on the GT set instead).
 
     student_preds / teacher_preds: `Detector.forward` outputs; batch["gt_boxes"] (B, G, 8) radar frame;
     model_cfg: the student's (classes, smooth-L1 beta, code weights, point-cloud range); student_labels:
     the student's anchor target labels (B, N_anchors) on the detection loss's GT set
-    (`lerojd.models.losses.anchor_targets`), needed by logit-KD with `logit_reg_anchors: student_positive`.
+    (`lerojd.models.parts.losses.anchor_targets`), needed by logit-KD with `logit_reg_anchors: student_positive`.
     Returns {"l_reg", "l_cls"} for logit-KD and {"feat"} for feature-KD, each multiplied by its lambda.
     """
     w, out = cfg.weights, {}
@@ -70,7 +70,7 @@ def logit_reg_anchors(cfg: KDConfig, teacher_cls: Tensor, num_classes: int,
     return positive_anchors(student_labels)
 
 
-def check_compatible(student: ModelConfig, teacher: ModelConfig, cfg: KDConfig) -> None:
+def check_compatible(student: DetectorConfig, teacher: DetectorConfig, cfg: KDConfig) -> None:
     """ConfigError unless the teacher's model can distil into the student's for the variant's terms."""
     for role, model_cfg in (("student", student), ("teacher", teacher)):
         missing = unsupported_terms(model_cfg.DETECTOR, cfg.variant)
@@ -100,7 +100,7 @@ class Distiller(nn.Module):
     tree, so it is neither trained nor saved.
     """
 
-    def __init__(self, cfg: KDConfig, student_cfg: ModelConfig, teacher: Teacher | None):
+    def __init__(self, cfg: KDConfig, student_cfg: DetectorConfig, teacher: Teacher | None):
         super().__init__()
         if cfg.needs_teacher and teacher is None:
             raise ConfigError(f"KD variant {cfg.variant!r} needs a teacher")

@@ -21,7 +21,7 @@ from lerojd.errors import ConfigError
 from lerojd.kd.config import KDConfig
 from lerojd.kd.distill import Distiller
 from lerojd.kd.teacher import Teacher
-from lerojd.models.config import ModelConfig
+from lerojd.models.registry import DetectorConfig
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,7 @@ def teacher_assembler(kd: KDSpec | None, layout: VodLayout, data: AssemblyConfig
                           thin=load_index_set(kd.teacher_thin), config=data)
 
 
-def build_distiller(kd: KDSpec | None, student: ModelConfig, device: torch.device | str,
+def build_distiller(kd: KDSpec | None, student: DetectorConfig, device: torch.device | str,
                     precision: str = "fp32") -> Distiller | None:
     """The student's KD objective on `device` (its frozen teacher loaded from kd.teacher_weights and run at
     the student's resolved `precision`, "fp32" or "bf16"), or None without KD."""

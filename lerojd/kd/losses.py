@@ -36,7 +36,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from lerojd.kd.roi_align import rotated_roi_align
-from lerojd.models.losses import add_sin_difference, smooth_l1
+from lerojd.models.parts.losses import add_sin_difference, smooth_l1
 from lerojd.ops.rotated_iou import bev_from_sensor_boxes, rotated_iou_bev
 
 
@@ -53,7 +53,7 @@ def confident_anchors(teacher_cls: Tensor, num_classes: int, score_thresh: float
 
 def positive_anchors(labels: Tensor) -> Tensor:
     """Bool (B, N_anchors): the student's positive anchors, from its target labels (B, N_anchors) (-1 ignored,
-    0 background, 1..K; `lerojd.models.losses.anchor_targets`). The release's `box_cls_labels > 0`."""
+    0 background, 1..K; `lerojd.models.parts.losses.anchor_targets`). The release's `box_cls_labels > 0`."""
     return labels > 0
 
 

@@ -20,7 +20,7 @@ from torch import Tensor, nn
 
 from lerojd.errors import ConfigError
 from lerojd.models import Detector, build_detector, collate, model_config_from_dict
-from lerojd.models.config import ModelConfig
+from lerojd.models.registry import DetectorConfig
 from lerojd.training import checkpoint
 
 MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")  # the sample keys the detector's collate takes
@@ -48,7 +48,7 @@ class Teacher:
             model.vfe.train()  # PillarVFE picks batch statistics by its own training flag
 
     @property
-    def config(self) -> ModelConfig:
+    def config(self) -> DetectorConfig:
         return self.model.cfg
 
     @classmethod

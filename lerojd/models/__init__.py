@@ -9,10 +9,10 @@ detectors of `lerojd.models.registry` (a model YAML's `detector:` key picks one)
 from lerojd import lazy_exports
 
 _EXPORTS = {
-    "batch_to": "lerojd.models.batch", "collate": "lerojd.models.batch",
-    "AnchorClass": "lerojd.models.config", "ModelConfig": "lerojd.models.config",
-    "Detector": "lerojd.models.pointpillars",
-    **dict.fromkeys(("DETECTORS", "build_detector", "load_model_config", "model_config_from_dict"),
+    "batch_to": "lerojd.models.parts.batch", "collate": "lerojd.models.parts.batch",
+    "AnchorClass": "lerojd.models.pointpillars.config", "ModelConfig": "lerojd.models.pointpillars.config",
+    **dict.fromkeys(("DETECTORS", "Detector", "DetectorConfig", "build_detector", "load_model_config",
+                     "model_config_from_dict"),
                     "lerojd.models.registry"),
 }
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)  # the configs and the registry load without torch

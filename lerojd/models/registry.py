@@ -23,15 +23,42 @@ from __future__ import annotations
 
 import importlib
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar, Protocol
 
 import yaml
 
 from lerojd.errors import ConfigError
 from lerojd.io import safe_load_yaml
 
+
+class DetectorConfig(Protocol):
+    """What every detector's config offers (the contract above; torch-free)."""
+
+    DETECTOR: ClassVar[str]
+    class_names: tuple[str, ...]
+
+    def to_dict(self) -> dict[str, Any]: ...
+
+
+class Detector(Protocol):
+    """What every detector's nn.Module offers to the training engine, prediction and KD (the contract above).
+    Typing only: the engines call these, whichever detector the registry built."""
+
+    cfg: Any
+    precision: str
+
+    def __call__(self, batch: dict[str, Any]) -> dict[str, Any]: ...
+
+    def loss(self, preds: dict[str, Any], batch: dict[str, Any]) -> tuple[Any, dict[str, float]]: ...
+
+    def weighted_loss(self, preds: dict[str, Any], gt_boxes: Any, lambda_cls: float,
+                      lambda_reg: float) -> tuple[Any, dict[str, Any]]: ...
+
+    def decode(self, preds: dict[str, Any]) -> list[dict[str, Any]]: ...
+
+
 DETECTORS = {  # name -> (config module, config class, detector module)
-    "pointpillars": ("lerojd.models.config", "ModelConfig", "lerojd.models.pointpillars"),
+    "pointpillars": ("lerojd.models.pointpillars.config", "ModelConfig", "lerojd.models.pointpillars.detector"),
     "dsvt_p": ("lerojd.models.dsvt.config", "DSVTConfig", "lerojd.models.dsvt.detector"),
     "voxel_rcnn": ("lerojd.models.voxel_rcnn.config", "VoxelRCNNConfig", "lerojd.models.voxel_rcnn.detector"),
 }

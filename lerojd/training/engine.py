@@ -45,7 +45,7 @@ from lerojd.evaluation.folder import DEFAULT_REGIONS, Region, evaluate, evaluate
 from lerojd.io import file_digest, write_json, write_text
 from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, teacher_assembler
 from lerojd.models import batch_to, build_detector, collate
-from lerojd.models.config import ModelConfig
+from lerojd.models.registry import DetectorConfig
 from lerojd.runtime import devices, runlock
 from lerojd.runtime.precision import resolve_precision
 from lerojd.training import checkpoint, handoff
@@ -63,7 +63,7 @@ class RunSpec:
     data_root: Path  # VoD root (real or generated mini-VoD)
     split_dir: Path  # holds train.txt, val.txt, test.txt
     modality: str  # "L", "RL" or "R"
-    model_config: ModelConfig  # resolved detector config (one scale)
+    model_config: DetectorConfig  # resolved detector config (one scale)
     train_config: TrainConfig  # resolved training config
     weights_out: Path  # final weights: the best epoch's checkpoint
     metrics_out: Path  # metrics JSON

@@ -13,7 +13,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor, nn
 
-from lerojd.models.backbone import BaseBEVBackbone
+from lerojd.models.parts.backbone import BaseBEVBackbone
 
 
 class BasicBlock(nn.Module):

@@ -15,7 +15,7 @@ import torch.nn.functional as F
 from torch import Tensor, nn
 
 from lerojd.models.dsvt.center_targets import CenterTargets
-from lerojd.models.postprocess import rotated_nms
+from lerojd.models.parts.postprocess import rotated_nms
 from lerojd.ops.rotated_iou import bev_from_sensor_boxes, rotated_intersection_bev_aligned
 
 REGRESSION_MAPS = ("center", "center_z", "dim", "rot")  # concatenated, they are the 8 codes of the targets

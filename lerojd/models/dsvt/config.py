@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 from lerojd.config import build_dataclass
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.config_io import DetectorConfigIO, check_class_order, grid_size
+from lerojd.models.parts.config_io import DetectorConfigIO, check_class_order, grid_size
 
 HEAD_CODES = {"center": 2, "center_z": 1, "dim": 3, "rot": 2}  # regression maps of the CenterHead, in code order
 

@@ -14,7 +14,7 @@ from lerojd.models.dsvt.center_targets import center_targets
 from lerojd.models.dsvt.config import DSVTConfig
 from lerojd.models.dsvt.transformer import DSVT
 from lerojd.models.dsvt.vfe import DynamicPillarVFE
-from lerojd.models.scatter import PointPillarScatter
+from lerojd.models.parts.scatter import PointPillarScatter
 from lerojd.runtime.precision import autocast
 
 

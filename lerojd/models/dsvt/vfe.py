@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor, nn
 
-from lerojd.models.pillars import pillarize
+from lerojd.models.parts.pillars import pillarize
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """Voxels, mean VFE, the 3D sparse backbone (VoxelBackBone8x) and height compression (docs/voxel_rcnn.md,
 sections 1-2).
 
-Voxelisation is `lerojd.models.pillars.pillarize` with a z size below the range: the same first-come
+Voxelisation is `lerojd.models.parts.pillars.pillarize` with a z size below the range: the same first-come
 (radar first) rules for points per voxel and voxels per frame, and voxels come out ordered by
 (sample, z, y, x) -- the order of `lerojd.ops.sparse_conv.linear_keys`. The mean VFE averages the kept
 points' feature columns per voxel. The backbone: a submanifold input conv and level 1 at full
@@ -16,7 +16,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor, nn
 
-from lerojd.models.pillars import pillarize
+from lerojd.models.parts.pillars import pillarize
 from lerojd.ops.sparse_conv import (
     Rulebook,
     SparseBlock,

@@ -14,8 +14,8 @@ from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.config import DEFAULT_ANCHORS, AnchorClass, _anchor, _scalar, _tuple, build_config
-from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, check_class_order, grid_size
+from lerojd.models.parts.config_io import AnchorHeadConfig, DetectorConfigIO, check_class_order, grid_size
+from lerojd.models.pointpillars.config import DEFAULT_ANCHORS, AnchorClass, _anchor, _scalar, _tuple, build_config
 from lerojd.ops.shapes import conv_output_shape
 
 LEVEL_STRIDES = {1: 1, 2: 2, 3: 4, 4: 8}  # nominal stride of x_conv1..x_conv4 (OpenPCDet's multi_scale_3d_strides)

@@ -14,11 +14,11 @@ from typing import Any
 import torch
 from torch import Tensor, nn
 
-from lerojd.models.anchors import register_anchor_buffers
-from lerojd.models.backbone import BaseBEVBackbone
-from lerojd.models.head import AnchorHead
-from lerojd.models.losses import anchor_head_loss, flat_anchor_maps
-from lerojd.models.postprocess import decode_with_direction
+from lerojd.models.parts.anchors import register_anchor_buffers
+from lerojd.models.parts.backbone import BaseBEVBackbone
+from lerojd.models.parts.head import AnchorHead
+from lerojd.models.parts.losses import anchor_head_loss, flat_anchor_maps
+from lerojd.models.parts.postprocess import decode_with_direction
 from lerojd.models.voxel_rcnn.backbone3d import MeanVFE, VoxelBackbone8x, height_compression
 from lerojd.models.voxel_rcnn.config import VoxelRCNNConfig
 from lerojd.models.voxel_rcnn.proposals import bounded_rotated_nms, roi_targets, sample_rois, select_proposals

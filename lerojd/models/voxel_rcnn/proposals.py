@@ -21,7 +21,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from lerojd.models.postprocess import greedy_keep
+from lerojd.models.parts.postprocess import greedy_keep
 from lerojd.ops.rotated_iou import bev_from_sensor_boxes, rotated_intersection_bev, rotated_iou_bev_aligned
 from lerojd.ops.voxel_roi_pool import rotate_z
 
@@ -57,7 +57,7 @@ def iou_upper_bound(boxes: Tensor, rows: slice) -> Tensor:
 
 
 def bounded_rotated_nms(boxes: Tensor, scores: Tensor, iou_thresh: float, max_keep: int) -> Tensor:
-    """`lerojd.models.postprocess.rotated_nms` (greedy, exact rotated BEV IoU in its robust mode, ties by
+    """`lerojd.models.parts.postprocess.rotated_nms` (greedy, exact rotated BEV IoU in its robust mode, ties by
     index) for many boxes: the exact IoU is computed only for the pairs whose `iou_upper_bound` exceeds the
     threshold, which at the proposal thresholds (0.7, 0.8) are a small share of the N^2. boxes (N, 7),
     scores (N,) -> kept indices (K,), highest score first."""

@@ -15,8 +15,8 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor, nn
 
-from lerojd.models.box_coder import decode_boxes, encode_boxes
-from lerojd.models.losses import smooth_l1
+from lerojd.models.parts.box_coder import decode_boxes, encode_boxes
+from lerojd.models.parts.losses import smooth_l1
 from lerojd.models.voxel_rcnn.config import LEVEL_STRIDES, VoxelRCNNConfig
 from lerojd.models.voxel_rcnn.proposals import corner_loss
 from lerojd.ops.sparse_conv import SparseVolume

@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.config_io import AnchorHeadConfig, DetectorConfigIO, check_class_order, grid_size
+from lerojd.models.parts.config_io import AnchorHeadConfig, DetectorConfigIO, check_class_order, grid_size
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import math
 import torch
 from torch import Tensor
 
-from lerojd.models.box_coder import encode_boxes
+from lerojd.models.parts.box_coder import encode_boxes
 
 
 def limit_period(val: Tensor, offset: float, period: float) -> Tensor:

@@ -15,7 +15,7 @@ import torch
 import torch.nn.functional as F
 from torch import Tensor
 
-from lerojd.models.targets import assign_targets, limit_period
+from lerojd.models.parts.targets import assign_targets, limit_period
 
 
 def sigmoid_focal_loss(logits: Tensor, targets: Tensor, alpha: float, gamma: float) -> Tensor:
@@ -129,18 +129,19 @@ def flat_anchor_maps(preds: dict[str, Tensor], num_classes: int, num_dir_bins: i
 
 @torch.no_grad()
 def anchor_targets(model: torch.nn.Module, gt_boxes: Tensor) -> tuple[Tensor, Tensor]:
-    """`assign_targets` of an anchor-head detector (its buffers from lerojd.models.anchors.register_anchor_buffers)
-    against gt_boxes (B, G, 8) -> labels (B, N_anchors) (-1 ignored, 0 background, 1..K), box targets
-    (B, N_anchors, 7)."""
+    """`assign_targets` of an anchor-head detector (its buffers from
+    lerojd.models.parts.anchors.register_anchor_buffers) against gt_boxes (B, G, 8) -> labels (B, N_anchors)
+    (-1 ignored, 0 background, 1..K), box targets (B, N_anchors, 7)."""
     return assign_targets(model.anchors, model.anchor_grid, model.anchor_classes, gt_boxes, model.matched,
                           model.unmatched)
 
 
 def anchor_head_loss(model: torch.nn.Module, preds: dict[str, Tensor], gt_boxes: Tensor, lambda_cls: float = 1.0,
                      lambda_reg: float = 1.0) -> tuple[Tensor, dict[str, Tensor]]:
-    """`detection_loss` of an anchor-head detector (its buffers from lerojd.models.anchors.register_anchor_buffers,
-    its config `model.cfg`) against gt_boxes (B, G, 8), the cls part scaled by lambda_cls and the loc and dir
-    parts by lambda_reg (lerojd.kd's L_cls and L_reg; 1 and 1 for plain training)."""
+    """`detection_loss` of an anchor-head detector (its buffers from
+    lerojd.models.parts.anchors.register_anchor_buffers, its config `model.cfg`) against gt_boxes (B, G, 8), the
+    cls part scaled by lambda_cls and the loc and dir parts by lambda_reg (lerojd.kd's L_cls and L_reg; 1 and 1
+    for plain training)."""
     c = model.cfg
     cls_preds, box_preds, dir_preds = flat_anchor_maps(preds, c.num_classes, c.num_dir_bins)
     labels, box_targets = anchor_targets(model, gt_boxes)

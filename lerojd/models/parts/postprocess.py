@@ -15,8 +15,8 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from lerojd.models.box_coder import decode_boxes
-from lerojd.models.targets import limit_period
+from lerojd.models.parts.box_coder import decode_boxes
+from lerojd.models.parts.targets import limit_period
 from lerojd.ops.rotated_iou import bev_from_sensor_boxes, rotated_iou_bev
 
 

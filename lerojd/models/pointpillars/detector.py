@@ -12,15 +12,15 @@ from typing import Any
 import torch
 from torch import Tensor, nn
 
-from lerojd.models.anchors import register_anchor_buffers
-from lerojd.models.backbone import BaseBEVBackbone
-from lerojd.models.config import ModelConfig
-from lerojd.models.head import AnchorHead
-from lerojd.models.losses import anchor_head_loss, flat_anchor_maps
-from lerojd.models.pillars import Pillarizer
-from lerojd.models.postprocess import decode_with_direction, select_detections
-from lerojd.models.scatter import PointPillarScatter
-from lerojd.models.vfe import PillarVFE
+from lerojd.models.parts.anchors import register_anchor_buffers
+from lerojd.models.parts.backbone import BaseBEVBackbone
+from lerojd.models.parts.head import AnchorHead
+from lerojd.models.parts.losses import anchor_head_loss, flat_anchor_maps
+from lerojd.models.parts.pillars import Pillarizer
+from lerojd.models.parts.postprocess import decode_with_direction, select_detections
+from lerojd.models.parts.scatter import PointPillarScatter
+from lerojd.models.pointpillars.config import ModelConfig
+from lerojd.models.pointpillars.vfe import PillarVFE
 from lerojd.runtime.precision import autocast
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor, nn
 
-from lerojd.models.pillars import Pillars
+from lerojd.models.parts.pillars import Pillars
 
 
 def decorate(pillars: Pillars, columns: tuple[int, ...], point_cloud_range: tuple[float, ...],
