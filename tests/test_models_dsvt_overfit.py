@@ -19,7 +19,7 @@ from lerojd.data.vod import VodLayout, read_labels
 from lerojd.evaluation.folder import evaluate
 from lerojd.models import build_detector, collate, load_model_config, model_config_from_dict
 from lerojd.runtime.threads import one_torch_thread
-from lerojd.training.engine import predict_labels
+from lerojd.training.inference import predict_labels
 from tests.fitting import fit_batches
 from tests.learnable import MODEL, write_learnable_vod
 

@@ -21,7 +21,7 @@ from lerojd.data.predictions import detections_to_labels
 from lerojd.data.vod import VodLayout, read_labels
 from lerojd.models import ModelConfig, build_detector, collate, load_model_config
 from lerojd.runtime.threads import one_torch_thread
-from lerojd.training.engine import predict_labels
+from lerojd.training.inference import predict_labels
 from tests.fitting import fit_batches
 from tests.learnable import write_configs, write_learnable_vod
 

@@ -16,7 +16,7 @@ from lerojd.data.vod import VodLayout, format_labels, read_frame_ids
 from lerojd.models import build_detector, load_model_config
 from lerojd.training import checkpoint
 from lerojd.training.config import TrainConfig
-from lerojd.training.engine import predict_labels
+from lerojd.training.inference import predict_labels
 from tests.tiny_vod import write_tiny_vod
 
 YAML = Path(__file__).resolve().parents[1] / "config/models/pointpillars.yaml"

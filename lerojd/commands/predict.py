@@ -41,29 +41,20 @@ def predict(*, weights: Path, data_root: Path, split_dir: Path, split: str, out_
             batch_size: int | None = None, device: str | None = None) -> int:
     """Write the prediction files; returns the number of detections written."""
     # imported here: a hand-over needs none of them (torch and the detectors take about 1.5 s to import)
-    import torch
-
-    from lerojd.data.dataset import DetectionDataset, FrameAssembler, load_index_set, modality_sensors
+    from lerojd.data.dataset import DetectionDataset
     from lerojd.data.predictions import write_prediction_folder
-    from lerojd.data.vod import VodLayout, read_frame_ids
-    from lerojd.errors import ConfigError
+    from lerojd.data.vod import read_frame_ids
     from lerojd.models import build_detector, model_config_from_dict
     from lerojd.runtime.precision import resolve_precision
     from lerojd.training import checkpoint
     from lerojd.training.config import TrainConfig
-    from lerojd.training.engine import predict_labels
+    from lerojd.training.inference import choose_device, frame_assembler, predict_labels
 
-    dev = torch.device(device or ("cuda" if torch.cuda.is_available() else "cpu"))
+    dev = choose_device(device)
     ckpt = checkpoint.load(weights, map_location=dev)
     model_cfg = model_config_from_dict(ckpt["model_config"], where=str(weights))
     train_cfg = TrainConfig.from_dict(ckpt["train_config"], where=f"{weights}: train_config")
-    modality = modality or ckpt["run"]["modality"]
-    use_lidar, _ = modality_sensors(modality)
-    if use_lidar and base is None:
-        raise ConfigError(f"modality {modality} needs the base lidar index set (--base)")
-    assembler = FrameAssembler(VodLayout(data_root, radar_scans=train_cfg.data.radar_scans), modality,
-                               base=load_index_set(base) if use_lidar else None, thin=load_index_set(thin),
-                               config=train_cfg.data)
+    assembler = frame_assembler(data_root, modality or ckpt["run"]["modality"], base, thin, train_cfg.data)
     frames = read_frame_ids(Path(split_dir) / f"{split}.txt")
     dataset = DetectionDataset(assembler, frames, point_range=model_cfg.point_cloud_range)
     model = build_detector(model_cfg).to(dev)

@@ -37,23 +37,29 @@ import torch
 from tqdm import tqdm
 
 from lerojd.config import digest
-from lerojd.data.dataset import DetectionDataset, FrameAssembler, epoch_batches, load_index_set, modality_sensors
-from lerojd.data.predictions import detections_to_labels, write_prediction_folder
+from lerojd.data.dataset import DetectionDataset, epoch_batches
+from lerojd.data.predictions import write_prediction_folder
 from lerojd.data.vod import Labels, VodLayout, read_frame_ids
 from lerojd.errors import ConfigError, LerojdError
 from lerojd.evaluation.folder import DEFAULT_REGIONS, Region, evaluate, evaluate_folder
 from lerojd.io import file_digest, write_json, write_text
 from lerojd.kd import KDSpec, build_distiller, collate_with_teacher, teacher_assembler
-from lerojd.models import batch_to, build_detector, collate
+from lerojd.models import batch_to, build_detector
 from lerojd.models.registry import DetectorConfig
 from lerojd.runtime import devices, runlock
 from lerojd.runtime.precision import resolve_precision
 from lerojd.training import checkpoint, handoff
 from lerojd.training.config import TrainConfig
 from lerojd.training.ema import WeightAverage
+from lerojd.training.inference import (
+    choose_device,
+    collate_model_inputs,
+    evaluate_split,
+    frame_assembler,
+    ground_truth,
+    predict_labels,
+)
 from lerojd.training.schedule import one_cycle
-
-MODEL_KEYS = ("frame", "points", "gt_boxes", "gt_labels")  # the sample keys the detector's collate takes
 
 
 @dataclass(frozen=True)
@@ -165,13 +171,8 @@ def restore_log(spec: RunSpec, log: logging.Logger) -> None:
 def build_datasets(spec: RunSpec) -> dict[str, DetectionDataset]:
     """Train (augmented, GT cropped to the range), val and test datasets of the run's modality."""
     cfg = spec.train_config
-    use_lidar, _ = modality_sensors(spec.modality)
-    if use_lidar and spec.base is None:
-        raise ConfigError(f"modality {spec.modality} needs the base lidar index set (--base)")
-    layout = VodLayout(spec.data_root, radar_scans=cfg.data.radar_scans)
-    assembler = FrameAssembler(layout, spec.modality, base=load_index_set(spec.base) if use_lidar else None,
-                               thin=load_index_set(spec.thin), config=cfg.data)
-    teacher = teacher_assembler(spec.kd, layout, cfg.data, spec.base)  # the KD teacher's cloud, or None
+    assembler = frame_assembler(spec.data_root, spec.modality, spec.base, spec.thin, cfg.data)
+    teacher = teacher_assembler(spec.kd, assembler.layout, cfg.data, spec.base)  # the KD teacher's cloud, or None
     out = {}
     for split in ("train", "val", "test"):
         frames = read_frame_ids(Path(spec.split_dir) / f"{split}.txt")
@@ -185,12 +186,8 @@ def build_datasets(spec: RunSpec) -> dict[str, DetectionDataset]:
     return out
 
 
-def _collate(samples: list[dict]) -> dict:
-    return collate([{k: s[k] for k in MODEL_KEYS} for s in samples])
-
-
 def make_loader(dataset: DetectionDataset, batches: list, num_workers: int):
-    collate_fn = _collate if dataset.teacher is None else collate_with_teacher
+    collate_fn = collate_model_inputs if dataset.teacher is None else collate_with_teacher
     return torch.utils.data.DataLoader(dataset, batch_sampler=batches, collate_fn=collate_fn,
                                        num_workers=num_workers)
 
@@ -238,34 +235,6 @@ def train_epoch(model, loader, optimizer, spec: RunSpec, step: int, total_steps:
         losses.append(float(loss.detach()))
         bar.set_postfix(loss=f"{losses[-1]:.3f}", lr=f"{lr:.2e}")
     return step, sum(losses) / max(len(losses), 1)
-
-
-@torch.no_grad()
-def predict_labels(model, dataset: DetectionDataset, device, batch_size: int) -> dict[str, Labels]:
-    """Detections of every frame of `dataset` as KITTI camera-frame labels (with scores and 2D boxes)."""
-    model.eval()
-    out = {}
-    for start in range(0, len(dataset), batch_size):
-        samples = [dataset[i] for i in range(start, min(start + batch_size, len(dataset)))]
-        dets = model.decode(model(batch_to(_collate(samples), device)))
-        for sample, det in zip(samples, dets, strict=True):
-            frame = sample["frame"]
-            out[frame] = detections_to_labels(det["boxes"].cpu().numpy(), det["scores"].cpu().numpy(),
-                                              det["labels"].cpu().numpy(),
-                                              dataset.assembler.layout.calib(frame))
-    return out
-
-
-def ground_truth(dataset: DetectionDataset) -> dict[str, Labels]:
-    """Camera-frame label rows of every frame of `dataset` (the evaluator's ground truth)."""
-    return {f: dataset.assembler.labels(f) for f in dataset.frames}
-
-
-def evaluate_split(model, dataset: DetectionDataset, gt: dict[str, Labels], device, batch_size: int,
-                   regions=DEFAULT_REGIONS, recall_points: int = 11) -> dict:
-    """Evaluator metrics {region: {class: {"3d", "bev"}, "mAP": ...}} (every region of `regions`) of a split."""
-    return evaluate(gt, predict_labels(model, dataset, device, batch_size), regions=regions,
-                    recall_points=recall_points)
 
 
 def hand_over_test(spec: RunSpec, frames: list[str], labels: dict[str, Labels]) -> None:
@@ -321,11 +290,33 @@ def keep_training(epochs_done: int, best_epoch: int, max_epochs: int, cfg: Train
     return epochs_done - best_epoch < cfg.patience
 
 
-def new_trainer_state() -> dict:
-    return {"best_score": -math.inf, "best_epoch": 0, "best_val": None, "history": [], "elapsed_s": 0.0}
+@dataclass
+class TrainerState:
+    """What the epochs of a run have found so far; a checkpoint's "trainer", as plain data (to_dict)."""
+
+    best_score: float = -math.inf  # the selection metric of the best epoch
+    best_epoch: int = 0  # 0: no epoch validated yet
+    best_val: dict | None = None  # the best epoch's val metrics
+    history: list[dict] = field(default_factory=list)  # per epoch: {"epoch", "loss", "val_selection"}
+    elapsed_s: float = 0.0  # time in epochs, over every process that worked on the run
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> TrainerState:
+        return cls(**d)
+
+    def record(self, epoch: int, loss: float, score: float | None, val: dict | None) -> bool:
+        """Add an epoch (score None: not validated); whether it is the new best."""
+        self.history.append({"epoch": epoch, "loss": loss, "val_selection": score})
+        improved = score is not None and score > self.best_score
+        if improved:
+            self.best_score, self.best_epoch, self.best_val = score, epoch, val
+        return improved
 
 
-def summary(spec: RunSpec, run: dict, run_config: dict, state: dict, test: dict, *, epochs_run: int,
+def summary(spec: RunSpec, run: dict, run_config: dict, state: TrainerState, test: dict, *, epochs_run: int,
             max_epochs: int, inherited_epoch: int, wall_time_s: float, device, frames: dict) -> dict:
     """The metrics JSON of a finished run: what ran, how the model was selected, val and test metrics."""
     cfg = spec.train_config
@@ -334,12 +325,12 @@ def summary(spec: RunSpec, run: dict, run_config: dict, state: dict, test: dict,
         "stage": spec.stage, "init": None if spec.init is None else str(spec.init),
         "init_digest": run["init_digest"], "continue_schedule": spec.continue_schedule,
         "epochs_run": epochs_run, "max_epochs": max_epochs, "stopped_early": epochs_run < max_epochs,
-        "best_epoch": state["best_epoch"], "global_best_epoch": inherited_epoch + state["best_epoch"],
-        "selection": {"region": cfg.select_region, "kind": cfg.select_kind, "best": state["best_score"]},
-        "val_selection": [h["val_selection"] for h in state["history"]],
-        "train_loss": [h["loss"] for h in state["history"]],
+        "best_epoch": state.best_epoch, "global_best_epoch": inherited_epoch + state.best_epoch,
+        "selection": {"region": cfg.select_region, "kind": cfg.select_kind, "best": state.best_score},
+        "val_selection": [h["val_selection"] for h in state.history],
+        "train_loss": [h["loss"] for h in state.history],
         "wall_time_s": wall_time_s, "device": str(device), "precision": run["precision"], "frames": frames,
-        "val": state["best_val"],
+        "val": state.best_val,
         "test": test, "evaluation": evaluation_config(spec), "config": run_config,
         "code_version": checkpoint.code_version(),
     }
@@ -373,145 +364,179 @@ def _train_logged(spec: RunSpec) -> dict:
 
 
 def _train(spec: RunSpec, log: logging.Logger) -> dict:
-    cfg, t_start = spec.train_config, time.perf_counter()
-    if cfg.select_region not in spec.regions:  # the val metric that selects the epoch must be evaluated
-        raise ConfigError(f"train config select_region: {cfg.select_region!r} is not one of the evaluation "
-                          f"regions ({', '.join(spec.regions)})")
-    run_config = resolved_config(spec)
-    device = torch.device(spec.device or ("cuda" if torch.cuda.is_available() else "cpu"))
-    precision = resolve_precision(cfg.precision, device)  # part of the run: a bf16 run never resumes an fp32 one
-    run = run_record(spec, run_config, precision)
-    key = resume_key(spec, run, device.type)
+    trainer = Trainer(spec, log)
+    trainer.initialise()
+    trainer.resume()
+    trainer.log_start()
+    while keep_training(trainer.epoch, trainer.state.best_epoch, trainer.max_epochs, spec.train_config):
+        trainer.fit_epoch()
+    return trainer.finish()
 
-    # 1. determinism and seeds
-    if cfg.deterministic:
-        os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")
-        torch.use_deterministic_algorithms(True, warn_only=True)
-        torch.backends.cudnn.benchmark = False
-    checkpoint.seed_everything(spec.seed)
 
-    # 2. data and model
-    data = build_datasets(spec)
-    model = build_detector(spec.model_config).to(device)
-    model.precision = precision
-    distiller = build_distiller(spec.kd, spec.model_config, device, precision)  # None without KD
-    optimizer = make_optimizer(model if distiller is None else torch.nn.ModuleList([model, distiller]), cfg)
-    n_train = len(data["train"])
-    steps_per_epoch = len(epoch_batches(n_train, cfg.batch_size, spec.seed, 0, drop_last=cfg.drop_last))
-    if steps_per_epoch == 0:
-        raise LerojdError(f"the train split has fewer frames than batch_size {cfg.batch_size} with drop_last")
-    max_epochs = cfg.max_epochs(spec.stage)
-    step, total_steps, inherited_epoch = 0, max_epochs * steps_per_epoch, 0
+class Trainer:
+    """One run of `lerojd train`, in the steps of this module's docstring: set up (seeds, data, model, KD,
+    optimiser, schedule) on construction, then `initialise` from another run, `resume` this one, `fit_epoch`
+    while the stopping rule says so, and `finish` (the selected epoch on test, the outputs)."""
 
-    # 3. initialisation from another run, then resumption of this one
-    if spec.init is not None:
+    def __init__(self, spec: RunSpec, log: logging.Logger):
+        self.spec, self.log, self.t_start = spec, log, time.perf_counter()
+        cfg = self.cfg = spec.train_config
+        if cfg.select_region not in spec.regions:  # the val metric that selects the epoch must be evaluated
+            raise ConfigError(f"train config select_region: {cfg.select_region!r} is not one of the evaluation "
+                              f"regions ({', '.join(spec.regions)})")
+        self.run_config = resolved_config(spec)
+        self.device = choose_device(spec.device)
+        # part of the run: a bf16 run never resumes an fp32 one
+        self.precision = resolve_precision(cfg.precision, self.device)
+        self.run = run_record(spec, self.run_config, self.precision)
+        self.key = resume_key(spec, self.run, self.device.type)
+
+        # 1. determinism and seeds
+        if cfg.deterministic:
+            os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")
+            torch.use_deterministic_algorithms(True, warn_only=True)
+            torch.backends.cudnn.benchmark = False
+        checkpoint.seed_everything(spec.seed)
+
+        # 2. data and model (in this order: each draws from the seeded RNGs)
+        self.data = build_datasets(spec)
+        self.model = build_detector(spec.model_config).to(self.device)
+        self.model.precision = self.precision
+        self.distiller = build_distiller(spec.kd, spec.model_config, self.device, self.precision)  # None: no KD
+        self.optimizer = make_optimizer(self.model if self.distiller is None
+                                        else torch.nn.ModuleList([self.model, self.distiller]), cfg)
+        self.n_train = len(self.data["train"])
+        self.steps_per_epoch = len(epoch_batches(self.n_train, cfg.batch_size, spec.seed, 0, drop_last=cfg.drop_last))
+        if self.steps_per_epoch == 0:
+            raise LerojdError(f"the train split has fewer frames than batch_size {cfg.batch_size} with drop_last")
+        self.max_epochs = cfg.max_epochs(spec.stage)
+        self.step, self.total_steps, self.inherited_epoch = 0, self.max_epochs * self.steps_per_epoch, 0
+        # the weights that val, test and the outputs see: an EMA of the trained ones, or those (training/ema.py)
+        self.ema = WeightAverage(self.model, cfg.ema_decay) if cfg.ema_decay > 0 else None
+        self.evaluated = self.model if self.ema is None else self.ema.averaged
+        self.state, self.epoch = TrainerState(), 0
+        self.ckpt_dir = Path(spec.checkpoint_dir)
+        self.last_path, self.best_path = self.ckpt_dir / "last.pt", self.ckpt_dir / "best.pt"
+        self.session_epochs_s = 0.0  # time spent in epochs by this process (earlier ones: state.elapsed_s)
+        self.val_gt = ground_truth(self.data["val"])
+
+    def initialise(self) -> None:
+        """3a. The weights of another run (`--init`), and with `continue_schedule` its optimiser and schedule."""
+        spec = self.spec
+        if spec.init is None:
+            return
         init = checkpoint.load(spec.init)  # on the CPU: load_state_dict copies onto the model's device
         if init["model_config"] != spec.model_config.to_dict():
             raise ConfigError(f"{spec.init}: its model config differs from this run's (--init needs the same "
                               "model)")
-        model.load_state_dict(init["model"])
+        self.model.load_state_dict(init["model"])
         if spec.continue_schedule:
             # The release's MSTM hand-over (docs/deviations.md, section 1.5): Adam state and one-cycle position go on.
-            optimizer.load_state_dict(init["optimizer"])
-            step, total_steps = init["schedule"]["step"], init["schedule"]["total_steps"]
-            inherited_epoch = init["global_epoch"]
-            max_epochs = min(max_epochs, math.ceil((total_steps - step) / steps_per_epoch))
-            if max_epochs < 1:
+            self.optimizer.load_state_dict(init["optimizer"])
+            self.step, self.total_steps = init["schedule"]["step"], init["schedule"]["total_steps"]
+            self.inherited_epoch = init["global_epoch"]
+            self.max_epochs = min(self.max_epochs, math.ceil((self.total_steps - self.step) / self.steps_per_epoch))
+            if self.max_epochs < 1:
                 raise LerojdError(f"{spec.init}: its one-cycle schedule has ended; nothing left to continue")
-        log.info("initialised from %s (continue schedule: %s, step %d of %d)", spec.init,
-                 spec.continue_schedule, step, total_steps)
-    # the weights that val, test and the outputs see: an EMA of the trained ones, or those (lerojd.training.ema)
-    ema = WeightAverage(model, cfg.ema_decay) if cfg.ema_decay > 0 else None
-    evaluated = model if ema is None else ema.averaged
-    state, epoch = new_trainer_state(), 0
-    ckpt_dir = Path(spec.checkpoint_dir)
-    last_path, best_path = ckpt_dir / "last.pt", ckpt_dir / "best.pt"
-    if last_path.is_file():
-        last = checkpoint.load(last_path)  # CPU, as torch.set_rng_state needs
+        self.log.info("initialised from %s (continue schedule: %s, step %d of %d)", spec.init,
+                      spec.continue_schedule, self.step, self.total_steps)
+
+    def resume(self) -> None:
+        """3b. This run's `last.pt`, when an earlier process of the same run (its resume key) left one."""
+        if not self.last_path.is_file():
+            return
+        last = checkpoint.load(self.last_path)  # CPU, as torch.set_rng_state needs
         # best.pt exists once an epoch was validated (before the first val_from epoch there is none yet)
         validated_yet = last["trainer"]["best_epoch"] > 0
-        if last["run"].get("resume_key") == key and (best_path.is_file() or not validated_yet):
-            model.load_state_dict(last["model"] if ema is None else last["trained_model"])
-            if ema is not None:
-                ema.averaged.load_state_dict(last["model"])
-                ema.updates = last["ema_updates"]
-            if distiller is not None:
-                distiller.load_state_dict(last["kd"])
-            optimizer.load_state_dict(last["optimizer"])
-            step, total_steps = last["schedule"]["step"], last["schedule"]["total_steps"]
-            epoch, max_epochs, state = last["epoch"], last["max_epochs"], last["trainer"]
-            checkpoint.set_rng_state(last["rng"])
-            log.info("resumed from %s after epoch %d", last_path, epoch)
-        else:
-            log.info("starting afresh: %s belongs to another run (config, seed or inputs differ) or best.pt "
-                     "is missing", last_path)
-    log.info("run %s: modality %s, stage %s, seed %d, %d/%d/%d train/val/test frames, device %s, precision %s "
-             "(%s asked), %d steps per epoch, at most %d epochs", run["config_digest"][:12], spec.modality,
-             spec.stage, spec.seed, n_train, len(data["val"]), len(data["test"]), device, precision, cfg.precision,
-             steps_per_epoch, max_epochs)
-    log.info("GPUs given to this process: %s", devices.allocation())
-    if spec.kd is not None:
-        log.info("KD student: variant %s, teacher %s (%s)", spec.kd.config.variant, spec.kd.teacher_weights,
-                 spec.kd.teacher_modality)
+        if last["run"].get("resume_key") != self.key or not (self.best_path.is_file() or not validated_yet):
+            self.log.info("starting afresh: %s belongs to another run (config, seed or inputs differ) or best.pt "
+                          "is missing", self.last_path)
+            return
+        self.model.load_state_dict(last["model"] if self.ema is None else last["trained_model"])
+        if self.ema is not None:
+            self.ema.averaged.load_state_dict(last["model"])
+            self.ema.updates = last["ema_updates"]
+        if self.distiller is not None:
+            self.distiller.load_state_dict(last["kd"])
+        self.optimizer.load_state_dict(last["optimizer"])
+        self.step, self.total_steps = last["schedule"]["step"], last["schedule"]["total_steps"]
+        self.epoch, self.max_epochs = last["epoch"], last["max_epochs"]
+        self.state = TrainerState.from_dict(last["trainer"])
+        checkpoint.set_rng_state(last["rng"])
+        self.log.info("resumed from %s after epoch %d", self.last_path, self.epoch)
 
-    def make_checkpoint(epoch: int) -> dict:
-        trained = {} if ema is None else {"trained_model": model.state_dict(), "ema_updates": ema.updates}
-        return {"model": evaluated.state_dict(), **trained, "model_config": spec.model_config.to_dict(),
-                "train_config": cfg.to_dict(), "run": {**run, "resume_key": key},
-                "optimizer": optimizer.state_dict(), "schedule": {"step": step, "total_steps": total_steps},
-                "epoch": epoch, "global_epoch": inherited_epoch + epoch, "max_epochs": max_epochs,
-                "rng": checkpoint.rng_state(), "trainer": state,
-                **({} if distiller is None else {"kd": distiller.state_dict()})}
+    def log_start(self) -> None:
+        spec, cfg, data = self.spec, self.cfg, self.data
+        self.log.info("run %s: modality %s, stage %s, seed %d, %d/%d/%d train/val/test frames, device %s, "
+                      "precision %s (%s asked), %d steps per epoch, at most %d epochs", self.run["config_digest"][:12],
+                      spec.modality, spec.stage, spec.seed, self.n_train, len(data["val"]), len(data["test"]),
+                      self.device, self.precision, cfg.precision, self.steps_per_epoch, self.max_epochs)
+        self.log.info("GPUs given to this process: %s", devices.allocation())
+        if spec.kd is not None:
+            self.log.info("KD student: variant %s, teacher %s (%s)", spec.kd.config.variant, spec.kd.teacher_weights,
+                          spec.kd.teacher_modality)
 
-    # 4. epochs, with early stopping on the val selection metric
-    session_epochs_s = 0.0  # time spent in epochs by this process (earlier processes: state["elapsed_s"])
-    val_gt = ground_truth(data["val"])
-    while keep_training(epoch, state["best_epoch"], max_epochs, cfg):
-        t_epoch = time.perf_counter()
-        batches = epoch_batches(n_train, cfg.batch_size, spec.seed, epoch, drop_last=cfg.drop_last)
-        step, loss = train_epoch(model, make_loader(data["train"], batches, cfg.num_workers), optimizer, spec,
-                                 step, total_steps, device, epoch + 1, max_epochs, distiller, ema)
-        epoch += 1
-        validated = epoch >= cfg.first_val_epoch(max_epochs)  # earlier epochs are never selected (val_from)
-        val = evaluate_split(evaluated, data["val"], val_gt, device, cfg.eval_batch_size, spec.regions,
-                             spec.recall_points) if validated else None
+    def checkpoint(self) -> dict:
+        """Everything a resume needs, at the current epoch boundary (and the selected weights' file)."""
+        trained = {} if self.ema is None else {"trained_model": self.model.state_dict(),
+                                                "ema_updates": self.ema.updates}
+        return {"model": self.evaluated.state_dict(), **trained, "model_config": self.spec.model_config.to_dict(),
+                "train_config": self.cfg.to_dict(), "run": {**self.run, "resume_key": self.key},
+                "optimizer": self.optimizer.state_dict(),
+                "schedule": {"step": self.step, "total_steps": self.total_steps},
+                "epoch": self.epoch, "global_epoch": self.inherited_epoch + self.epoch, "max_epochs": self.max_epochs,
+                "rng": checkpoint.rng_state(), "trainer": self.state.to_dict(),
+                **({} if self.distiller is None else {"kd": self.distiller.state_dict()})}
+
+    def fit_epoch(self) -> None:
+        """4. One epoch, its val evaluation (from the first `val_from` epoch on), best.pt and last.pt."""
+        spec, cfg, t_epoch = self.spec, self.cfg, time.perf_counter()
+        batches = epoch_batches(self.n_train, cfg.batch_size, spec.seed, self.epoch, drop_last=cfg.drop_last)
+        self.step, loss = train_epoch(self.model, make_loader(self.data["train"], batches, cfg.num_workers),
+                                      self.optimizer, spec, self.step, self.total_steps, self.device, self.epoch + 1,
+                                      self.max_epochs, self.distiller, self.ema)
+        self.epoch += 1
+        validated = self.epoch >= cfg.first_val_epoch(self.max_epochs)  # earlier epochs are never selected
+        val = evaluate_split(self.evaluated, self.data["val"], self.val_gt, self.device, cfg.eval_batch_size,
+                             spec.regions, spec.recall_points) if validated else None
         score = selection_score(val, cfg) if validated else None
-        state["history"].append({"epoch": epoch, "loss": loss, "val_selection": score})
-        improved = validated and score > state["best_score"]
+        improved = self.state.record(self.epoch, loss, score, val)
+        self.state.elapsed_s += time.perf_counter() - t_epoch
+        self.session_epochs_s += time.perf_counter() - t_epoch
         if improved:
-            state.update(best_score=score, best_epoch=epoch, best_val=val)
-        state["elapsed_s"] += time.perf_counter() - t_epoch
-        session_epochs_s += time.perf_counter() - t_epoch
-        if improved:
-            checkpoint.save(best_path, make_checkpoint(epoch))
-        checkpoint.save(last_path, make_checkpoint(epoch))
+            checkpoint.save(self.best_path, self.checkpoint())
+        checkpoint.save(self.last_path, self.checkpoint())
         val_text = (f"val {cfg.select_region} {cfg.select_kind} mAP {score:.2f}{' (best)' if improved else ''}"
-                    if validated else f"no val before epoch {cfg.first_val_epoch(max_epochs)}")
-        log.info("epoch %d/%d: loss %.4f, %s (%.1f s)", epoch, max_epochs, loss, val_text,
-                 time.perf_counter() - t_epoch)
+                    if validated else f"no val before epoch {cfg.first_val_epoch(self.max_epochs)}")
+        self.log.info("epoch %d/%d: loss %.4f, %s (%.1f s)", self.epoch, self.max_epochs, loss, val_text,
+                      time.perf_counter() - t_epoch)
 
-    # 5. the selected model on test; outputs
-    best = checkpoint.load(best_path)
-    evaluated.load_state_dict(best["model"])
-    test_labels = predict_labels(evaluated, data["test"], device, cfg.eval_batch_size)
-    test = evaluate(ground_truth(data["test"]), test_labels, regions=spec.regions, recall_points=spec.recall_points)
-    # wall time: the epochs of every process that worked on this run, plus this one's set-up and test
-    wall_time_s = state["elapsed_s"] + (time.perf_counter() - t_start - session_epochs_s)
-    metrics = summary(spec, run, run_config, state, test, epochs_run=epoch, max_epochs=max_epochs,
-                      inherited_epoch=inherited_epoch, wall_time_s=wall_time_s, device=device,
-                      frames={k: len(v) for k, v in data.items()})
-    checkpoint.save(spec.weights_out, {k: v for k, v in best.items()
-                                       if k not in ("format", "code_version", "trained_model", "ema_updates")})
-    write_json(spec.metrics_out, metrics)
-    if spec.handoff is not None:
-        hand_over_test(spec, data["test"].frames, test_labels)
-    log.info("done: best epoch %d (val %.2f), test %s %s mAP %.2f, %.1f s",
-             state["best_epoch"], state["best_score"], cfg.select_region, cfg.select_kind,
-             selection_score(test, cfg), metrics["wall_time_s"])
-    restore_log(spec, log)
-    if not spec.keep_checkpoints:
-        for path in (last_path, best_path, log_history_path(spec)):
-            path.unlink(missing_ok=True)
-        with contextlib.suppress(OSError):  # a finished run keeps no empty checkpoint folder
-            ckpt_dir.rmdir()
-    return metrics
+    def finish(self) -> dict:
+        """5. The selected (best) epoch on test; the weights, the metrics JSON, the hand-over; the checkpoints
+        removed (unless kept). Returns the metrics."""
+        spec, cfg, data = self.spec, self.cfg, self.data
+        best = checkpoint.load(self.best_path)
+        self.evaluated.load_state_dict(best["model"])
+        test_labels = predict_labels(self.evaluated, data["test"], self.device, cfg.eval_batch_size)
+        test = evaluate(ground_truth(data["test"]), test_labels, regions=spec.regions,
+                        recall_points=spec.recall_points)
+        # wall time: the epochs of every process that worked on this run, plus this one's set-up and test
+        wall_time_s = self.state.elapsed_s + (time.perf_counter() - self.t_start - self.session_epochs_s)
+        metrics = summary(spec, self.run, self.run_config, self.state, test, epochs_run=self.epoch,
+                          max_epochs=self.max_epochs, inherited_epoch=self.inherited_epoch, wall_time_s=wall_time_s,
+                          device=self.device, frames={k: len(v) for k, v in data.items()})
+        checkpoint.save(spec.weights_out, {k: v for k, v in best.items()
+                                           if k not in ("format", "code_version", "trained_model", "ema_updates")})
+        write_json(spec.metrics_out, metrics)
+        if spec.handoff is not None:
+            hand_over_test(spec, data["test"].frames, test_labels)
+        self.log.info("done: best epoch %d (val %.2f), test %s %s mAP %.2f, %.1f s", self.state.best_epoch,
+                      self.state.best_score, cfg.select_region, cfg.select_kind, selection_score(test, cfg),
+                      metrics["wall_time_s"])
+        restore_log(spec, self.log)
+        if not spec.keep_checkpoints:
+            for path in (self.last_path, self.best_path, log_history_path(spec)):
+                path.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):  # a finished run keeps no empty checkpoint folder
+                self.ckpt_dir.rmdir()
+        return metrics
