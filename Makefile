@@ -40,13 +40,13 @@ quick: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES) --directory $(QUICK) --configfile $(CURDIR)/config/quick.yaml
 	$(BIN)/snakemake --directory $(QUICK) --configfile $(CURDIR)/config/quick.yaml --report results/report.html
 
-# `snakemake --lint` runs inside the suite (tests/test_workflow_lint.py), which says which advice is declined.
+# `snakemake --lint` runs inside the suite (tests/workflow/test_lint.py), which says which advice is declined.
 lint: $(STAMP)
 	$(BIN)/ruff check lerojd tests benchmarks
 
-# The SLURM test (tests/test_slurm.py) starts a single-node cluster from Debian's packages: installed if missing.
+# The SLURM test (tests/workflow/test_slurm.py) starts a single-node cluster from Debian's packages: installed if missing.
 slurm-packages:
-	bash tests/slurm/setup.sh
+	bash tests/support/slurm/setup.sh
 
 test: $(STAMP) lint slurm-packages
 	$(BIN)/pytest

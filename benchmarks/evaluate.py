@@ -23,12 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repo root, for tests.evaluation_scenes
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repo root, for tests.support.evaluation_scenes
 
 from lerojd.data.predictions import read_prediction_dir  # noqa: E402
 from lerojd.data.vod import read_labels, write_labels  # noqa: E402
 from lerojd.evaluation.folder import evaluate  # noqa: E402
-from tests.evaluation_scenes import noisy_detections, random_gt  # noqa: E402
+from tests.support.evaluation_scenes import noisy_detections, random_gt  # noqa: E402
 
 CLASSES = ("Car", "Pedestrian", "Cyclist")
 

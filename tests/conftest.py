@@ -1,5 +1,5 @@
 """Shared fixtures: a VoD-like calibration built by hand (independent of the generator); the quick study, as
-`make quick` runs it in a fresh checkout (tests/test_workflow_run.py, and the local run SLURM's is held
+`make quick` runs it in a fresh checkout (tests/workflow/test_run.py, and the local run SLURM's is held
 against)."""
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import pytest
 
 from lerojd.data.calib import FrameCalib, SensorCalib
 from lerojd.runtime import threads as torch_threads
-from tests.rig import P2, sensor_pose
-from tests.workflow_helpers import clean_env, make_checkout
+from tests.support.rig import P2, sensor_pose
+from tests.support.workflow_helpers import clean_env, make_checkout
 
 
 @pytest.fixture

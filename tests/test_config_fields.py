@@ -4,7 +4,7 @@ resolved config's digest tells it apart, and what the run computes changes:
 
 - a detector's fields: its parameters, or its loss, or its detections on one fixed batch (`fingerprint`);
 - the KD fields: the student's step loss with a frozen teacher on one fixed batch, or its schedule;
-- the train fields: a two-epoch training of a small detector on the learnable VoD (tests/learnable.py), its
+- the train fields: a two-epoch training of a small detector on the learnable VoD (tests/support/learnable.py), its
   metrics or what the engine hands its loader, datasets and predictions (`engine_outcome`).
 
 A field of a config type without a value here fails the suite (the `*_ALTERNATIVES` tables are complete)."""
@@ -23,8 +23,8 @@ from lerojd.errors import ConfigError
 from lerojd.models import build_detector, load_model_config, model_config_from_dict
 from lerojd.models.registry import config_class
 from lerojd.runtime.threads import one_torch_thread
-from tests.test_kd_losses import random_batch
-from tests.workflow_helpers import REPO
+from tests.kd.test_losses import random_batch
+from tests.support.workflow_helpers import REPO
 
 pytestmark = pytest.mark.usefixtures("one_torch_thread")
 

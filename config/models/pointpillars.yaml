@@ -13,7 +13,7 @@
 # far ahead: the radar is pitched up 0.4 deg) and pavements about 0.15 m higher. The per-class medians of
 # the ground-truth bottom z, `lerojd.models.parts.anchors.anchor_bottom_heights_from_boxes` over a 250-frame
 # mini-VoD (seed 0), are Car -0.82, Pedestrian -0.71, Cyclist -0.81 m; the values below are those, rounded
-# to 0.05 m. `tests/test_models_anchors.py` re-measures them on a freshly generated mini-VoD. On the real
+# to 0.05 m. `tests/models/test_anchors.py` re-measures them on a freshly generated mini-VoD. On the real
 # VoD, measure them the same way over the train split before a paper-scale run (its rig is not known
 # here). Matching ignores z (nearest-BEV IoU), so the values only set the z regression reference.
 base:

@@ -1,6 +1,6 @@
 # Training DSVT-P at paper scale (VoD, GPU): config/train/paper.yaml with DSVT-P's learning rate
 # from the LEROjD supplementary, 0.0003 (docs/dsvt.md, section 4.3); everything else is the study's one
-# protocol (docs/protocol.md, section 4); tests/test_workflow_dag.py checks that the two differ in
+# protocol (docs/protocol.md, section 4); tests/workflow/test_dag.py checks that the two differ in
 # schedule.lr only. Every key is a field of lerojd.training.config.TrainConfig; unknown keys are errors.
 batch_size: 8                # release: BATCH_SIZE_PER_GPU 8
 eval_batch_size: 8

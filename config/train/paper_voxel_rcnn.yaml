@@ -1,6 +1,6 @@
 # Training Voxel R-CNN at paper scale (VoD, GPU): config/train/paper.yaml with Voxel R-CNN's learning rate
 # from the LEROjD supplementary, 0.01 (docs/voxel_rcnn.md, section 6); everything else is the study's one
-# protocol (docs/protocol.md, section 4); tests/test_workflow_dag.py checks that the two differ in
+# protocol (docs/protocol.md, section 4); tests/workflow/test_dag.py checks that the two differ in
 # schedule.lr only. Every key is a field of lerojd.training.config.TrainConfig; unknown keys are errors.
 batch_size: 8                # release: BATCH_SIZE_PER_GPU 8
 eval_batch_size: 8

@@ -4,7 +4,7 @@ marked, what the table says its cells are, and the LaTeX packages a .tex table n
 Ranking is on the printed value (one decimal), as a reader compares them: cells that print alike share a
 mark, the second best is the next printed value below the best, and a column whose cells all print alike
 marks nothing (nothing in it is better than the rest). The paper marks the best bold and the second best
-underlined (its table captions, tests/data/lerojd_paper_excerpt.tex).
+underlined (its table captions, tests/support/data/lerojd_paper_excerpt.tex).
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 # transcribed once from its LaTeX source; `label` names the table or figure each block comes from, and
 # `paper_table` / `paper_caption` how a reader finds it in the paper (its number, or "supplementary table",
 # and the first sentence of its caption, verbatim), which the `*_vs_paper` companions print.
-# tests/test_workflow_paper_numbers.py checks every number against the verbatim excerpt of that source in
-# tests/data/lerojd_paper_excerpt.tex. Values are 3D AP in percent on the VoD test split (the official val
+# tests/report/test_paper_numbers.py checks every number against the verbatim excerpt of that source in
+# tests/support/data/lerojd_paper_excerpt.tex. Values are 3D AP in percent on the VoD test split (the official val
 # set), VoD IoU 0.5 / 0.25 / 0.25; SR = 0-30 m, MR = 30-50 m; each the mean over 3 random initialisations.
 # Rows are keyed by lerojd experiment ids (README, "Experiment ids").
 

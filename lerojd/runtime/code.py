@@ -6,7 +6,7 @@ command it runs (workflow/rules/common.smk), so that a change to any module the 
 the rule's jobs, and nothing else does. An import counts wherever it stands (module top or inside a function:
 a lazy import runs too), and so does a string that names a package module exactly, as the lazy re-exports
 (`lerojd.lazy_exports`) and the detector registry load modules by name. Every package a module sits in counts
-as well: Python runs its `__init__` first. tests/test_workflow_dag.py checks the closure against the modules a
+as well: Python runs its `__init__` first. tests/workflow/test_dag.py checks the closure against the modules a
 command really imports.
 """
 
@@ -34,7 +34,7 @@ def module_file(name: str) -> Path | None:
 
 # Read with patterns, not ast.parse: parsing every module took most of a second of each planning. A line that
 # only looks like an import (in a docstring) can add a module, never lose one; the closure is checked against
-# the modules a command really imports (tests/test_workflow_dag.py).
+# the modules a command really imports (tests/workflow/test_dag.py).
 IMPORT = re.compile(r"^[ \t]*import[ \t]+([\w.]+(?:[ \t]+as[ \t]+\w+)?(?:[ \t]*,[ \t]*[\w.]+(?:[ \t]+as[ \t]+\w+)?)*)",
                     re.M)
 FROM_IMPORT = re.compile(r"^[ \t]*from[ \t]+(lerojd[\w.]*)[ \t]+import[ \t]+(\([^)]*\)|[^\n#]+)", re.M)

@@ -24,7 +24,7 @@ from lerojd.kd.terms import VARIANTS as KD_VARIANTS
 from lerojd.study.notation import dataset_id, parse_dataset
 
 # The experiment families, in the order the grid adds them (the schema's enum of experiments.families,
-# which tests/test_study_grid.py holds equal to this).
+# which tests/study/test_grid.py holds equal to this).
 FAMILIES = ("sstm", "mstm", "mstm_to_radar", "teachers", "kd")
 
 

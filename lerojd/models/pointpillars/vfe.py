@@ -9,7 +9,7 @@ enters the max of every pillar with fewer than P points.
 That dense computation over M x P slots is reproduced exactly on the Q kept points only: a zero row has
 Linear output 0, so the BN batch mean and variance over the M * P rows follow from sums over the real
 rows and the count M * P, and every padded slot has the same per-channel value ReLU(BN(0)). Lidar pillars
-are mostly far from full, so this is several times cheaper; `tests/test_models_vfe.py` checks it against
+are mostly far from full, so this is several times cheaper; `tests/models/test_vfe.py` checks it against
 the dense reference `dense_pfn`.
 """
 

@@ -2,7 +2,7 @@
 #   snakemake --workflow-profile workflow/profiles/slurm --configfile config/paper.yaml --config vod_root=/data/vod
 # Trainings and predictions are GPU jobs (partition `gpu`), everything else CPU jobs (partition `cpu`);
 # rename the partitions and add `slurm_account` for your cluster (environment.md, "Running on SLURM").
-# tests/test_slurm.py runs this profile on a real single-node cluster.
+# tests/workflow/test_slurm.py runs this profile on a real single-node cluster.
 executor: slurm
 jobs: 100
 latency-wait: 60
