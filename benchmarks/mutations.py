@@ -95,12 +95,27 @@ MUTANT_FILES = sorted((REPO / "tests").rglob("mutants.yaml"))
 MUTANT_KEYS = {"name", "breaks", "old", "new", "tests"}
 
 
+class _UniqueKeys(yaml.SafeLoader):
+    """A module listed twice in one file would silently replace the first list (YAML keeps the last)."""
+
+    def construct_mapping(self, node, deep=False):
+        keys = [self.construct_object(k, deep=deep) for k, _ in node.value]
+        twice = sorted({k for k in keys if keys.count(k) > 1})
+        if twice:
+            raise yaml.constructor.ConstructorError(None, None, f"key(s) listed twice: {', '.join(twice)}",
+                                                    node.start_mark)
+        return super().construct_mapping(node, deep=deep)
+
+
 def load_mutants(paths: list[Path] = MUTANT_FILES) -> tuple[Mutant, ...]:
     """Every mutant of the files, in file and module order; a malformed entry is one error naming its file."""
     out, names = [], set()
     for path in paths:
-        doc = yaml.safe_load(path.read_text()) or {}
         where = path.relative_to(REPO)
+        try:
+            doc = yaml.load(path.read_text(), Loader=_UniqueKeys) or {}  # noqa: S506 (a SafeLoader subclass)
+        except yaml.YAMLError as err:
+            raise SystemExit(f"{where}: {err}") from None
         if not isinstance(doc, dict):
             raise SystemExit(f"{where}: expected a mapping of module paths to lists of mutants")
         for module, entries in doc.items():

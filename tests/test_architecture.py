@@ -24,7 +24,7 @@ LAYERS = [
     ("lerojd.models",),  # the detectors
     ("lerojd.training.config", "lerojd.training.schedule", "lerojd.training.ema", "lerojd.training.checkpoint"),
     ("lerojd.kd",),  # distillation: a student's objective, its teacher
-    ("lerojd.training",),  # the engine and the hand-over of its test results
+    ("lerojd.training",),  # the engine, the inference it shares with predict, the hand-over of its test results
     ("lerojd.study",),  # the study's ids and notation, the paper's claims, the study of record, verify
     ("lerojd.report",),  # tables, figures, the bootstrap
     ("lerojd.commands",),  # one module per `lerojd <stage>`

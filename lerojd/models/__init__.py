@@ -10,7 +10,7 @@ from lerojd import lazy_exports
 
 _EXPORTS = {
     "batch_to": "lerojd.models.parts.batch", "collate": "lerojd.models.parts.batch",
-    "AnchorClass": "lerojd.models.pointpillars.config", "ModelConfig": "lerojd.models.pointpillars.config",
+    "AnchorClass": "lerojd.models.parts.config_io", "ModelConfig": "lerojd.models.pointpillars.config",
     **dict.fromkeys(("DETECTORS", "Detector", "DetectorConfig", "build_detector", "load_model_config",
                      "model_config_from_dict"),
                     "lerojd.models.registry"),

@@ -364,8 +364,7 @@ def _train_logged(spec: RunSpec) -> dict:
 
 
 def _train(spec: RunSpec, log: logging.Logger) -> dict:
-    trainer = Trainer(spec, log)
-    trainer.initialise()
+    trainer = Trainer(spec, log)  # set up, and initialised from `--init`
     trainer.resume()
     trainer.log_start()
     while keep_training(trainer.epoch, trainer.state.best_epoch, trainer.max_epochs, spec.train_config):
@@ -375,8 +374,8 @@ def _train(spec: RunSpec, log: logging.Logger) -> dict:
 
 class Trainer:
     """One run of `lerojd train`, in the steps of this module's docstring: set up (seeds, data, model, KD,
-    optimiser, schedule) on construction, then `initialise` from another run, `resume` this one, `fit_epoch`
-    while the stopping rule says so, and `finish` (the selected epoch on test, the outputs)."""
+    optimiser, schedule) and initialised from another run (`--init`) on construction; then `resume` this run,
+    `fit_epoch` while the stopping rule says so, and `finish` (the selected epoch on test, the outputs)."""
 
     def __init__(self, spec: RunSpec, log: logging.Logger):
         self.spec, self.log, self.t_start = spec, log, time.perf_counter()
@@ -411,7 +410,9 @@ class Trainer:
             raise LerojdError(f"the train split has fewer frames than batch_size {cfg.batch_size} with drop_last")
         self.max_epochs = cfg.max_epochs(spec.stage)
         self.step, self.total_steps, self.inherited_epoch = 0, self.max_epochs * self.steps_per_epoch, 0
-        # the weights that val, test and the outputs see: an EMA of the trained ones, or those (training/ema.py)
+        self._initialise()
+        # the weights that val, test and the outputs see: an EMA of the trained ones (from the initial weights), or
+        # those (lerojd.training.ema)
         self.ema = WeightAverage(self.model, cfg.ema_decay) if cfg.ema_decay > 0 else None
         self.evaluated = self.model if self.ema is None else self.ema.averaged
         self.state, self.epoch = TrainerState(), 0
@@ -420,7 +421,7 @@ class Trainer:
         self.session_epochs_s = 0.0  # time spent in epochs by this process (earlier ones: state.elapsed_s)
         self.val_gt = ground_truth(self.data["val"])
 
-    def initialise(self) -> None:
+    def _initialise(self) -> None:
         """3a. The weights of another run (`--init`), and with `continue_schedule` its optimiser and schedule."""
         spec = self.spec
         if spec.init is None:

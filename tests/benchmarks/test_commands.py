@@ -91,6 +91,9 @@ def test_a_malformed_mutant_is_one_error_naming_its_file(tmp_path, monkeypatch):
     bad.write_text(f"lerojd/io.py:\n{entry}{entry}")
     with pytest.raises(SystemExit, match=r"^mutants.yaml: mutant 'a' is named twice$"):
         mutations.load_mutants([bad])
+    bad.write_text(f"lerojd/io.py:\n{entry}lerojd/cli.py: []\nlerojd/io.py: []\n")
+    with pytest.raises(SystemExit, match=r"^mutants.yaml: .*key\(s\) listed twice: lerojd/io.py"):
+        mutations.load_mutants([bad])
     bad.write_text(f"lerojd/io.py:\n{entry}")
     expected = mutations.Mutant("a", "lerojd/io.py", "x", "y", ("tests/test_io.py",), "b")
     assert mutations.load_mutants([bad]) == (expected,)

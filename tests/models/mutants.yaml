@@ -276,6 +276,16 @@ lerojd/models/parts/config_io.py:
   old: "        d.pop(\"feature_columns\", None)\n"
   new: ''
   tests: [tests/models/test_config.py]
+- name: anchor-thresholds-checked-the-wrong-way
+  breaks: the shipped anchors (matched 0.6 > unmatched 0.45) are refused
+  old: 'if not 0.0 < a.unmatched_threshold <= a.matched_threshold <= 1.0:'
+  new: 'if not 0.0 < a.matched_threshold <= a.unmatched_threshold <= 1.0:'
+  tests: [tests/models/test_config.py]
+- name: config-integers-truncated
+  breaks: a non-integer count (layer_nums 2.5) is truncated to 2 silently
+  old: 'if kind is int and (isinstance(value, bool) or float(value) != int(float(value))):'
+  new: 'if kind is int and isinstance(value, bool):'
+  tests: [tests/models/test_config.py]
 lerojd/models/parts/head.py:
 - name: head-prior-sign-flipped
   breaks: the initial class probability is 1 - cls_prior (0.99), not cls_prior
@@ -428,15 +438,15 @@ lerojd/models/pointpillars/config.py:
   old: return ny // self.feature_stride, nx // self.feature_stride
   new: return nx // self.feature_stride, ny // self.feature_stride
   tests: [tests/models/test_config.py, tests/models/test_detector.py]
-- name: anchor-thresholds-checked-the-wrong-way
-  breaks: the shipped anchors (matched 0.6 > unmatched 0.45) are refused
-  old: 'if not 0.0 < a.unmatched_threshold <= a.matched_threshold <= 1.0:'
-  new: 'if not 0.0 < a.matched_threshold <= a.unmatched_threshold <= 1.0:'
+- name: config-unknown-vfe-column-accepted
+  breaks: a vfe_features column the point layout lacks is accepted (and fails deep inside the model)
+  old: 'bad = [f for f in cfg.vfe_features if f not in FEATURES]'
+  new: 'bad = []'
   tests: [tests/models/test_config.py]
-- name: config-integers-truncated
-  breaks: a non-integer count (layer_nums 2.5) is truncated to 2 silently
-  old: 'if kind is int and (isinstance(value, bool) or float(value) != int(float(value))):'
-  new: 'if kind is int and isinstance(value, bool):'
+- name: config-pillar-size-divisibility-unchecked
+  breaks: a pillar size that does not divide the range is accepted (the grid drops a remainder)
+  old: 'if abs(n - round(n)) > 1e-4:'
+  new: 'if abs(n - round(n)) > 1.0:'
   tests: [tests/models/test_config.py]
 - name: config-z-pillar-check-off
   breaks: a pillar size that cuts z into several layers is accepted

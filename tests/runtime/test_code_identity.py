@@ -14,8 +14,9 @@ def rel(files) -> set[str]:
 
 
 def test_an_import_inside_a_function_counts():
-    # lerojd.commands.predict imports torch and the engine inside predict(), so that a hand-over needs neither
-    assert "lerojd/training/engine.py" in rel(command_code("predict"))
+    # lerojd.commands.predict imports torch and the shared inference inside predict(), so that a hand-over needs
+    # neither
+    assert "lerojd/training/inference.py" in rel(command_code("predict"))
 
 
 def test_a_module_named_by_a_string_counts():

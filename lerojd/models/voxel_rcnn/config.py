@@ -14,8 +14,18 @@ from typing import Any, ClassVar
 
 from lerojd.data.features import FEATURES
 from lerojd.errors import ConfigError
-from lerojd.models.parts.config_io import AnchorHeadConfig, DetectorConfigIO, check_class_order, grid_size
-from lerojd.models.pointpillars.config import DEFAULT_ANCHORS, AnchorClass, _anchor, _scalar, _tuple, build_config
+from lerojd.models.parts.config_io import (
+    DEFAULT_ANCHORS,
+    AnchorClass,
+    AnchorHeadConfig,
+    DetectorConfigIO,
+    anchor_class,
+    build_config,
+    check_class_order,
+    grid_size,
+    scalar_value,
+    tuple_value,
+)
 from lerojd.ops.shapes import conv_output_shape
 
 LEVEL_STRIDES = {1: 1, 2: 2, 3: 4, 4: 8}  # nominal stride of x_conv1..x_conv4 (OpenPCDet's multi_scale_3d_strides)
@@ -160,11 +170,11 @@ def _pool_group(d: Any, i: int) -> PoolGroup:
     key = f"roi_pool[{i}]"
     if not isinstance(d, dict) or set(d) != _POOL_KEYS:
         raise ConfigError(f"model config key {key!r}: expected exactly the keys {sorted(_POOL_KEYS)}")
-    g = PoolGroup(level=_scalar(d["level"], int, f"{key}.level"),
-                  query_range=_tuple(d["query_range"], f"{key}.query_range", int, 3),
-                  radius=_scalar(d["radius"], float, f"{key}.radius"),
-                  nsample=_scalar(d["nsample"], int, f"{key}.nsample"),
-                  channels=_tuple(d["channels"], f"{key}.channels", int, 2))
+    g = PoolGroup(level=scalar_value(d["level"], int, f"{key}.level"),
+                  query_range=tuple_value(d["query_range"], f"{key}.query_range", int, 3),
+                  radius=scalar_value(d["radius"], float, f"{key}.radius"),
+                  nsample=scalar_value(d["nsample"], int, f"{key}.nsample"),
+                  channels=tuple_value(d["channels"], f"{key}.channels", int, 2))
     if g.level not in LEVEL_STRIDES or min(g.query_range) < 0 or g.radius <= 0 or g.nsample < 1 \
             or min(g.channels) < 1:
         raise ConfigError(f"model config key {key!r}: need level 1..4, query_range >= 0, radius > 0, "
@@ -174,7 +184,7 @@ def _pool_group(d: Any, i: int) -> PoolGroup:
 
 def _build(d: dict[str, Any], where: str) -> VoxelRCNNConfig:
     """Dict of YAML values -> validated config (unknown keys are errors)."""
-    cfg = build_config(VoxelRCNNConfig, d, where, structured={"anchors": _anchor, "roi_pool": _pool_group},
+    cfg = build_config(VoxelRCNNConfig, d, where, structured={"anchors": anchor_class, "roi_pool": _pool_group},
                        fixed_length=_FIXED_LENGTH)
     _validate(cfg, where)
     return cfg
