@@ -14,7 +14,7 @@ import json
 import types
 import typing
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import yaml
 
@@ -63,6 +63,26 @@ def build_dataclass(cls, data: Any, where: str):
         return cls(**kwargs)
     except ValueError as err:
         raise ConfigError(f"{where}: {err}") from None
+
+
+class ConfigFile:
+    """A frozen config dataclass that has a YAML file of its own (train, KD): its plain-dict form for checkpoints
+    and digests (`to_dict`), the strict loader back (`from_dict`), and a file read with it (`load`). A subclass
+    names itself in messages: WHERE (the default of `where`) and FILE_KIND (in "cannot read the ...")."""
+
+    WHERE: ClassVar[str]
+    FILE_KIND: ClassVar[str]
+
+    def to_dict(self) -> dict[str, Any]:
+        return plain(dataclasses.asdict(self))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], where: str | None = None) -> Any:
+        return build_dataclass(cls, data, where or cls.WHERE)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Any:
+        return cls.from_dict(read_config_yaml(path, cls.FILE_KIND), where=str(path))
 
 
 def read_config_yaml(path: str | Path, what: str) -> Any:

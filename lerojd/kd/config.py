@@ -12,11 +12,10 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import ClassVar
 
-from lerojd.config import build_dataclass, read_config_yaml
+from lerojd.config import ConfigFile
 from lerojd.errors import ConfigError
-from lerojd.io import plain
 from lerojd.kd.terms import VARIANT_TERMS, VARIANTS  # "init": the teacher's weights and the detection loss alone
 from lerojd.training.config import STAGES, TrainConfig
 
@@ -42,8 +41,11 @@ class KDWeights:
 
 
 @dataclass(frozen=True)
-class KDConfig:
+class KDConfig(ConfigFile):
     """What a distilled student adds to a training: the variant, its weights and thresholds, its schedule."""
+
+    WHERE: ClassVar[str] = "kd config"
+    FILE_KIND: ClassVar[str] = "KD config"
 
     variant: str = "joint"  # one of VARIANTS; `lerojd train --kd-variant` overrides it per run
     weights: KDWeights = field(default_factory=KDWeights)  # the lambdas of paper eq. 1
@@ -90,17 +92,11 @@ class KDConfig:
         except ValueError as err:
             raise ConfigError(f"kd config: {err}") from None
 
-    def to_dict(self) -> dict[str, Any]:
-        return plain(dataclasses.asdict(self))
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any], where: str = "kd config") -> KDConfig:
-        return build_dataclass(cls, data, where)
 
 
 def load_kd_config(path: str | Path) -> KDConfig:
     """Read a KD config YAML (a mapping of KDConfig keys) into a validated KDConfig."""
-    return KDConfig.from_dict(read_config_yaml(path, "KD config"), where=str(path))
+    return KDConfig.load(path)
 
 
 def student_train_config(train: TrainConfig, kd: KDConfig, stage: str = "first") -> TrainConfig:

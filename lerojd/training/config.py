@@ -7,17 +7,15 @@ Sec. 4.1 "Training"); a YAML file sets any subset of the keys. Unknown keys, at 
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import ClassVar
 
-from lerojd.config import build_dataclass, read_config_yaml
+from lerojd.config import ConfigFile
 from lerojd.data.augment import AugmentConfig
 from lerojd.data.features import AssemblyConfig
 from lerojd.errors import ConfigError
-from lerojd.io import plain
 from lerojd.runtime.precision import PRECISIONS
 from lerojd.training.schedule import ScheduleConfig
 
@@ -27,8 +25,11 @@ SELECT_KINDS = ("3d", "bev")
 
 
 @dataclass(frozen=True)
-class TrainConfig:
+class TrainConfig(ConfigFile):
     """Optimiser, schedule, stopping rule, augmentation and data assembly of one training."""
+
+    WHERE: ClassVar[str] = "train config"
+    FILE_KIND: ClassVar[str] = "train config"
 
     batch_size: int = 8  # frames per optimiser step; release 8
     eval_batch_size: int = 8  # frames per forward pass when predicting val / test
@@ -84,14 +85,8 @@ class TrainConfig:
         `max_epochs` epochs."""
         return min(max_epochs, max(1, math.ceil(self.val_from * max_epochs)))
 
-    def to_dict(self) -> dict[str, Any]:
-        return plain(dataclasses.asdict(self))
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any], where: str = "train config") -> TrainConfig:
-        return build_dataclass(cls, data, where)
 
 
 def load_train_config(path: str | Path) -> TrainConfig:
     """Read a train config YAML (a mapping of TrainConfig keys) into a validated TrainConfig."""
-    return TrainConfig.from_dict(read_config_yaml(path, "train config"), where=str(path))
+    return TrainConfig.load(path)
