@@ -1,5 +1,6 @@
-"""Where the study's outputs live, relative to the working directory (results/README.md lists them): the one
-place that spells a path of the results tree, for the workflow and `lerojd verify`."""
+"""Where the study's outputs live, relative to the working directory (results/README.md lists them): the
+folders of the results tree and the paths of its runs, thinned sets, tables, figures and claims, for the
+workflow. (The aggregate CSVs and the manifest are still named in workflow/rules/report.smk.)"""
 
 from __future__ import annotations
 
@@ -11,7 +12,6 @@ PAPER = "results/paper"
 LOGS = "results/logs"
 BENCH = "results/benchmarks"
 STUDY_RECORD = f"results/{RECORD}"
-EXPERIMENTS_MANIFEST = "results/experiments.json"
 
 
 def thin_path(strategy: str, den: int | str, name: str = "indices.npz") -> str:
